@@ -1,0 +1,138 @@
+"""The position-track interface that Track and Reacquire use.
+
+Paper §2: an anchor keeps the properties that re-identify its object, its
+position among them; Track updates that position from new percepts, and
+Reacquire finds the object again after it was out of view, using the
+predicted position. This module fixes the interface, :class:`PositionTrack`,
+and gives the simplest implementation, :class:`StaticTrack`: an object that
+stays where it is, with position uncertainty that grows with the time since
+it was last seen (a random walk). ``belief/`` implements the same protocol
+with filterpy Kalman filters (static and constant-velocity models).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from anchoring._typing import FloatArray
+from anchoring.errors import InvalidPerceptError
+from anchoring.percept import Percept
+
+__all__ = ["GATE_99", "PositionTrack", "StaticTrack", "TrackFactory", "gate_threshold"]
+
+GATE_99 = {1: 6.634897, 2: 9.210340, 3: 11.344867}
+"""Chi-square 99% quantiles by dimension: the default Mahalanobis gate."""
+
+
+def gate_threshold(dim: int, table: dict[int, float] | None = None) -> float:
+    """The squared-Mahalanobis gate for a ``dim``-dimensional position."""
+    t = GATE_99 if table is None else table
+    if dim not in t:
+        raise ValueError(f"no gate for {dim}-dimensional positions (have {sorted(t)})")
+    return t[dim]
+
+
+@runtime_checkable
+class PositionTrack(Protocol):
+    """What an anchor needs from a position estimator."""
+
+    @property
+    def time(self) -> float:
+        """Time of the last update."""
+        ...
+
+    def predict(self, time: float) -> tuple[FloatArray, FloatArray]:
+        """Predicted position mean and covariance at ``time`` (state is unchanged)."""
+        ...
+
+    def update(self, position: FloatArray, covariance: FloatArray, time: float) -> None:
+        """Fuse a measured position (with its covariance) taken at ``time``."""
+        ...
+
+    def mahalanobis2(self, position: FloatArray, covariance: FloatArray, time: float) -> float:
+        """Squared Mahalanobis distance of a measurement from the prediction at ``time``."""
+        ...
+
+
+TrackFactory = Callable[[Percept], PositionTrack]
+"""Makes a track from the percept an anchor is first linked to."""
+
+
+class StaticTrack:
+    """A position that does not move, known less well as time passes.
+
+    Parameters
+    ----------
+    position : array_like, shape (d,)
+        Initial estimate.
+    covariance : array_like, shape (d, d)
+        Its covariance.
+    time : float
+        When it was estimated.
+    process_noise : float
+        Growth of the variance per second on each axis (m^2/s): how fast
+        the robot should stop trusting where it last saw a movable object.
+    """
+
+    def __init__(
+        self,
+        position: FloatArray,
+        covariance: FloatArray,
+        time: float = 0.0,
+        process_noise: float = 1e-3,
+    ) -> None:
+        x = np.array(position, dtype=np.float64)
+        p = np.array(covariance, dtype=np.float64)
+        if x.ndim != 1 or p.shape != (x.size, x.size):
+            raise ValueError(f"position shape {x.shape} and covariance shape {p.shape} disagree")
+        if process_noise < 0 or not np.isfinite(process_noise):
+            raise ValueError(f"process_noise must be finite and >= 0, got {process_noise}")
+        self._x = x
+        self._p = p
+        self._t = float(time)
+        self.q = float(process_noise)
+
+    @classmethod
+    def from_percept(cls, percept: Percept, process_noise: float = 1e-3) -> StaticTrack:
+        """A track started at a percept's estimated position."""
+        if percept.position is None or percept.covariance is None:
+            raise InvalidPerceptError(f"percept {percept.id!r} has no position to track")
+        return cls(percept.position, percept.covariance, percept.time, process_noise)
+
+    @property
+    def time(self) -> float:
+        """Time of the last update."""
+        return self._t
+
+    def predict(self, time: float) -> tuple[FloatArray, FloatArray]:
+        """Mean and covariance at ``time``: the variance grows by ``q`` per second."""
+        dt = max(0.0, float(time) - self._t)
+        return self._x.copy(), self._p + np.eye(self._x.size) * self.q * dt
+
+    def mahalanobis2(self, position: FloatArray, covariance: FloatArray, time: float) -> float:
+        """Squared Mahalanobis distance of a measurement from the prediction."""
+        x, p = self.predict(time)
+        z = np.asarray(position, dtype=np.float64)[: x.size]
+        r = np.asarray(covariance, dtype=np.float64)[: x.size, : x.size]
+        y = z - x
+        return float(y @ np.linalg.solve(p + r, y))
+
+    def update(self, position: FloatArray, covariance: FloatArray, time: float) -> None:
+        """Kalman update with an identity measurement model."""
+        x, p = self.predict(time)
+        z = np.asarray(position, dtype=np.float64)[: x.size]
+        r = np.asarray(covariance, dtype=np.float64)[: x.size, : x.size]
+        s = p + r
+        k = np.linalg.solve(s.T, p.T).T  # P S^-1
+        self._x = x + k @ (z - x)
+        i_k = np.eye(x.size) - k
+        self._p = i_k @ p @ i_k.T + k @ r @ k.T  # Joseph form keeps P symmetric PD
+        self._t = max(self._t, float(time))
+
+    def __repr__(self) -> str:
+        sd = np.sqrt(np.diag(self._p))
+        at, sds = np.round(self._x, 3).tolist(), np.round(sd, 3).tolist()
+        return f"StaticTrack(at={at}, sd={sds}, t={self._t:g})"

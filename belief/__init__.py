@@ -1,0 +1,1 @@
+"""The belief package of anchor-recovery (see DESIGN.md)."""

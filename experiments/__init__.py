@@ -1,0 +1,1 @@
+"""The experiments package of anchor-recovery (see DESIGN.md)."""

@@ -1,0 +1,1 @@
+"""The planning package of anchor-recovery (see DESIGN.md)."""

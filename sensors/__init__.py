@@ -1,0 +1,1 @@
+"""The sensors package of anchor-recovery (see DESIGN.md)."""
