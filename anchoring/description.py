@@ -262,7 +262,7 @@ class ObjectDescription:
         """The paper's literals, in canonical order (see :meth:`to_text`)."""
         if not self.definite:
             yield f"(a {self.symbol})"
-        elif not self.properties and not self.secondaries:
+        elif not self.properties:  # declare it: a symbol named only in relations is an error
             yield f"(the {self.symbol})"
         for p in self.properties:
             yield p.literal(self.symbol)

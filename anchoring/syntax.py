@@ -32,6 +32,7 @@ from anchoring.errors import (
     DescriptionError,
     ParseError,
     UndeclaredSymbolError,
+    UnknownPropertyError,
 )
 from anchoring.sexpr import Atom, Node, SList, parse_one
 from anchoring.vocabulary import BOOLEAN, DEFAULT_VOCABULARY, Vocabulary
@@ -133,7 +134,10 @@ class _Reader:
                 f"{where}: {name!r} is a relation between two symbols: expected "
                 f"({name} SYMBOL SYMBOL = t), found {node}"
             )
-        spec = self.vocab.property(name, f"at {where}")
+        try:
+            spec = self.vocab.property(name)
+        except UnknownPropertyError as e:
+            raise UnknownPropertyError(f"{where}: {e}") from None
         s = self.sym(arg)
         for v in values:
             spec.check_value(v, f"of symbol {s.name!r} at {where}")
@@ -157,7 +161,10 @@ class _Reader:
                 f"{where}: {name!r} is a property of one symbol: expected "
                 f"({name} SYMBOL = value), found {node}"
             )
-        self.vocab.relation(name, f"at {where}")
+        try:
+            self.vocab.relation(name)
+        except UnknownPropertyError as e:
+            raise UnknownPropertyError(f"{where}: {e}") from None
         bad = [v for v in values if v not in BOOLEAN]
         if bad:
             raise self.fail(

@@ -84,7 +84,8 @@ class PropertySpec:
             if not self.values:
                 raise ValueError(f"property {self.name!r}: a closed domain needs values")
             for v in self.values:
-                _check_name(v, f"property {self.name!r} value")
+                if not v or any(c.isspace() or c in '();"=' for c in v):
+                    raise ValueError(f"property {self.name!r}: value {v!r} is not a valid atom")
             if len(set(self.values)) != len(self.values):
                 raise ValueError(f"property {self.name!r}: repeated values in {self.values}")
         sim: dict[tuple[str, str], float] = {}
