@@ -14,8 +14,10 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 .PHONY: reproduce test test-all lint typecheck pytest install clean
 
+# Until the reproduction of Table 1 lands (issue 6), the main job is the demo of the
+# paper's anchoring situations, the most complete run there is.
 reproduce: $(STAMP)
-	$(PY) -m experiments reproduce
+	$(PY) -m experiments demo
 
 test: lint typecheck pytest
 

@@ -26,10 +26,11 @@ percept and the field.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import numpy as np
+import numpy.typing as npt
 
 from anchoring._typing import FloatArray
 from anchoring.errors import InvalidPerceptError
@@ -119,7 +120,7 @@ def _covariance(pid: str, raw: object, dim: int) -> FloatArray:
     return cov
 
 
-@dataclass(frozen=True, slots=True, eq=False)
+@dataclass(frozen=True, slots=True, eq=False, init=False)
 class Percept:
     """One perceived object as one sensor saw it at one time.
 
@@ -147,14 +148,42 @@ class Percept:
     """
 
     id: str
-    modality: str = "vision"
-    properties: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
-    position: FloatArray | None = None
-    covariance: FloatArray | None = None
-    unobserved: frozenset[str] = frozenset()
-    viewpoint: str | None = None
-    time: float = 0.0
-    relations: Mapping[tuple[str, str], float] = field(default_factory=dict)
+    modality: str
+    properties: Mapping[str, Mapping[str, float]]
+    position: FloatArray | None
+    covariance: FloatArray | None
+    unobserved: frozenset[str]
+    viewpoint: str | None
+    time: float
+    relations: Mapping[tuple[str, str], float]
+
+    def __init__(
+        self,
+        id: str,
+        modality: str = "vision",
+        properties: Mapping[str, str | Mapping[str, float]] | None = None,
+        position: npt.ArrayLike | None = None,
+        covariance: npt.ArrayLike | None = None,
+        unobserved: Iterable[str] = (),
+        viewpoint: str | None = None,
+        time: float = 0.0,
+        relations: Mapping[tuple[str, str], float] | None = None,
+    ) -> None:
+        # An explicit __init__ so that the parameters accept what users write
+        # (plain values, lists) while the attributes keep the checked types.
+        for name, value in (
+            ("id", id),
+            ("modality", modality),
+            ("properties", {} if properties is None else properties),
+            ("position", position),
+            ("covariance", covariance),
+            ("unobserved", unobserved),
+            ("viewpoint", viewpoint),
+            ("time", time),
+            ("relations", {} if relations is None else relations),
+        ):
+            object.__setattr__(self, name, value)
+        self.__post_init__()
 
     def __post_init__(self) -> None:
         pid = self.id
@@ -173,6 +202,8 @@ class Percept:
                 f"percept {pid!r}: {sorted(both)} listed both as observed and unobserved"
             )
         object.__setattr__(self, "unobserved", unobs)
+        if self.viewpoint is not None and not isinstance(self.viewpoint, str):
+            raise InvalidPerceptError(f"percept {pid!r}: viewpoint must be a string or None")
         if self.position is None:
             if self.covariance is not None:
                 raise InvalidPerceptError(f"percept {pid!r}: a covariance needs a position")

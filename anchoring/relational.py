@@ -148,6 +148,23 @@ class RelationalCandidate:
         return tuple(out)
 
 
+def _explain(cand: RelationalCandidate) -> Iterator[str]:
+    """Say, for a report, why each part of a candidate is not a complete match."""
+    if not cand.own.ok:
+        gaps = [f"does not show {name}" for name in cand.match.missing]
+        gaps += [f"({r.name}) cannot be established" for r in cand.relations if r.degree is None]
+        gaps = gaps or ["has no position to compare with the predicted one"]
+        yield f"{cand.symbol}: percept {cand.percept.id} {', '.join(gaps)} (partial)"
+    for s in cand.secondaries:
+        if not s.outcome.ok:
+            n = len(s.candidates)
+            seen = f"{n} candidate{'s' if n != 1 else ''}" if n else "no candidate in view"
+            rel = "/".join(r.name for r in s.relations)
+            yield f"{s.symbol} ({rel} {cand.percept.id}): {seen}: {s.outcome}"
+        for c in s.candidates:
+            yield from _explain(c)
+
+
 def merge_percepts(percepts: Iterable[Percept]) -> list[Percept]:
     """Merge percepts that share an id (one object seen by several sensors).
 
@@ -322,9 +339,7 @@ class Situation:
         ]
         for c in self.candidates:
             lines.append(f"  {c.kind.value:9s} {c.to_text()}  degree {c.degree:.3g}")
-            for sym, pid, oc in c.failures():
-                where = f"percept {pid}" if pid else "its candidate list"
-                lines.append(f"            {sym}: {where}: {oc}")
+            lines.extend(f"            {why}" for why in _explain(c))
         return "\n".join(lines)
 
     def _repr_markdown_(self) -> str:
