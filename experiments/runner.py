@@ -1,0 +1,309 @@
+"""Running many seeded trials: serially, on local processes or on a Dask cluster, resumably.
+
+Every experiment of the library (the Table 1 reproduction, the fault runs, the
+benchmarks) is a list of independent trials. This module runs them and keeps
+the results safe:
+
+* **Seeds.** Each trial draws from its own ``numpy.random.Generator`` made
+  from ``SeedSequence(seed, spawn_key=trial.key)``; the key depends only on the
+  trial's place in the experiment (row, repetition), never on scheduling, so
+  the same seed gives the same results serially, on processes or on Dask.
+  Trials that differ only in their ``mode`` share a key: the modes are
+  compared on the same layouts (common random numbers).
+* **Persistence.** Each finished trial is appended to ``trials.jsonl`` as one
+  line, flushed and fsynced, before the next result is taken. A run killed at
+  any moment loses at most the trials still running; a partial last line is
+  discarded on restart.
+* **Resume.** A new run with the same directory skips the trials already
+  recorded (refusing to mix runs made with a different configuration).
+* **Atomic outputs.** Result tables are written to a temporary file and moved
+  into place with ``os.replace``, so a reader never sees half a file; rows are
+  sorted by the trials' order, so the files are byte-identical whatever the
+  backend or the interruptions. Machine-dependent measurements (times) belong
+  in separate files, since they can never be byte-identical.
+
+The executor is any :class:`concurrent.futures.Executor`: ``None`` runs
+serially in this process; :func:`make_executor` builds a process pool or a Dask
+``Client(...).get_executor()``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import csv
+import io
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "ResumeMismatch",
+    "TrialSpec",
+    "TrialStore",
+    "atomic_write_text",
+    "make_executor",
+    "run_trials",
+    "write_csv",
+]
+
+Row = dict[str, Any]
+
+
+class ResumeMismatch(RuntimeError):
+    """The output directory holds trials of a run with another configuration."""
+
+
+@dataclass(frozen=True, slots=True)
+class TrialSpec:
+    """One trial: where it stands in the experiment and how to seed it.
+
+    Attributes
+    ----------
+    trial_id : str
+        Unique, stable name, e.g. ``"a-odors-3/0007/paper"``.
+    key : tuple of int
+        Spawn key of the trial's seed (row index, repetition): trials with the
+        same key see the same random world.
+    seed : int
+        The experiment's root seed.
+    params : mapping
+        Whatever the trial function needs (plain, picklable data).
+    """
+
+    trial_id: str
+    key: tuple[int, ...]
+    seed: int
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    def rng(self) -> np.random.Generator:
+        """The trial's own generator."""
+        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=self.key))
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def write_csv(
+    path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | None = None
+) -> None:
+    """Write rows as CSV atomically; columns default to the union in first-seen order."""
+    cols = list(columns) if columns is not None else list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n", extrasaction="raise")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: _cell(r.get(c, "")) for c in cols})
+    atomic_write_text(path, buf.getvalue())
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, float):
+        return repr(round(v, 12))
+    if isinstance(v, (list, tuple, dict)):
+        return json.dumps(v, sort_keys=True)
+    return v
+
+
+class TrialStore:
+    """The append-only record of finished trials in ``DIR/trials.jsonl``.
+
+    Parameters
+    ----------
+    directory : Path
+        The output directory (created when missing).
+    fingerprint : mapping
+        What identifies the run's configuration (seed, trial count, ...);
+        stored in ``DIR/run.json`` and checked when resuming.
+    """
+
+    FILE = "trials.jsonl"
+
+    def __init__(self, directory: Path, fingerprint: Mapping[str, Any]) -> None:
+        self.directory = Path(directory)
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self.path = self.directory / self.FILE
+        self.fingerprint = json.loads(json.dumps(dict(fingerprint), sort_keys=True))
+        meta = self.directory / "run.json"
+        if meta.exists():
+            old = json.loads(meta.read_text())
+            if old != self.fingerprint:
+                raise ResumeMismatch(
+                    f"{self.directory} holds trials of another configuration "
+                    f"({_diff(old, self.fingerprint)}); use another --out or delete it"
+                )
+        else:
+            atomic_write_text(meta, json.dumps(self.fingerprint, indent=2, sort_keys=True) + "\n")
+        self._rows: dict[str, Row] = {}
+        self._load()
+
+    def _load(self) -> None:
+        if not self.path.exists():
+            return
+        data = self.path.read_bytes()
+        end = data.rfind(b"\n") + 1
+        if end < len(data):  # a run was killed while writing its last line
+            with open(self.path, "r+b") as f:
+                f.truncate(end)
+        for line in data[:end].splitlines():
+            if line.strip():
+                row = json.loads(line)
+                self._rows[row["trial_id"]] = row
+
+    def done(self) -> set[str]:
+        """Ids of the trials already recorded."""
+        return set(self._rows)
+
+    def add(self, row: Row) -> None:
+        """Record one finished trial durably (flushed and fsynced)."""
+        if row["trial_id"] in self._rows:
+            raise ValueError(f"trial {row['trial_id']!r} is recorded twice")
+        line = json.dumps(row, sort_keys=True, allow_nan=False) + "\n"
+        with open(self.path, "a", encoding="utf-8") as f:
+            f.write(line)
+            f.flush()
+            os.fsync(f.fileno())
+        # keep what a restarted run would read back, so fresh and resumed rows are identical
+        self._rows[row["trial_id"]] = json.loads(line)
+
+    def rows(self, order: Iterable[str]) -> list[Row]:
+        """The recorded rows in the given trial order (missing ones are skipped)."""
+        return [self._rows[t] for t in order if t in self._rows]
+
+
+def _diff(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
+    keys = sorted(set(old) | set(new))
+    diffs = [f"{k}: {old.get(k)!r} != {new.get(k)!r}" for k in keys if old.get(k) != new.get(k)]
+    return "; ".join(diffs[:3])
+
+
+def _call(fn: Callable[[TrialSpec], Row], spec: TrialSpec) -> Row:
+    row = dict(fn(spec))
+    row["trial_id"] = spec.trial_id
+    return row
+
+
+def run_trials(
+    fn: Callable[[TrialSpec], Row],
+    specs: Sequence[TrialSpec],
+    store: TrialStore,
+    *,
+    executor: cf.Executor | None = None,
+    progress: bool = False,
+    describe: Callable[[list[Row]], str] | None = None,
+) -> list[Row]:
+    """Run the trials not yet in ``store`` and return every row in ``specs`` order.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(spec) -> row``; a module-level function, so that it pickles to
+        worker processes. It must not depend on global state.
+    specs : sequence of TrialSpec
+        The whole experiment (finished trials are skipped).
+    store : TrialStore
+        Where results are recorded as they complete.
+    executor : concurrent.futures.Executor, optional
+        ``None`` runs serially in this process.
+    progress : bool
+        Show a tqdm bar (trials done, time left, and ``describe(rows)``).
+    describe : callable, optional
+        A short running summary for the bar, e.g. the success rate so far.
+    """
+    ids = [s.trial_id for s in specs]
+    if len(set(ids)) != len(ids):
+        raise ValueError("trial ids must be unique")
+    done = store.done()
+    todo = [s for s in specs if s.trial_id not in done]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(specs), initial=len(specs) - len(todo), unit="trial", smoothing=0.05)
+    finished: list[Row] = store.rows(ids)
+
+    def record(row: Row) -> None:
+        store.add(row)
+        finished.append(row)
+        if bar is not None:
+            bar.update(1)
+            if describe is not None:
+                bar.set_postfix_str(describe(finished), refresh=False)
+
+    try:
+        if executor is None:
+            for s in todo:
+                record(_call(fn, s))
+        else:
+            for fut in _as_completed(executor, fn, todo):
+                record(fut.result())
+    finally:
+        if bar is not None:
+            bar.close()
+    return store.rows(ids)
+
+
+def _as_completed(
+    executor: cf.Executor, fn: Callable[[TrialSpec], Row], todo: Sequence[TrialSpec]
+) -> Iterator[cf.Future[Row]]:
+    futures = [executor.submit(_call, fn, s) for s in todo]
+    try:
+        yield from cf.as_completed(futures)
+    finally:
+        for f in futures:
+            f.cancel()
+
+
+@contextlib.contextmanager
+def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[cf.Executor | None]:
+    """The executor for ``--workers K`` / ``--dask ADDRESS|local``.
+
+    ``dask="local"`` starts a local Dask cluster of ``workers`` single-threaded
+    processes; another value is the address of a running scheduler. Without
+    Dask, ``workers > 1`` gives a process pool and 1 runs serially (``None``).
+    """
+    if dask is not None:
+        import distributed
+
+        # distributed's constructors are not annotated; treat them as Any here
+        Client: Any = distributed.Client
+        LocalCluster: Any = distributed.LocalCluster
+
+        if dask == "local":
+            with (
+                LocalCluster(
+                    n_workers=max(1, workers),
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                ) as cluster,
+                Client(cluster) as client,
+            ):
+                yield client.get_executor()
+        else:
+            with Client(dask) as client:
+                yield client.get_executor()
+    elif workers > 1:
+        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+            yield pool
+    else:
+        yield None
