@@ -350,7 +350,7 @@ class Situation:
             "|---|---|---|---|",
         ]
         for c in self.candidates:
-            fails = "; ".join(f"{s} {pid or 'list'}: {oc}" for s, pid, oc in c.failures())
+            fails = "; ".join(_explain(c))
             rows.append(f"| `{c.to_text()}` | {c.kind.value} | {c.degree:.3g} | {fails or '-'} |")
         return "\n".join(rows)
 
