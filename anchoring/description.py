@@ -35,6 +35,7 @@ from dataclasses import dataclass, replace
 from enum import Enum
 
 from anchoring.errors import ContradictoryDescriptionError, DescriptionError
+from anchoring.sexpr import is_atom
 from anchoring.vocabulary import BOOLEAN, DEFAULT_VOCABULARY, Vocabulary
 
 __all__ = [
@@ -140,7 +141,7 @@ class ObjectDescription:
     secondaries: tuple[RelatedObject, ...] = ()
 
     def __post_init__(self) -> None:
-        if not self.symbol or any(c.isspace() or c in '();"' for c in self.symbol):
+        if not is_atom(self.symbol):
             raise DescriptionError(f"symbol {self.symbol!r} is not a valid atom")
         names = [p.name for p in self.properties]
         dup = {n for n in names if names.count(n) > 1}

@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from anchoring._typing import FloatArray
 from anchoring.errors import InvalidPerceptError
+from anchoring.sexpr import is_atom
 from anchoring.vocabulary import Vocabulary
 
 __all__ = ["Percept", "ValueDistribution"]
@@ -187,7 +188,7 @@ class Percept:
 
     def __post_init__(self) -> None:
         pid = self.id
-        if not isinstance(pid, str) or not pid or any(c.isspace() or c in '();"' for c in pid):
+        if not is_atom(pid):
             raise InvalidPerceptError(f"percept id {pid!r} is not a valid atom")
         if not isinstance(self.modality, str) or not self.modality:
             raise InvalidPerceptError(f"percept {pid!r}: modality must be a non-empty string")

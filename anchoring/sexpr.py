@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 from anchoring.errors import ParseError
 
-__all__ = ["Atom", "Node", "SList", "parse_one", "read", "render"]
+__all__ = ["Atom", "Node", "SList", "is_atom", "parse_one", "read", "render"]
 
 _DELIMS = frozenset('();"')
 
@@ -172,8 +172,18 @@ def parse_one(text: str, source: str = "<string>", what: str = "a form") -> Node
     return forms[0]
 
 
+def is_atom(text: object) -> bool:
+    """True when ``text`` is a non-empty string that reads back as one unquoted atom."""
+    return (
+        isinstance(text, str)
+        and text != ""
+        and text != "="
+        and not any(c.isspace() or c in _DELIMS for c in text)
+    )
+
+
 def _needs_quotes(text: str) -> bool:
-    return text == "" or any(c.isspace() or c in _DELIMS for c in text)
+    return not is_atom(text) and text != "="
 
 
 def render(node: Node) -> str:

@@ -23,6 +23,7 @@ from enum import Enum
 from types import MappingProxyType
 
 from anchoring.errors import InvalidValueError, UnknownPropertyError
+from anchoring.sexpr import is_atom
 
 __all__ = [
     "BOOLEAN",
@@ -40,7 +41,7 @@ _RESERVED = frozenset({"and", "the", "a", "an", "=", "not", "or"})
 
 
 def _check_name(name: str, what: str) -> None:
-    if not name or any(c.isspace() or c in '();"' for c in name) or name in _RESERVED:
+    if not is_atom(name) or name in _RESERVED:
         raise ValueError(f"{what} name {name!r} is not a valid atom of the paper's syntax")
 
 
@@ -84,7 +85,7 @@ class PropertySpec:
             if not self.values:
                 raise ValueError(f"property {self.name!r}: a closed domain needs values")
             for v in self.values:
-                if not v or any(c.isspace() or c in '();"=' for c in v):
+                if not is_atom(v):
                     raise ValueError(f"property {self.name!r}: value {v!r} is not a valid atom")
             if len(set(self.values)) != len(self.values):
                 raise ValueError(f"property {self.name!r}: repeated values in {self.values}")
