@@ -1,0 +1,345 @@
+"""The simulated robot: the narrow interface the plan executor drives (paper §4-§5).
+
+The paper's actions translate into "executable perceptive and movement tasks":
+``(move r1_2)`` drives to a place, ``(look-at pi2)`` aims the camera at a
+perceived object and runs the vision system, the e-nose samples an object.
+:class:`SimulatedRobot` implements exactly these on a :class:`~sensors.world.World`:
+
+* :meth:`SimulatedRobot.move_to` follows a collision-free path; with
+  probability ``move_failure_prob`` it stops part-way; on arrival the robot's
+  *believed* pose is the place's pose and its *true* pose is off by the
+  self-localization error (``localization_sd``, occasionally a gross error);
+* :meth:`SimulatedRobot.look` casts the camera from the true pose and reports
+  percepts whose positions are computed from the believed pose;
+* :meth:`SimulatedRobot.smell` samples a perceived object with the e-nose;
+* everything advances :attr:`SimulatedRobot.clock` (seconds).
+
+Percept ids ``"pi1"``, ``"pi2"``, ... are assigned to physical objects in the
+order they are first seen and kept for the rest of the run (the same object
+keeps its id across looks, also after being moved). :meth:`SimulatedRobot.truth`
+maps an id back to the ground-truth object, for scoring only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from anchoring.percept import Percept
+from sensors.camera import CameraModel, Detection, View, cast, detect
+from sensors.enose import ElectronicNose
+from sensors.errors import InvalidWorldError, UnknownPerceptIdError
+from sensors.noise import SensorNoise
+from sensors.objects import WorldObject
+from sensors.world import World
+
+__all__ = ["MoveReport", "RobotConfig", "SimulatedRobot"]
+
+Pose = tuple[float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class RobotConfig:
+    """Speeds, durations and sensors of the robot (Pippi: a slow indoor base).
+
+    Parameters
+    ----------
+    speed : float
+        Driving speed (m/s).
+    turn_rate : float
+        Turning speed (rad/s).
+    look_time : float
+        Seconds to grab and process one image.
+    camera : CameraModel
+        The camera.
+    enose : ElectronicNose
+        The e-nose (its ``sample_time`` is the cost of a sniff).
+    """
+
+    speed: float = 0.3
+    turn_rate: float = 0.6
+    look_time: float = 1.0
+    camera: CameraModel = field(default_factory=CameraModel)
+    enose: ElectronicNose = field(default_factory=ElectronicNose)
+
+    def __post_init__(self) -> None:
+        if not (self.speed > 0 and self.turn_rate > 0 and self.look_time >= 0):
+            raise InvalidWorldError("robot speed and turn_rate must be > 0, look_time >= 0")
+
+
+@dataclass(frozen=True, slots=True)
+class MoveReport:
+    """What a move did.
+
+    Attributes
+    ----------
+    target : str
+        The place asked for.
+    reached : str or None
+        The place the robot (believes it) ended at; ``None`` when the move
+        stopped part-way (the robot is then at no place).
+    cost : float
+        Path length actually driven, in metres (the time is on the clock).
+    ok : bool
+        ``reached == target``.
+    reason : str
+        ``"arrived"``, ``"already there"``, ``"stopped part-way"`` or ``"no path"``.
+    duration : float
+        Seconds the move took (driving and turning).
+    """
+
+    target: str
+    reached: str | None
+    cost: float
+    ok: bool
+    reason: str
+    duration: float = 0.0
+
+
+def _wrap(a: float) -> float:
+    return math.remainder(a, 2.0 * math.pi)
+
+
+class SimulatedRobot:
+    """A robot with a camera and an e-nose in a simulated world.
+
+    Parameters
+    ----------
+    world : World
+        The world (shared: rearranging it is seen by the robot).
+    rng : numpy.random.Generator
+        The only source of randomness (same seed, same percepts).
+    noise : SensorNoise, optional
+        Noise parameters; defaults to :class:`SensorNoise()`.
+    start : str, optional
+        The place it starts at (default: the world's first place); the start
+        pose is known exactly.
+    config : RobotConfig, optional
+        Speeds, durations and sensors.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        rng: np.random.Generator,
+        noise: SensorNoise | None = None,
+        start: str | None = None,
+        config: RobotConfig | None = None,
+    ) -> None:
+        if not isinstance(rng, np.random.Generator):
+            raise InvalidWorldError("SimulatedRobot needs a numpy.random.Generator")
+        if not world.places:
+            raise InvalidWorldError("the world has no places for the robot to be at")
+        self.world = world
+        self.rng = rng
+        self.noise = noise or SensorNoise()
+        self.config = config or RobotConfig()
+        home = start if start is not None else world.places[0]
+        x, y, th = world.place_pose(home)
+        self._true: Pose = (x, y, th)
+        self._err = np.zeros(3)  # believed - true
+        self._at: str | None = home
+        self._clock = 0.0
+        self._ids: dict[str, str] = {}  # object name -> percept id
+        self._names: dict[str, str] = {}  # percept id -> object name
+        self._last: dict[str, np.ndarray] = {}  # percept id -> last believed position
+        self.path: list[Pose] = [self._true]
+        self.last_view: View | None = None
+        self.last_detections: list[Detection] = []
+
+    # ---------------------------------------------------------------- state
+    @property
+    def places(self) -> tuple[str, ...]:
+        """Names of the world's places."""
+        return self.world.places
+
+    @property
+    def at(self) -> str | None:
+        """The place the robot believes it is at (``None`` after a failed move)."""
+        return self._at
+
+    @property
+    def clock(self) -> float:
+        """Seconds since the start (moves, turns, looks and sniffs take time)."""
+        return self._clock
+
+    def true_pose(self) -> Pose:
+        """The robot's actual pose (x, y, theta), for scoring."""
+        return self._true
+
+    def believed_pose(self) -> Pose:
+        """The pose the robot believes it has: the true pose plus the localization error."""
+        x, y, th = self._true
+        return (x + float(self._err[0]), y + float(self._err[1]), _wrap(th + float(self._err[2])))
+
+    def truth(self, percept_id: str) -> WorldObject:
+        """The ground-truth object behind a percept id (scoring only)."""
+        try:
+            return self.world.object(self._names[percept_id])
+        except KeyError:
+            raise UnknownPerceptIdError(
+                f"percept id {percept_id!r} was never assigned (seen so far: "
+                f"{', '.join(self._names) or 'nothing'})"
+            ) from None
+
+    def percept_id(self, object_name: str) -> str | None:
+        """The percept id given to a ground-truth object, or ``None`` if never seen."""
+        return self._ids.get(object_name)
+
+    @property
+    def percept_ids(self) -> dict[str, str]:
+        """Percept id -> ground-truth object name, for everything seen so far."""
+        return dict(self._names)
+
+    # --------------------------------------------------------------- motion
+    def _turn_to(self, believed_heading: float) -> float:
+        bel = self.believed_pose()
+        dth = _wrap(believed_heading - bel[2])
+        x, y, th = self._true
+        self._true = (x, y, _wrap(th + dth))
+        dt = abs(dth) / self.config.turn_rate
+        self._clock += dt
+        return dt
+
+    def move_to(self, place: str) -> MoveReport:
+        """Drive to a place (paper action ``(move r1_2)``).
+
+        The cost is the path length in metres; the clock advances by the driving
+        and turning time. On failure (probability ``move_failure_prob``) the
+        robot stops at a random point 20-80 % along the path and is at no place.
+        """
+        goal = self.world.place(place)
+        u = self.rng.random(2)
+        gx, gy, gth = self.world.place_pose(place)
+        if self._at == place:
+            dt = self._turn_to(gth)
+            return MoveReport(place, place, 0.0, True, "already there", dt)
+        bel = self.believed_pose()
+        # the robot plans in its believed frame; it drives the same displacement in truth
+        path = self.world.path(self._true[:2], goal.xy)
+        if path is None:
+            path = self.world.path(self._true[:2], goal.xy, radius=0.0)
+        if path is None:
+            return MoveReport(place, self._at, 0.0, False, "no path", 0.0)
+        seg = [float(np.linalg.norm(b - a)) for a, b in zip(path[:-1], path[1:], strict=True)]
+        length = float(sum(seg))
+        t0 = self._clock
+        first = path[1] if len(path) > 1 else path[0]
+        self._turn_to(math.atan2(first[1] - bel[1], first[0] - bel[0]) if length > 0 else bel[2])
+        if u[0] < self.noise.move_failure_prob and length > 0:
+            stop = (0.2 + 0.6 * u[1]) * length
+            travelled, pos = 0.0, path[0]
+            for a, b, s in zip(path[:-1], path[1:], seg, strict=True):
+                if travelled + s >= stop:
+                    pos = a + (b - a) * (stop - travelled) / s
+                    break
+                travelled += s
+            heading = math.atan2(pos[1] - path[0][1], pos[0] - path[0][0])
+            self._true = (float(pos[0]), float(pos[1]), heading)
+            self._relocalize()
+            self._at = None
+            self._clock += stop / self.config.speed
+            self.path.append(self._true)
+            return MoveReport(place, None, stop, False, "stopped part-way", self._clock - t0)
+        self._clock += length / self.config.speed
+        # arrival: believed pose = the place's pose; truth = place minus the new error
+        self._relocalize()
+        tx, ty = gx - float(self._err[0]), gy - float(self._err[1])
+        if self.world.clearance(np.array([tx, ty])) < 0.5 * self.world.robot_radius:
+            self._err[:2] = 0.0  # never end up inside an object
+            tx, ty = gx, gy
+        self._true = (tx, ty, self._true[2])
+        self._turn_to(gth)
+        self._at = place
+        self.path.append(self._true)
+        return MoveReport(place, place, length, True, "arrived", self._clock - t0)
+
+    def _relocalize(self) -> None:
+        n = self.noise
+        z = self.rng.standard_normal(3)
+        gross = self.rng.random() < n.gross_localization_rate
+        sd = n.gross_localization_sd if gross else n.localization_sd
+        sd_th = n.gross_localization_sd / 2.0 if gross else n.localization_sd_theta
+        self._err = np.array([sd * z[0], sd * z[1], sd_th * z[2]])
+
+    # --------------------------------------------------------------- sensing
+    def _percept_id(self, name: str) -> str:
+        pid = self._ids.get(name)
+        if pid is None:
+            pid = f"pi{len(self._ids) + 1}"
+            self._ids[name] = pid
+            self._names[pid] = name
+        return pid
+
+    def look(self, target: str | None = None) -> list[Percept]:
+        """Run the camera from the current pose (paper ``(look-at pi2)`` with a target).
+
+        With ``target`` (a percept id seen before) the robot first turns to
+        face that percept's last estimated position. Returns one vision percept
+        per detected object: ``shape`` and ``color`` (certain values, possibly
+        confused), ``mark = t`` when a mark is seen (absent otherwise: a mark
+        not seen is unobserved, since it depends on the viewpoint), a 2-D
+        position with covariance in the world frame of the believed pose,
+        ``viewpoint`` = the current place (or ``None``), ``time`` = the clock.
+        """
+        if target is not None:
+            if target not in self._last:
+                raise UnknownPerceptIdError(
+                    f"cannot aim at {target!r}: not a percept seen before "
+                    f"({', '.join(self._last) or 'nothing seen yet'})"
+                )
+            bel = self.believed_pose()
+            p = self._last[target]
+            self._turn_to(math.atan2(p[1] - bel[1], p[0] - bel[0]))
+        self._clock += self.config.look_time
+        view = cast(self.world, self._true, self.config.camera)
+        dets = detect(self.world, view, self.noise, self.rng, self.believed_pose())
+        self.last_view, self.last_detections = view, dets
+        out = []
+        for d in dets:
+            pid = self._percept_id(d.name)
+            self._last[pid] = d.position
+            props: dict[str, str] = {"shape": d.shape, "color": d.color}
+            if d.mark_seen:
+                props["mark"] = "t"
+            out.append(
+                Percept(
+                    pid,
+                    "vision",
+                    props,
+                    d.position,
+                    d.covariance,
+                    frozenset() if d.mark_seen else frozenset({"mark"}),
+                    self._at,
+                    self._clock,
+                )
+            )
+        return out
+
+    def smell(self, target: str) -> Percept:
+        """Sample a perceived object with the e-nose (it must have been seen before).
+
+        Returns a percept with the SAME id, modality ``"olfaction"``: with
+        ``odor`` = the reported class (a certain value; the confusion matrix is
+        :meth:`ElectronicNose.likelihood`) when the object's surface is within
+        ``enose_range`` of the robot, and with ``odor`` unobserved otherwise.
+        The clock advances by the e-nose's ``sample_time`` either way.
+        """
+        if target not in self._names:
+            raise UnknownPerceptIdError(
+                f"cannot smell {target!r}: not a percept seen before "
+                f"({', '.join(self._names) or 'nothing seen yet'})"
+            )
+        obj = self.truth(target)
+        dist = float(np.linalg.norm(obj.xy - np.array(self._true[:2]))) - obj.kind.footprint_radius
+        enose = self.config.enose
+        s = enose.sample(obj.odor, max(dist, 0.0), self.noise, self.rng)
+        self._clock += enose.sample_time
+        if not s.in_range or s.reported is None:
+            return Percept(
+                target, "olfaction", {}, unobserved=frozenset({"odor"}), viewpoint=self._at,
+                time=self._clock,
+            )
+        return Percept(target, "olfaction", {"odor": s.reported}, viewpoint=self._at, time=self._clock)
