@@ -28,12 +28,15 @@ import numpy as np
 from sensors.errors import EmptyViewError, InvalidWorldError
 from sensors.geometry import cast as cast_rays
 from sensors.noise import SensorNoise
-from sensors.objects import KINDS, get_kind
+from sensors.objects import get_kind
 
 if TYPE_CHECKING:
     from sensors.world import World
 
-__all__ = ["COLOR_NEIGHBOURS", "CameraModel", "Detection", "View", "cast", "detect"]
+DEFAULT_SHAPES = ("ball", "box", "cup", "garbage-can", "gas-bottle")
+"""The shapes a confused classifier may report (plus the kinds present in the world)."""
+
+__all__ = ["COLOR_NEIGHBOURS", "DEFAULT_SHAPES", "CameraModel", "Detection", "View", "cast", "detect"]
 
 Pose = tuple[float, float, float]
 
@@ -156,7 +159,9 @@ class View:
     pose : tuple of float
         The true robot pose the image was taken from.
     names : tuple of str
-        Object names by scene index.
+        Object names by scene index (at the time of the cast).
+    colors : tuple of str
+        True colour words by scene index (for pictures).
     """
 
     geometry_ids: np.ndarray
@@ -167,6 +172,7 @@ class View:
     pose: Pose
     camera: CameraModel
     names: tuple[str, ...]
+    colors: tuple[str, ...] = ()
 
     def pixels(self) -> np.ndarray:
         """Pixel count per object index (body and mark together)."""
@@ -207,6 +213,7 @@ def cast(world: World, pose: Pose, camera: CameraModel | None = None) -> View:
         (float(pose[0]), float(pose[1]), float(pose[2])),
         cam,
         tuple(o.name for o in world.objects),
+        tuple(o.color for o in world.objects),
     )
 
 
@@ -250,7 +257,7 @@ class Detection:
 
 def mark_geometrically_visible(world: World, view: View, index: int, noise: SensorNoise) -> bool:
     """Whether object ``index``'s mark faces the camera and covers enough pixels in ``view``."""
-    obj = world.objects[index]
+    obj = world.object(view.names[index])
     c, d = obj.mark_center(), obj.mark_direction()
     if c is None or d is None:
         return False
@@ -286,11 +293,11 @@ def detect(
     cen /= np.maximum(pix, 1)[:, None]
     _, eye = cam.extrinsic(pose)
     f2 = cam.focal**2
-    shapes = sorted(KINDS)
+    shapes = sorted(set(DEFAULT_SHAPES) | {o.kind.name for o in world.objects})
     loc_var = noise.localization_sd**2
     out: list[Detection] = []
     for i in np.nonzero(pix >= max(noise.min_pixels, 1))[0]:
-        obj = world.objects[int(i)]
+        obj = world.object(view.names[int(i)])
         u = rng.random(6)
         z = rng.standard_normal(2)
         dist3 = float(np.linalg.norm(obj.center - eye))
@@ -314,7 +321,7 @@ def detect(
         else:
             mark_seen = bool(u[4] < noise.false_mark_rate)
         # surface-bias correction with the *perceived* kind's size
-        bias = KINDS[shape].surface_bias if shape in KINDS else get_kind(obj.kind).surface_bias
+        bias = get_kind(shape).surface_bias
         c_xy = c_xy + bias * to / max(rho0, 1e-9)
         rel = c_xy - eye[:2]
         rho = float(np.linalg.norm(rel))
