@@ -57,8 +57,13 @@ def make_world(n_objects: int, rng: np.random.Generator) -> World:
         else:
             x, y = rng.uniform(0.5, 9.5), rng.uniform(0.5, 9.5)
         obj = WorldObject(
-            f"o{placed}", kind, float(x), float(y), float(rng.uniform(-math.pi, math.pi)),
-            COLORS[int(rng.integers(len(COLORS)))], odor="ethanol" if kind == "cup" else None,
+            f"o{placed}",
+            kind,
+            float(x),
+            float(y),
+            float(rng.uniform(-math.pi, math.pi)),
+            COLORS[int(rng.integers(len(COLORS)))],
+            odor="ethanol" if kind == "cup" else None,
         )
         try:
             world.add_object(obj)
@@ -78,6 +83,67 @@ def _median_ms(fn: Callable[[], object], repeats: int) -> float:
     return 1e3 * statistics.median(times)
 
 
+def _camera_row(
+    world: World,
+    n: int,
+    cam: CameraModel,
+    noise: SensorNoise,
+    build_ms: float,
+    repeats: int,
+    seed: int,
+) -> dict[str, object]:
+    pose = world.place_pose("r1_1")
+    det_rng = np.random.default_rng(seed + 1)
+    view = cast(world, pose, cam)
+
+    def cast_only() -> object:
+        return cast(world, pose, cam)
+
+    def extract_only() -> object:
+        return detect(world, view, noise, det_rng, pose)
+
+    def observation() -> object:
+        return detect(world, cast(world, pose, cam), noise, det_rng, pose)
+
+    robot = SimulatedRobot(
+        world, np.random.default_rng(seed + 2), noise, config=RobotConfig(camera=cam)
+    )
+    return {
+        "measure": "camera observation",
+        "objects": n,
+        "resolution": f"{cam.width}x{cam.height}",
+        "detected": len(detect(world, view, SensorNoise.perfect(), det_rng, pose)),
+        "scene_build_ms": round(build_ms, 2),
+        "cast_ms": round(_median_ms(cast_only, repeats), 2),
+        "extract_ms": round(_median_ms(extract_only, repeats), 2),
+        "cast_extract_ms": round(_median_ms(observation, repeats), 2),
+        "look_ms": round(_median_ms(robot.look, repeats), 2),
+    }
+
+
+def _enose_row(
+    world: World, n: int, noise: SensorNoise, repeats: int, seed: int
+) -> dict[str, object]:
+    robot = SimulatedRobot(world, np.random.default_rng(seed + 3), noise)
+    seen = robot.look()
+    target = seen[0].id
+
+    def sniff() -> object:
+        return robot.smell(target)
+
+    return {
+        "measure": "e-nose sample",
+        "objects": n,
+        "resolution": "-",
+        "detected": len(seen),
+        "scene_build_ms": "-",
+        "cast_ms": "-",
+        "extract_ms": "-",
+        "cast_extract_ms": round(_median_ms(sniff, repeats), 3),
+        "look_ms": "-",
+    }
+
+
 def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
     """Measure every row of the table; returns one dict per row."""
     import open3d  # noqa: F401  (import before timing: it costs about 1.4 s)
@@ -90,36 +156,23 @@ def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
         t0 = time.perf_counter()
         world.scene()
         build_ms = 1e3 * (time.perf_counter() - t0)
-        pose = world.place_pose("r1_1")
         for w, h in ((160, 120), (320, 240)):
-            cam = CameraModel(w, h)
-            det_rng = np.random.default_rng(seed + 1)
-            cast_ms = _median_ms(lambda: cast(world, pose, cam), repeats)
-            view = cast(world, pose, cam)
-            extract_ms = _median_ms(lambda: detect(world, view, noise, det_rng, pose), repeats)
-            both_ms = _median_ms(lambda: detect(world, cast(world, pose, cam), noise, det_rng, pose),
-                                 repeats)
-            robot = SimulatedRobot(world, np.random.default_rng(seed + 2), noise,
-                                   config=RobotConfig(camera=cam))
-            look_ms = _median_ms(robot.look, repeats)
-            rows.append({"measure": "camera observation", "objects": n, "resolution": f"{w}x{h}",
-                         "detected": len(detect(world, view, noise, det_rng, pose)),
-                         "scene_build_ms": round(build_ms, 2), "cast_ms": round(cast_ms, 2),
-                         "extract_ms": round(extract_ms, 2), "cast_extract_ms": round(both_ms, 2),
-                         "look_ms": round(look_ms, 2)})
-        robot = SimulatedRobot(world, np.random.default_rng(seed + 3), noise)
-        seen = robot.look()
-        target = seen[0].id if seen else None
-        if target is not None:
-            sniff_ms = _median_ms(lambda: robot.smell(target), repeats)  # noqa: B023
-            rows.append({"measure": "e-nose sample", "objects": n, "resolution": "-",
-                         "detected": len(seen), "scene_build_ms": "-", "cast_ms": "-",
-                         "extract_ms": "-", "cast_extract_ms": round(sniff_ms, 3), "look_ms": "-"})
+            rows.append(_camera_row(world, n, CameraModel(w, h), noise, build_ms, repeats, seed))
+        rows.append(_enose_row(world, n, noise, repeats, seed))
     return rows
 
 
-COLUMNS = ("measure", "objects", "resolution", "detected", "scene_build_ms", "cast_ms",
-           "extract_ms", "cast_extract_ms", "look_ms")
+COLUMNS = (
+    "measure",
+    "objects",
+    "resolution",
+    "detected",
+    "scene_build_ms",
+    "cast_ms",
+    "extract_ms",
+    "cast_extract_ms",
+    "look_ms",
+)
 
 
 def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
@@ -128,7 +181,8 @@ def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
     sep = "|" + "---|" * len(COLUMNS)
     body = ["| " + " | ".join(str(r[c]) for c in COLUMNS) + " |" for r in rows]
     note = (
-        f"\nMedians of {repeats} repeats (ms) after one warm-up; Python {platform.python_version()}, "
+        f"\nMedians of {repeats} repeats (ms) after one warm-up; "
+        f"Python {platform.python_version()}, "
         f"{os.cpu_count()} CPUs, {platform.machine()}. `cast_extract_ms` is one camera "
         "observation (cast + percept extraction) or, for the e-nose, one `smell`. "
         "`look_ms` adds Percept construction.\n"
@@ -151,8 +205,12 @@ def _write_atomic(path: Path, text: str) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark, print the table and write it to ``--out``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
-    parser.add_argument("--out", type=Path, default=Path("results/bench_sensors"),
-                        help="output directory (default: results/bench_sensors/)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/bench_sensors"),
+        help="output directory (default: results/bench_sensors/)",
+    )
     parser.add_argument("--quick", action="store_true", help="few repeats (for tests)")
     parser.add_argument("--repeats", type=int, default=None, help="repeats per measurement")
     args = parser.parse_args(argv)

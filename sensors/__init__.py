@@ -41,7 +41,16 @@ from sensors.errors import (
     UnknownPlaceError,
 )
 from sensors.noise import SensorNoise
-from sensors.objects import KINDS, Mark, ObjectKind, Obstacle, Place, Room, WorldObject, register_kind
+from sensors.objects import (
+    KINDS,
+    Mark,
+    ObjectKind,
+    Obstacle,
+    Place,
+    Room,
+    WorldObject,
+    register_kind,
+)
 from sensors.robot import MoveReport, RobotConfig, SimulatedRobot
 from sensors.scenarios import FAMILIES, Scenario, Target, make_scenario
 from sensors.world import World
@@ -62,6 +71,7 @@ __all__ = [
     "Place",
     "PlaceInsideObjectError",
     "RobotConfig",
+    "Room",
     "Scenario",
     "SensorError",
     "SensorNoise",

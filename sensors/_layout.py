@@ -10,22 +10,25 @@ import numpy as np
 from sensors.objects import WorldObject, get_kind
 from sensors.world import World
 
-__all__ = ["angular_clear", "bearing_point", "facing", "free_spot"]
+__all__ = ["Point", "angular_clear", "bearing_point", "facing", "free_spot", "objects_clear"]
+
+Point = Sequence[float] | np.ndarray
+"""A floor point: a pair of floats or an array."""
 
 
-def bearing_point(origin: Sequence[float], heading: float, rng: float, bearing: float) -> np.ndarray:
+def bearing_point(origin: Point, heading: float, rng: float, bearing: float) -> np.ndarray:
     """The floor point at range ``rng`` and ``bearing`` from a pose."""
     a = heading + bearing
     return np.array([origin[0] + rng * math.cos(a), origin[1] + rng * math.sin(a)])
 
 
-def facing(src: Sequence[float], dst: Sequence[float]) -> float:
+def facing(src: Point, dst: Point) -> float:
     """Heading from ``src`` towards ``dst``."""
     return math.atan2(dst[1] - src[1], dst[0] - src[0])
 
 
 def angular_clear(
-    eye: Sequence[float], a: tuple[np.ndarray, float], b: tuple[np.ndarray, float], margin: float
+    eye: Point, a: tuple[np.ndarray, float], b: tuple[np.ndarray, float], margin: float
 ) -> bool:
     """True when two footprints (centre, radius) seen from ``eye`` do not overlap in angle."""
     (pa, ra), (pb, rb) = a, b
@@ -63,7 +66,9 @@ def free_spot(
         )
         if world.clearance(p) < clearance + k.footprint_radius:
             continue
-        if any(np.linalg.norm(p - q) < clearance + k.footprint_radius for q in [*places, *clear_of]):
+        if any(
+            np.linalg.norm(p - q) < clearance + k.footprint_radius for q in [*places, *clear_of]
+        ):
             continue
         ok = True
         for eye, targets in keep_view:
@@ -77,7 +82,7 @@ def free_spot(
     return None
 
 
-def objects_clear(objs: Sequence[WorldObject], eye: Sequence[float], margin: float) -> bool:
+def objects_clear(objs: Sequence[WorldObject], eye: Point, margin: float) -> bool:
     """True when no two objects overlap in angle as seen from ``eye``."""
     for i, a in enumerate(objs):
         for b in objs[i + 1 :]:

@@ -36,7 +36,15 @@ if TYPE_CHECKING:
 DEFAULT_SHAPES = ("ball", "box", "cup", "garbage-can", "gas-bottle")
 """The shapes a confused classifier may report (plus the kinds present in the world)."""
 
-__all__ = ["COLOR_NEIGHBOURS", "DEFAULT_SHAPES", "CameraModel", "Detection", "View", "cast", "detect"]
+__all__ = [
+    "COLOR_NEIGHBOURS",
+    "DEFAULT_SHAPES",
+    "CameraModel",
+    "Detection",
+    "View",
+    "cast",
+    "detect",
+]
 
 Pose = tuple[float, float, float]
 
@@ -106,7 +114,11 @@ class CameraModel:
         """
         x, y, th = pose
         fwd = np.array(
-            [math.cos(th) * math.cos(self.tilt), math.sin(th) * math.cos(self.tilt), -math.sin(self.tilt)]
+            [
+                math.cos(th) * math.cos(self.tilt),
+                math.sin(th) * math.cos(self.tilt),
+                -math.sin(self.tilt),
+            ]
         )
         right = np.array([math.sin(th), -math.cos(th), 0.0])
         down = np.cross(fwd, right)
@@ -264,7 +276,9 @@ def mark_geometrically_visible(world: World, view: View, index: int, noise: Sens
     _, eye = view.camera.extrinsic(view.pose)
     v = eye - c
     facing = float(np.dot(v / np.linalg.norm(v), [math.cos(d), math.sin(d), 0.0]))
-    return facing >= noise.mark_min_facing and int(view.mark_pixels()[index]) >= noise.mark_min_pixels
+    return (
+        facing >= noise.mark_min_facing and int(view.mark_pixels()[index]) >= noise.mark_min_pixels
+    )
 
 
 def detect(
@@ -289,7 +303,9 @@ def detect(
     idx = view.objects[ok]
     pts = view.points[ok]
     n = len(view.names)
-    cen = np.stack([np.bincount(idx, weights=pts[:, k], minlength=n) for k in range(3)], axis=1)
+    cen = np.stack(
+        [np.bincount(idx, weights=pts[:, k], minlength=n) for k in range(3)], axis=1
+    ).astype(np.float64)
     cen /= np.maximum(pix, 1)[:, None]
     _, eye = cam.extrinsic(pose)
     f2 = cam.focal**2

@@ -66,7 +66,9 @@ def _rot_z(mesh: Any, yaw: float) -> Any:
     return mesh.rotate(rot, center=np.zeros(3))
 
 
-def _box(o3d: Any, lx: float, ly: float, lz: float, x: float, y: float, z0: float, yaw: float) -> Any:
+def _box(
+    o3d: Any, lx: float, ly: float, lz: float, x: float, y: float, z0: float, yaw: float
+) -> Any:
     m = o3d.geometry.TriangleMesh.create_box(lx, ly, lz)
     m.translate(np.array([-lx / 2, -ly / 2, 0.0]))
     _rot_z(m, yaw)
@@ -164,7 +166,7 @@ def cast(geometry: SceneGeometry, rays: np.ndarray) -> tuple[np.ndarray, np.ndar
     import open3d as o3d
 
     shape = rays.shape[:-1]
-    t_rays = o3d.core.Tensor(np.ascontiguousarray(rays.reshape(-1, 6), dtype=np.float32))
+    t_rays = o3d.core.Tensor.from_numpy(np.ascontiguousarray(rays.reshape(-1, 6), dtype=np.float32))
     ans = geometry.scene.cast_rays(t_rays)
     ids = ans["geometry_ids"].numpy().astype(np.int64)
     ids[ids == o3d.t.geometry.RaycastingScene.INVALID_ID] = -1

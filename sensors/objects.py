@@ -18,6 +18,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -249,6 +250,20 @@ class WorldObject:
     mark: Mark | None = None
     odor: str | None = None
 
+    if TYPE_CHECKING:  # the generated __init__ also takes a registered kind's name
+
+        def __init__(
+            self,
+            name: str,
+            kind: ObjectKind | str,
+            x: float,
+            y: float,
+            yaw: float = 0.0,
+            color: str = "gray",
+            mark: Mark | None = None,
+            odor: str | None = None,
+        ) -> None: ...
+
     def __post_init__(self) -> None:
         _atom(self.name, "object name")
         object.__setattr__(self, "kind", get_kind(self.kind))
@@ -291,7 +306,10 @@ class WorldObject:
             lx, ly = k.size[0] / 2, k.size[1] / 2
             local = direction - self.yaw
             c, s = math.cos(local), math.sin(local)
-            t = min(lx / abs(c) if abs(c) > 1e-9 else math.inf, ly / abs(s) if abs(s) > 1e-9 else math.inf)
+            t = min(
+                lx / abs(c) if abs(c) > 1e-9 else math.inf,
+                ly / abs(s) if abs(s) > 1e-9 else math.inf,
+            )
             r = t
         elif k.primitive == "sphere":
             dz = zz - k.radius
@@ -308,7 +326,13 @@ class WorldObject:
     def moved(self, x: float, y: float, yaw: float | None = None) -> WorldObject:
         """A copy at another pose (the mark turns with the object)."""
         return WorldObject(
-            self.name, self.kind, x, y, self.yaw if yaw is None else yaw, self.color, self.mark,
+            self.name,
+            self.kind,
+            x,
+            y,
+            self.yaw if yaw is None else yaw,
+            self.color,
+            self.mark,
             self.odor,
         )
 
@@ -384,7 +408,12 @@ class Room:
 
     def __post_init__(self) -> None:
         _atom(self.name, "room name")
-        for v, w in ((self.xmin, "xmin"), (self.ymin, "ymin"), (self.xmax, "xmax"), (self.ymax, "ymax")):
+        for v, w in (
+            (self.xmin, "xmin"),
+            (self.ymin, "ymin"),
+            (self.xmax, "xmax"),
+            (self.ymax, "ymax"),
+        ):
             _finite(v, f"room {self.name!r} {w}")
         if not (self.xmax > self.xmin and self.ymax > self.ymin):
             raise InvalidWorldError(f"room {self.name!r}: need xmax > xmin and ymax > ymin")

@@ -85,60 +85,131 @@ def plot_map(
 
     ax = _axes(ax, (7.0, 6.0))
     for r in world.rooms:
-        ax.add_patch(Rectangle((r.xmin, r.ymin), r.xmax - r.xmin, r.ymax - r.ymin, fill=True,
-                               facecolor=(0.96, 0.95, 0.92), edgecolor="black", lw=2, zorder=0))
-        ax.text(r.xmin + 0.08, r.ymax - 0.08, r.name, ha="left", va="top", fontsize=8,
-                color="0.4")
+        ax.add_patch(
+            Rectangle(
+                (r.xmin, r.ymin),
+                r.xmax - r.xmin,
+                r.ymax - r.ymin,
+                fill=True,
+                facecolor=(0.96, 0.95, 0.92),
+                edgecolor="black",
+                lw=2,
+                zorder=0,
+            )
+        )
+        ax.text(r.xmin + 0.08, r.ymax - 0.08, r.name, ha="left", va="top", fontsize=8, color="0.4")
     for ob in world.obstacles:
-        ax.add_patch(_rect_patch(ob.x, ob.y, ob.size[0], ob.size[1], ob.yaw, _rgb(ob.color),
-                                 Polygon, zorder=1))
+        ax.add_patch(
+            _rect_patch(
+                ob.x, ob.y, ob.size[0], ob.size[1], ob.yaw, _rgb(ob.color), Polygon, zorder=1
+            )
+        )
     seen = {} if robot is None else {v: k for k, v in robot.percept_ids.items()}
     for o in world.objects:
         k = o.kind
         face = _rgb(o.color)
         if k.primitive == "box":
-            ax.add_patch(_rect_patch(o.x, o.y, k.size[0], k.size[1], o.yaw, face, Polygon, zorder=3))
+            ax.add_patch(
+                _rect_patch(o.x, o.y, k.size[0], k.size[1], o.yaw, face, Polygon, zorder=3)
+            )
         else:
-            ax.add_patch(Circle((o.x, o.y), k.radius, facecolor=face, edgecolor="black", lw=0.8,
-                                zorder=3))
+            ax.add_patch(
+                Circle((o.x, o.y), k.radius, facecolor=face, edgecolor="black", lw=0.8, zorder=3)
+            )
         d = o.mark_direction()
         if d is not None and o.mark is not None:
             w, _ = o.mark_size()
             c = o.surface_point(d)[:2] + 0.01 * np.array([math.cos(d), math.sin(d)])
             t = np.array([-math.sin(d), math.cos(d)]) * w / 2
             for lw, col in ((6.0, "black"), (3.5, _rgb(o.mark.color))):
-                ax.plot([c[0] - t[0], c[0] + t[0]], [c[1] - t[1], c[1] + t[1]], color=col, lw=lw,
-                        solid_capstyle="butt", zorder=4)
+                ax.plot(
+                    [c[0] - t[0], c[0] + t[0]],
+                    [c[1] - t[1], c[1] + t[1]],
+                    color=col,
+                    lw=lw,
+                    solid_capstyle="butt",
+                    zorder=4,
+                )
         label = o.name + (f" [{seen[o.name]}]" if o.name in seen else "")
         if o.odor:
             label += f"\n({o.odor})"
-        ax.text(o.x, o.y - k.footprint_radius - 0.06, label, ha="center", va="top", fontsize=6.5,
-                zorder=6)
+        ax.text(
+            o.x,
+            o.y - k.footprint_radius - 0.06,
+            label,
+            ha="center",
+            va="top",
+            fontsize=6.5,
+            zorder=6,
+        )
     for name in world.places:
         x, y, th = world.place_pose(name)
         ax.plot(x, y, marker="s", ms=5, color="tab:blue", zorder=5)
-        ax.annotate("", xy=(x + 0.25 * math.cos(th), y + 0.25 * math.sin(th)), xytext=(x, y),
-                    arrowprops={"arrowstyle": "->", "color": "tab:blue", "lw": 1}, zorder=5)
+        ax.annotate(
+            "",
+            xy=(x + 0.25 * math.cos(th), y + 0.25 * math.sin(th)),
+            xytext=(x, y),
+            arrowprops={"arrowstyle": "->", "color": "tab:blue", "lw": 1},
+            zorder=5,
+        )
         ax.text(x + 0.06, y + 0.06, name, color="tab:blue", fontsize=7, zorder=6)
     if robot is not None:
         cam = camera or robot.config.camera
         pts = np.array([p[:2] for p in robot.path])
         if len(pts) > 1:
-            ax.plot(pts[:, 0], pts[:, 1], "--", color="tab:purple", lw=1.2, zorder=2,
-                    label="path (true)")
+            ax.plot(
+                pts[:, 0],
+                pts[:, 1],
+                "--",
+                color="tab:purple",
+                lw=1.2,
+                zorder=2,
+                label="path (true)",
+            )
         x, y, th = robot.true_pose()
         if fov:
             half = math.degrees(math.radians(cam.hfov_deg) / 2)
-            ax.add_patch(Wedge((x, y), fov_range, math.degrees(th) - half, math.degrees(th) + half,
-                               facecolor=(1.0, 0.85, 0.2, 0.18), edgecolor=(0.8, 0.6, 0.0, 0.6),
-                               zorder=1))
-        ax.add_patch(Circle((x, y), world.robot_radius, facecolor="tab:purple", alpha=0.55,
-                            zorder=5, label="robot (true)"))
-        bx, by, bth = robot.believed_pose()
-        ax.add_patch(Circle((bx, by), world.robot_radius, fill=False, edgecolor="tab:purple",
-                            ls=":", lw=1.2, zorder=5, label="robot (believed)"))
-        ax.plot([x, x + 0.3 * math.cos(th)], [y, y + 0.3 * math.sin(th)], color="black", lw=1.5,
-                zorder=6)
+            ax.add_patch(
+                Wedge(
+                    (x, y),
+                    fov_range,
+                    math.degrees(th) - half,
+                    math.degrees(th) + half,
+                    facecolor=(1.0, 0.85, 0.2, 0.18),
+                    edgecolor=(0.8, 0.6, 0.0, 0.6),
+                    zorder=1,
+                )
+            )
+        ax.add_patch(
+            Circle(
+                (x, y),
+                world.robot_radius,
+                facecolor="tab:purple",
+                alpha=0.55,
+                zorder=5,
+                label="robot (true)",
+            )
+        )
+        bx, by, _ = robot.believed_pose()
+        ax.add_patch(
+            Circle(
+                (bx, by),
+                world.robot_radius,
+                fill=False,
+                edgecolor="tab:purple",
+                ls=":",
+                lw=1.2,
+                zorder=5,
+                label="robot (believed)",
+            )
+        )
+        ax.plot(
+            [x, x + 0.3 * math.cos(th)],
+            [y, y + 0.3 * math.sin(th)],
+            color="black",
+            lw=1.5,
+            zorder=6,
+        )
         ax.legend(loc="lower right", fontsize=7, framealpha=0.8)
     xs = [r.xmin for r in world.rooms] + [r.xmax for r in world.rooms]
     ys = [r.ymin for r in world.rooms] + [r.ymax for r in world.rooms]
@@ -152,8 +223,9 @@ def plot_map(
     return ax
 
 
-def _rect_patch(x: float, y: float, lx: float, ly: float, yaw: float, face: Any, polygon: Any,
-                zorder: int) -> Any:
+def _rect_patch(
+    x: float, y: float, lx: float, ly: float, yaw: float, face: Any, polygon: Any, zorder: int
+) -> Any:
     c, s = math.cos(yaw), math.sin(yaw)
     corners = np.array([[-lx / 2, -ly / 2], [lx / 2, -ly / 2], [lx / 2, ly / 2], [-lx / 2, ly / 2]])
     rot = corners @ np.array([[c, s], [-s, c]]) + np.array([x, y])
@@ -235,11 +307,19 @@ def plot_view(
         ax.add_patch(Rectangle((u0, v0), u1 - u0, v1 - v0, fill=False, edgecolor="black", lw=1.0))
         pid = robot.percept_id(d.name) if robot is not None else None
         label = f"{pid + ': ' if pid else ''}{d.color} {d.shape}{' +mark' if d.mark_seen else ''}"
-        ax.text(u0, v0 - 1, label, fontsize=6.5, va="bottom", ha="left",
-                bbox={"facecolor": "white", "alpha": 0.75, "pad": 1, "lw": 0})
+        ax.text(
+            u0,
+            v0 - 1,
+            label,
+            fontsize=6.5,
+            va="bottom",
+            ha="left",
+            bbox={"facecolor": "white", "alpha": 0.75, "pad": 1, "lw": 0},
+        )
     x, y, th = view.pose
-    ax.set_title(title or f"camera view from ({x:.2f}, {y:.2f}, {math.degrees(th):.0f}°)",
-                 fontsize=9)
+    ax.set_title(
+        title or f"camera view from ({x:.2f}, {y:.2f}, {math.degrees(th):.0f}°)", fontsize=9
+    )
     ax.set_xticks([])
     ax.set_yticks([])
     return ax

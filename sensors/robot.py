@@ -22,6 +22,7 @@ maps an id back to the ground-truth object, for scoring only.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -217,13 +218,12 @@ class SimulatedRobot:
             dt = self._turn_to(gth)
             return MoveReport(place, place, 0.0, True, "already there", dt)
         bel = self.believed_pose()
-        # the robot plans in its believed frame; it drives the same displacement in truth
         path = self.world.path(self._true[:2], goal.xy)
         if path is None:
             path = self.world.path(self._true[:2], goal.xy, radius=0.0)
         if path is None:
             return MoveReport(place, self._at, 0.0, False, "no path", 0.0)
-        seg = [float(np.linalg.norm(b - a)) for a, b in zip(path[:-1], path[1:], strict=True)]
+        seg = [float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(path)]
         length = float(sum(seg))
         t0 = self._clock
         first = path[1] if len(path) > 1 else path[0]
@@ -247,8 +247,13 @@ class SimulatedRobot:
         # arrival: believed pose = the place's pose; truth = place minus the new error
         self._relocalize()
         tx, ty = gx - float(self._err[0]), gy - float(self._err[1])
-        if self.world.clearance(np.array([tx, ty])) < 0.5 * self.world.robot_radius:
-            self._err[:2] = 0.0  # never end up inside an object
+        for _ in range(8):  # never end up inside an object or outside the rooms
+            if self.world.clearances(np.array([[tx, ty]]))[0] >= 0.5 * self.world.robot_radius:
+                break
+            self._err[:2] *= 0.5
+            tx, ty = gx - float(self._err[0]), gy - float(self._err[1])
+        else:
+            self._err[:2] = 0.0
             tx, ty = gx, gy
         self._true = (tx, ty, self._true[2])
         self._turn_to(gth)
@@ -301,9 +306,9 @@ class SimulatedRobot:
         for d in dets:
             pid = self._percept_id(d.name)
             self._last[pid] = d.position
-            props: dict[str, str] = {"shape": d.shape, "color": d.color}
+            props: dict[str, dict[str, float]] = {"shape": {d.shape: 1.0}, "color": {d.color: 1.0}}
             if d.mark_seen:
-                props["mark"] = "t"
+                props["mark"] = {"t": 1.0}
             out.append(
                 Percept(
                     pid,
@@ -339,7 +344,13 @@ class SimulatedRobot:
         self._clock += enose.sample_time
         if not s.in_range or s.reported is None:
             return Percept(
-                target, "olfaction", {}, unobserved=frozenset({"odor"}), viewpoint=self._at,
+                target,
+                "olfaction",
+                {},
+                unobserved=frozenset({"odor"}),
+                viewpoint=self._at,
                 time=self._clock,
             )
-        return Percept(target, "olfaction", {"odor": s.reported}, viewpoint=self._at, time=self._clock)
+        return Percept(
+            target, "olfaction", {"odor": {s.reported: 1.0}}, viewpoint=self._at, time=self._clock
+        )

@@ -312,8 +312,13 @@ class World:
         if c is None or d is None:
             return False
         return self.side_visible_from(
-            o.xy, d, place, radius=float(np.linalg.norm(c[:2] - o.xy)), height=float(c[2]),
-            camera=camera, min_facing=min_facing,
+            o.xy,
+            d,
+            place,
+            radius=float(np.linalg.norm(c[:2] - o.xy)),
+            height=float(c[2]),
+            camera=camera,
+            min_facing=min_facing,
         )
 
     def visible_from(
@@ -360,8 +365,8 @@ class World:
         return float(np.linalg.norm(o.xy - p.xy)) - o.kind.footprint_radius <= enose_range
 
     # ---------------------------------------------------------------- paths
-    def _clearance_many(self, pts: np.ndarray) -> np.ndarray:
-        """Clearance of many floor points (``-inf`` outside every room)."""
+    def clearances(self, pts: np.ndarray) -> np.ndarray:
+        """Clearance of many floor points, shape (n, 2) (``-inf`` outside every room)."""
         best = np.full(len(pts), np.inf)
         if self._objects:
             centres = np.array([o.xy for o in self._objects.values()])
@@ -378,8 +383,10 @@ class World:
         inside = np.zeros(len(pts), dtype=bool)
         for r in self.rooms:
             inside |= (
-                (pts[:, 0] >= r.xmin) & (pts[:, 0] <= r.xmax)
-                & (pts[:, 1] >= r.ymin) & (pts[:, 1] <= r.ymax)
+                (pts[:, 0] >= r.xmin)
+                & (pts[:, 0] <= r.xmax)
+                & (pts[:, 1] >= r.ymin)
+                & (pts[:, 1] <= r.ymax)
             )
         return np.where(inside, best, -np.inf)
 
@@ -389,10 +396,13 @@ class World:
         if ts.size == 0:
             return True
         q = a[None] + ts[:, None] * (b - a)[None]
-        return bool(np.all(self._clearance_many(q) >= radius))
+        return bool(np.all(self.clearances(q) >= radius))
 
     def path(
-        self, start: Sequence[float], goal: Sequence[float], radius: float | None = None,
+        self,
+        start: Sequence[float] | np.ndarray,
+        goal: Sequence[float] | np.ndarray,
+        radius: float | None = None,
         resolution: float = 0.1,
     ) -> list[np.ndarray] | None:
         """A collision-free path between two floor points, as waypoints (``None``: none).
@@ -410,9 +420,10 @@ class World:
         x0, y0 = min(xs), min(ys)
         nx = int((max(xs) - x0) / resolution) + 1
         ny = int((max(ys) - y0) / resolution) + 1
-        gx, gy = np.meshgrid(x0 + np.arange(nx) * resolution, y0 + np.arange(ny) * resolution,
-                             indexing="ij")
-        free = (self._clearance_many(np.stack([gx.ravel(), gy.ravel()], 1)) >= rr).reshape(nx, ny)
+        gx, gy = np.meshgrid(
+            x0 + np.arange(nx) * resolution, y0 + np.arange(ny) * resolution, indexing="ij"
+        )
+        free = (self.clearances(np.stack([gx.ravel(), gy.ravel()], 1)) >= rr).reshape(nx, ny)
         si = (round((a[0] - x0) / resolution), round((a[1] - y0) / resolution))
         gi = (round((b[0] - x0) / resolution), round((b[1] - y0) / resolution))
         for c in (si, gi):

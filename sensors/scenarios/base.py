@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -27,8 +26,17 @@ from sensors.objects import Place, Room, WorldObject
 from sensors.robot import RobotConfig, SimulatedRobot
 from sensors.world import World
 
-__all__ = ["START", "SUBSTANCES", "Scenario", "Target", "make_robot", "retry", "ring_places", "room",
-           "count"]
+__all__ = [
+    "START",
+    "SUBSTANCES",
+    "Scenario",
+    "Target",
+    "count",
+    "make_robot",
+    "retry",
+    "ring_places",
+    "room",
+]
 
 SUBSTANCES = ("ethanol", "water", "vinegar", "ammonia", "coffee")
 
@@ -106,7 +114,11 @@ class Scenario:
 
     def is_correct(self, percept_id: str | None, symbol: str | None = None) -> bool:
         """Whether anchoring ``symbol`` (default: the first) to ``percept_id`` is right."""
-        t = self.targets[0] if symbol is None else next(x for x in self.targets if x.symbol == symbol)
+        t = (
+            self.targets[0]
+            if symbol is None
+            else next(x for x in self.targets if x.symbol == symbol)
+        )
         if percept_id is None or percept_id == "f":
             return t.answer is None
         return self.robot.truth(percept_id).name == t.answer
@@ -119,18 +131,22 @@ class Scenario:
 
 
 def room() -> Room:
+    """The 6 x 5 m room ``r1`` of setups (a)-(c)."""
     return Room("r1", 0.0, 0.0, 6.0, 5.0)
 
 
 START = Place("r1_1", 0.6, 2.5, 0.0)
 
 
-def make_robot(world: World, rng: np.random.Generator, noise: SensorNoise | None,
-           config: RobotConfig | None) -> SimulatedRobot:
+def make_robot(
+    world: World, rng: np.random.Generator, noise: SensorNoise | None, config: RobotConfig | None
+) -> SimulatedRobot:
+    """The scenario's robot at ``r1_1``, with a child generator spawned from ``rng``."""
     return SimulatedRobot(world, rng.spawn(1)[0], noise, start="r1_1", config=config)
 
 
 def count(n: int | None, lo: int, hi: int, rng: np.random.Generator, what: str) -> int:
+    """``n`` checked to lie in ``[lo, hi]``, or drawn uniformly from it when ``None``."""
     if n is None:
         return int(rng.integers(lo, hi + 1))
     if not isinstance(n, int | np.integer) or not lo <= int(n) <= hi:
@@ -139,6 +155,7 @@ def count(n: int | None, lo: int, hi: int, rng: np.random.Generator, what: str) 
 
 
 def retry(build: Callable[[], Scenario | None], what: str) -> Scenario:
+    """Call ``build`` until it returns a layout (it returns ``None`` to reject one)."""
     for _ in range(200):
         s = build()
         if s is not None:
@@ -146,8 +163,15 @@ def retry(build: Callable[[], Scenario | None], what: str) -> Scenario:
     raise InvalidWorldError(f"could not lay out setup {what} after 200 tries")
 
 
-def ring_places(world: World, centre: np.ndarray, radius: float, first: int, k: int,
-                 base: float, rng: np.random.Generator) -> bool:
+def ring_places(
+    world: World,
+    centre: np.ndarray,
+    radius: float,
+    first: int,
+    k: int,
+    base: float,
+    rng: np.random.Generator,
+) -> bool:
     """Add ``k`` places on a ring around ``centre`` facing it; False if they do not fit."""
     angles = base + 2 * math.pi * np.arange(k) / k + rng.uniform(-0.2, 0.2)
     for j, a in enumerate(angles):
@@ -156,12 +180,12 @@ def ring_places(world: World, centre: np.ndarray, radius: float, first: int, k: 
             if not world.rooms[0].contains(p, margin=0.35) or world.clearance(p) < 0.45:
                 continue
             try:
-                world.add_place(Place(f"r1_{first + j}", float(p[0]), float(p[1]), facing(p, centre)))
+                world.add_place(
+                    Place(f"r1_{first + j}", float(p[0]), float(p[1]), facing(p, centre))
+                )
             except InvalidWorldError:
                 continue
             break
         else:
             return False
     return True
-
-

@@ -18,15 +18,27 @@ from sensors.errors import InvalidWorldError
 from sensors.noise import SensorNoise
 from sensors.objects import Mark, WorldObject
 from sensors.robot import RobotConfig
-from sensors.scenarios.base import START, Scenario, Target, count, make_robot, retry, ring_places, room
+from sensors.scenarios.base import (
+    START,
+    Scenario,
+    Target,
+    count,
+    make_robot,
+    retry,
+    ring_places,
+    room,
+)
 from sensors.world import World
 
 __all__ = ["gas_bottles"]
 
 
 def gas_bottles(
-    n: int | None, rng: np.random.Generator, noise: SensorNoise | None = None,
-    config: RobotConfig | None = None, color: str = "red",
+    n: int | None,
+    rng: np.random.Generator,
+    noise: SensorNoise | None = None,
+    config: RobotConfig | None = None,
+    color: str = "red",
 ) -> Scenario:
     """Setup (b): ``n`` (2-4) identical gas bottles, ``gb-b`` with a white mark facing ``r1_1``.
 
@@ -45,9 +57,14 @@ def gas_bottles(
         for i in range(k):
             p = bearing_point(eye, 0.0, float(rng.uniform(2.2, 3.0)), float(bearings[i]))
             yaw = float(rng.uniform(-math.pi, math.pi))
-            mark = Mark(facing(p, eye) - yaw + float(rng.uniform(-0.3, 0.3))) if i == marked else None
-            objs.append(WorldObject(f"bottle_{i + 1}", "gas-bottle", float(p[0]), float(p[1]), yaw,
-                                    color, mark=mark))
+            mark = (
+                Mark(facing(p, eye) - yaw + float(rng.uniform(-0.3, 0.3))) if i == marked else None
+            )
+            objs.append(
+                WorldObject(
+                    f"bottle_{i + 1}", "gas-bottle", float(p[0]), float(p[1]), yaw, color, mark=mark
+                )
+            )
         if not objects_clear(objs, eye, 0.04) or any(
             np.linalg.norm(a.xy - b.xy) < 0.45 for i, a in enumerate(objs) for b in objs[i + 1 :]
         ):
@@ -59,11 +76,19 @@ def gas_bottles(
             return None
         views = [(eye, [(o.xy, o.kind.footprint_radius) for o in objs])]
         for j in range(int(rng.integers(1, 3))):
-            p = free_spot(world, "box", rng, clearance=0.3, keep_view=views)
-            if p is None:
+            spot = free_spot(world, "box", rng, clearance=0.3, keep_view=views)
+            if spot is None:
                 return None
-            world.add_object(WorldObject(f"box_{j + 1}", "box", float(p[0]), float(p[1]),
-                                         float(rng.uniform(-math.pi, math.pi)), "brown"))
+            world.add_object(
+                WorldObject(
+                    f"box_{j + 1}",
+                    "box",
+                    float(spot[0]),
+                    float(spot[1]),
+                    float(rng.uniform(-math.pi, math.pi)),
+                    "brown",
+                )
+            )
         names = [o.name for o in objs]
         gbb = names[marked]
 
@@ -77,7 +102,8 @@ def gas_bottles(
                     p = spots[int(perm[i])] + r.normal(0.0, 0.15, 2)
                     if nm == gbb:
                         away = facing(p, eye) + r.uniform(0.65, 1.35) * math.pi
-                        yaw = away - (old[nm].mark.angle if old[nm].mark else 0.0)
+                        mk = old[nm].mark
+                        yaw = away - (mk.angle if mk is not None else 0.0)
                     else:
                         yaw = float(r.uniform(-math.pi, math.pi))
                     new.append(old[nm].moved(float(p[0]), float(p[1]), float(yaw)))
@@ -103,7 +129,13 @@ def gas_bottles(
             raise InvalidWorldError("could not rearrange the gas bottles")
 
         desc = f"(and (shape gb-b = gas-bottle) (color gb-b = {color}) (mark gb-b = t))"
-        return Scenario("b", world, make_robot(world, rng, noise, config), (Target("gb-b", desc, gbb),),
-                        info={"bottles": k, "marked": gbb}, _rearrange=rearrange)
+        return Scenario(
+            "b",
+            world,
+            make_robot(world, rng, noise, config),
+            (Target("gb-b", desc, gbb),),
+            info={"bottles": k, "marked": gbb},
+            _rearrange=rearrange,
+        )
 
     return retry(build, "(b)")

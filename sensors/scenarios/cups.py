@@ -18,15 +18,28 @@ from sensors.errors import InvalidWorldError
 from sensors.noise import SensorNoise
 from sensors.objects import Place, WorldObject
 from sensors.robot import RobotConfig
-from sensors.scenarios.base import START, SUBSTANCES, Scenario, Target, count, make_robot, retry, room
+from sensors.scenarios.base import (
+    START,
+    SUBSTANCES,
+    Scenario,
+    Target,
+    count,
+    make_robot,
+    retry,
+    room,
+)
 from sensors.world import World
 
 __all__ = ["cups"]
 
 
 def cups(
-    n: int | None, rng: np.random.Generator, noise: SensorNoise | None = None,
-    config: RobotConfig | None = None, target_odor: str = "ethanol", distractors: int | None = None,
+    n: int | None,
+    rng: np.random.Generator,
+    noise: SensorNoise | None = None,
+    config: RobotConfig | None = None,
+    target_odor: str = "ethanol",
+    distractors: int | None = None,
 ) -> Scenario:
     """Setup (a): ``n`` (2-5) green cups with different substances; find the ethanol one.
 
@@ -46,9 +59,18 @@ def cups(
         objs: list[WorldObject] = []
         for i in range(k):
             for _ in range(100):
-                p = bearing_point(eye, 0.0, float(rng.uniform(1.3, 3.6)), float(rng.uniform(-0.45, 0.45)))
-                o = WorldObject(f"cup_{i + 1}", "cup", float(p[0]), float(p[1]),
-                                float(rng.uniform(-math.pi, math.pi)), "green", odor=odors[i])
+                p = bearing_point(
+                    eye, 0.0, float(rng.uniform(1.3, 3.6)), float(rng.uniform(-0.45, 0.45))
+                )
+                o = WorldObject(
+                    f"cup_{i + 1}",
+                    "cup",
+                    float(p[0]),
+                    float(p[1]),
+                    float(rng.uniform(-math.pi, math.pi)),
+                    "green",
+                    odor=odors[i],
+                )
                 if objects_clear([*objs, o], eye, 0.04) and all(
                     np.linalg.norm(o.xy - b.xy) >= 0.7 for b in objs
                 ):
@@ -66,20 +88,36 @@ def cups(
                 return None
         views = [(eye, [(o.xy, o.kind.footprint_radius) for o in objs])]
         m = int(rng.integers(1, 4)) if distractors is None else int(distractors)
-        kinds = [("cup", "red", "coffee"), ("box", "brown", None), ("ball", "blue", None),
-                 ("cup", "white", "water")]
+        kinds = [
+            ("cup", "red", "coffee"),
+            ("box", "brown", None),
+            ("ball", "blue", None),
+            ("cup", "white", "water"),
+        ]
         for j in range(m):
             kind, color, odor = kinds[int(rng.integers(len(kinds)))]
-            p = free_spot(world, kind, rng, clearance=0.3, keep_view=views)
-            if p is None:
+            spot = free_spot(world, kind, rng, clearance=0.3, keep_view=views)
+            if spot is None:
                 return None
-            world.add_object(WorldObject(f"{kind}_x{j + 1}", kind, float(p[0]), float(p[1]),
-                                         float(rng.uniform(-math.pi, math.pi)), color, odor=odor))
+            world.add_object(
+                WorldObject(
+                    f"other_{kind}_{j + 1}",
+                    kind,
+                    float(spot[0]),
+                    float(spot[1]),
+                    float(rng.uniform(-math.pi, math.pi)),
+                    color,
+                    odor=odor,
+                )
+            )
         answer = next(o.name for o in objs if o.odor == target_odor)
         desc = f"(and (shape c1 = cup) (color c1 = green) (odor c1 = {target_odor}))"
-        return Scenario("a", world, make_robot(world, rng, noise, config), (Target("c1", desc, answer),),
-                        info={"cups": k, "odors": dict(zip([o.name for o in objs], odors, strict=True))})
+        return Scenario(
+            "a",
+            world,
+            make_robot(world, rng, noise, config),
+            (Target("c1", desc, answer),),
+            info={"cups": k, "odors": dict(zip([o.name for o in objs], odors, strict=True))},
+        )
 
     return retry(build, "(a)")
-
-

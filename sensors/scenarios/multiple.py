@@ -44,8 +44,11 @@ GROUPS = (((3.0, 4.9), -math.pi / 2), ((7.0, 3.6), math.pi), ((5.0, 1.1), math.p
 
 
 def multiple(
-    rng: np.random.Generator, noise: SensorNoise | None = None, config: RobotConfig | None = None,
-    mark_hidden: bool | None = None, ball_hidden: bool | None = None,
+    rng: np.random.Generator,
+    noise: SensorNoise | None = None,
+    config: RobotConfig | None = None,
+    mark_hidden: bool | None = None,
+    ball_hidden: bool | None = None,
 ) -> Scenario:
     """Setup (d): three garbage cans to inspect (g1, g2, g3), then return home (``r1_1``)."""
 
@@ -70,11 +73,14 @@ def multiple(
             mark = None
             if i == marked:
                 to = facing(p, insp[0])
-                d = to + (float(rng.uniform(0.6, 1.4)) * math.pi if mh else float(rng.uniform(-0.3, 0.3)))
+                d = to + (
+                    float(rng.uniform(0.6, 1.4)) * math.pi if mh else float(rng.uniform(-0.3, 0.3))
+                )
                 mark = Mark(d - yaw)
             name = f"green_can_{i + 1}"
-            world.add_object(WorldObject(name, "garbage-can", float(p[0]), float(p[1]), yaw, "green",
-                                         mark=mark))
+            world.add_object(
+                WorldObject(name, "garbage-can", float(p[0]), float(p[1]), yaw, "green", mark=mark)
+            )
             g1_names.append(name)
         # group 2: two blue cans, a red ball near one (hidden behind it, or beside it)
         near = int(rng.integers(2))
@@ -82,8 +88,16 @@ def multiple(
         for i, s in enumerate((-1.0, 1.0)):
             p = centres[1] + s * 0.65 * perp[1]
             name = f"blue_can_{i + 1}"
-            world.add_object(WorldObject(name, "garbage-can", float(p[0]), float(p[1]),
-                                         float(rng.uniform(-math.pi, math.pi)), "blue"))
+            world.add_object(
+                WorldObject(
+                    name,
+                    "garbage-can",
+                    float(p[0]),
+                    float(p[1]),
+                    float(rng.uniform(-math.pi, math.pi)),
+                    "blue",
+                )
+            )
             cans2.append((name, p, s))
         cname, cp, cs = cans2[near]
         u = (cp - insp[1]) / np.linalg.norm(cp - insp[1])
@@ -91,8 +105,16 @@ def multiple(
         world.add_object(WorldObject("ball_1", "ball", float(bp[0]), float(bp[1]), 0.0, "red"))
         # group 3: a single yellow can
         p3 = centres[2]
-        world.add_object(WorldObject("yellow_can", "garbage-can", float(p3[0]), float(p3[1]),
-                                     float(rng.uniform(-math.pi, math.pi)), "yellow"))
+        world.add_object(
+            WorldObject(
+                "yellow_can",
+                "garbage-can",
+                float(p3[0]),
+                float(p3[1]),
+                float(rng.uniform(-math.pi, math.pi)),
+                "yellow",
+            )
+        )
         # recovery views: two around each group
         idx = 5
         for k, (_, a) in enumerate(GROUPS):
@@ -104,8 +126,9 @@ def multiple(
                     if not world.rooms[0].contains(q, margin=0.35):
                         continue
                     try:
-                        world.add_place(Place(f"r1_{idx}", float(q[0]), float(q[1]),
-                                              facing(q, centres[k])))
+                        world.add_place(
+                            Place(f"r1_{idx}", float(q[0]), float(q[1]), facing(q, centres[k]))
+                        )
                     except InvalidWorldError:
                         continue
                     placed = True
@@ -128,8 +151,16 @@ def multiple(
             if not world.visible_from(n_, insp_place):
                 return None
         targets = (Target("g1", G1, g1), Target("g2", G2, cname), Target("g3", G3, "yellow_can"))
-        return Scenario("d", world, make_robot(world, rng, noise, config), targets,
-                        info={"mark_hidden": mh, "ball_hidden": bh,
-                              "inspect": {"g1": "r1_2", "g2": "r1_3", "g3": "r1_4"}})
+        return Scenario(
+            "d",
+            world,
+            make_robot(world, rng, noise, config),
+            targets,
+            info={
+                "mark_hidden": mh,
+                "ball_hidden": bh,
+                "inspect": {"g1": "r1_2", "g2": "r1_3", "g3": "r1_4"},
+            },
+        )
 
     return retry(build, "(d)")

@@ -47,9 +47,19 @@ def near_occluded(
         eye = START.xy
         cans = []
         for i, sign in enumerate((1.0, -1.0)):
-            p = bearing_point(eye, 0.0, float(rng.uniform(2.0, 2.8)), sign * float(rng.uniform(0.15, 0.3)))
-            cans.append(WorldObject(f"can_{i + 1}", "garbage-can", float(p[0]), float(p[1]),
-                                    float(rng.uniform(-math.pi, math.pi)), "green"))
+            p = bearing_point(
+                eye, 0.0, float(rng.uniform(2.0, 2.8)), sign * float(rng.uniform(0.15, 0.3))
+            )
+            cans.append(
+                WorldObject(
+                    f"can_{i + 1}",
+                    "garbage-can",
+                    float(p[0]),
+                    float(p[1]),
+                    float(rng.uniform(-math.pi, math.pi)),
+                    "green",
+                )
+            )
         if np.linalg.norm(cans[0].xy - cans[1].xy) < 1.3:
             return None
         near = int(rng.integers(2))
@@ -62,7 +72,11 @@ def near_occluded(
         for o in (*cans, ball):
             world.add_object(o)
         jit = rng.uniform(-0.25, 0.25, size=3)
-        tour = [(3.0 + jit[0], 0.45, None), (3.0 + jit[1], 4.55, None), (5.45, 2.5 + jit[2], math.pi)]
+        tour = [
+            (3.0 + jit[0], 0.45, None),
+            (3.0 + jit[1], 4.55, None),
+            (5.45, 2.5 + jit[2], math.pi),
+        ]
         centre = (cans[0].xy + cans[1].xy) / 2
         for j, (x, y, th) in enumerate(tour):
             heading = facing((x, y), centre) if th is None else th
@@ -71,15 +85,23 @@ def near_occluded(
             return None
         if not any(world.visible_from("ball_1", p) for p in world.places[1:]):
             return None
-        return Scenario("c1", world, make_robot(world, rng, noise, config),
-                        (Target("g1", NEAR_OCCLUDED, c.name),), info={"ball_behind": c.name})
+        return Scenario(
+            "c1",
+            world,
+            make_robot(world, rng, noise, config),
+            (Target("g1", NEAR_OCCLUDED, c.name),),
+            info={"ball_behind": c.name},
+        )
 
     return retry(build, "(c1)")
 
 
 def near_mark(
-    rng: np.random.Generator, noise: SensorNoise | None = None, config: RobotConfig | None = None,
-    with_mark: bool = True, mark_visible_at_start: bool = False,
+    rng: np.random.Generator,
+    noise: SensorNoise | None = None,
+    config: RobotConfig | None = None,
+    with_mark: bool = True,
+    mark_visible_at_start: bool = False,
 ) -> Scenario:
     """Setup (c2): one green can and a red ball beside it with a mark turned away from ``r1_1``.
 
@@ -95,13 +117,29 @@ def near_mark(
         u = (p - eye) / np.linalg.norm(p - eye)
         side = np.array([-u[1], u[0]]) * (1.0 if rng.random() < 0.5 else -1.0)
         bp = p + 0.5 * side + float(rng.uniform(-0.1, 0.1)) * u
-        can = WorldObject("can_1", "garbage-can", float(p[0]), float(p[1]),
-                          float(rng.uniform(-math.pi, math.pi)), "green")
+        can = WorldObject(
+            "can_1",
+            "garbage-can",
+            float(p[0]),
+            float(p[1]),
+            float(rng.uniform(-math.pi, math.pi)),
+            "green",
+        )
         to_start = facing(bp, eye)
-        d = to_start + (float(rng.uniform(-0.3, 0.3)) if mark_visible_at_start
-                        else float(rng.uniform(0.6, 1.4)) * math.pi)
-        ball = WorldObject("ball_1", "ball", float(bp[0]), float(bp[1]), 0.0, "red",
-                           mark=Mark(d) if with_mark else None)
+        d = to_start + (
+            float(rng.uniform(-0.3, 0.3))
+            if mark_visible_at_start
+            else float(rng.uniform(0.6, 1.4)) * math.pi
+        )
+        ball = WorldObject(
+            "ball_1",
+            "ball",
+            float(bp[0]),
+            float(bp[1]),
+            0.0,
+            "red",
+            mark=Mark(d) if with_mark else None,
+        )
         if not objects_clear([can, ball], eye, 0.05):
             return None
         world.add_object(can)
@@ -114,9 +152,12 @@ def near_mark(
                 return None
             if not any(world.mark_visible_from("ball_1", q) for q in world.places[1:]):
                 return None
-        return Scenario("c2", world, make_robot(world, rng, noise, config),
-                        (Target("g1", NEAR_MARK, "can_1" if with_mark else None),),
-                        info={"with_mark": with_mark, "mark_visible_at_start": mark_visible_at_start})
+        return Scenario(
+            "c2",
+            world,
+            make_robot(world, rng, noise, config),
+            (Target("g1", NEAR_MARK, "can_1" if with_mark else None),),
+            info={"with_mark": with_mark, "mark_visible_at_start": mark_visible_at_start},
+        )
 
     return retry(build, "(c2)")
-

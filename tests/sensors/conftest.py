@@ -23,7 +23,8 @@ def small_world() -> World:
             WorldObject("can", "garbage-can", 3.0, 2.5, color="green"),
             WorldObject("ball", "ball", 3.35, 2.5, color="red"),
             WorldObject("cup", "cup", 1.6, 2.0, yaw=np.pi, color="green", odor="ethanol"),
-            WorldObject("bottle", "gas-bottle", 3.2, 3.4, yaw=0.3, color="blue",
-                        mark=Mark(np.pi / 2 - 0.3)),
+            WorldObject(
+                "bottle", "gas-bottle", 3.2, 3.4, yaw=0.3, color="blue", mark=Mark(np.pi / 2 - 0.3)
+            ),
         ],
     )

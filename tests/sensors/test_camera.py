@@ -29,7 +29,9 @@ def _seen(robot: SimulatedRobot) -> dict[str, object]:
     return {robot.truth(p.id).name: p for p in robot.look()}
 
 
-def test_hidden_ball_is_not_seen_from_the_front(small_world: World, rng: np.random.Generator) -> None:
+def test_hidden_ball_is_not_seen_from_the_front(
+    small_world: World, rng: np.random.Generator
+) -> None:
     robot = SimulatedRobot(small_world, rng, PERFECT)
     seen = _seen(robot)
     assert set(seen) == {"can", "cup", "bottle"}
@@ -51,11 +53,14 @@ def test_percept_fields(small_world: World, rng: np.random.Generator) -> None:
     assert can.modality == "vision"
     assert dict(can.properties["shape"]) == {"garbage-can": 1.0}
     assert dict(can.properties["color"]) == {"green": 1.0}
-    assert "mark" in can.unobserved and "mark" not in can.properties
+    assert "mark" in can.unobserved
+    assert "mark" not in can.properties
     assert can.viewpoint == "r1_1"
     assert can.time == pytest.approx(robot.clock)
-    assert can.position is not None and can.position.shape == (2,)
-    assert can.covariance is not None and can.covariance.shape == (2, 2)
+    assert can.position is not None
+    assert can.position.shape == (2,)
+    assert can.covariance is not None
+    assert can.covariance.shape == (2, 2)
     # ids are stable across looks and moves, in first-seen order
     ids = {robot.truth(p.id).name: p.id for p in percepts}
     assert sorted(ids.values()) == [f"pi{i}" for i in range(1, len(ids) + 1)]
@@ -73,8 +78,9 @@ def test_surface_bias_is_corrected(small_world: World) -> None:
     axis = small_world.object("can").xy
     # the raw mean of the visible points sits about (π/4)·r in front of the axis
     assert np.linalg.norm(raw - axis) == pytest.approx(math.pi / 4 * 0.2, abs=0.025)
-    (can,) = [d for d in detect(small_world, view, PERFECT, np.random.default_rng(0))
-              if d.name == "can"]
+    (can,) = [
+        d for d in detect(small_world, view, PERFECT, np.random.default_rng(0)) if d.name == "can"
+    ]
     assert np.linalg.norm(can.position - axis) < 0.02
 
 
@@ -94,7 +100,8 @@ def test_side_visibility_table_from_an_estimated_position(small_world: World) ->
     b = small_world.object("bottle")
     table = {
         (round(math.degrees(a)), p): small_world.side_visible_from(
-            b.xy, a, p, radius=0.12, height=0.38)
+            b.xy, a, p, radius=0.12, height=0.38
+        )
         for a in np.linspace(0, 2 * math.pi, 8, endpoint=False)
         for p in small_world.places
     }
@@ -108,8 +115,9 @@ def test_camera_looking_at_nothing() -> None:
     w = World([Room("r", 0.0, 0.0, 4.0, 4.0, walls=False)], [Place("p", 2.0, 2.0, 0.0)])
     with pytest.raises(EmptyViewError, match="sees no geometry"):
         cast(w, (2.0, 2.0, 0.0), CameraModel(tilt=-1.2))
-    robot = SimulatedRobot(w, np.random.default_rng(0), config=RobotConfig(
-        camera=CameraModel(tilt=-1.2)))
+    robot = SimulatedRobot(
+        w, np.random.default_rng(0), config=RobotConfig(camera=CameraModel(tilt=-1.2))
+    )
     with pytest.raises(EmptyViewError):
         robot.look()
 
@@ -129,8 +137,11 @@ def test_same_seed_same_percepts(small_world: World) -> None:
 
 
 def test_covariance_grows_with_range() -> None:
-    w = World([Room("r", 0.0, 0.0, 10.0, 4.0)], [Place("p", 0.5, 2.0, 0.0)], [
-        WorldObject("near", "garbage-can", 2.0, 2.6), WorldObject("far", "garbage-can", 7.0, 1.4)])
+    w = World(
+        [Room("r", 0.0, 0.0, 10.0, 4.0)],
+        [Place("p", 0.5, 2.0, 0.0)],
+        [WorldObject("near", "garbage-can", 2.0, 2.6), WorldObject("far", "garbage-can", 7.0, 1.4)],
+    )
     view = cast(w, w.place_pose("p"))
     dets = {d.name: d for d in detect(w, view, SensorNoise(), np.random.default_rng(0))}
     assert np.trace(dets["far"].covariance) > 2 * np.trace(dets["near"].covariance)

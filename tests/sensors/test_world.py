@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import subprocess
 import sys
 
@@ -49,8 +50,11 @@ def test_overlapping_objects_are_rejected() -> None:
 
 def test_object_overlapping_obstacle_or_outside_room() -> None:
     with pytest.raises(ObjectOverlapError, match="obstacle"):
-        World([ROOM], objects=[WorldObject("a", "cup", 2.0, 2.0)],
-              obstacles=[Obstacle("table", 2.0, 2.0)])
+        World(
+            [ROOM],
+            objects=[WorldObject("a", "cup", 2.0, 2.0)],
+            obstacles=[Obstacle("table", 2.0, 2.0)],
+        )
     with pytest.raises(InvalidWorldError, match="not inside any room"):
         World([ROOM], objects=[WorldObject("a", "cup", 7.0, 2.0)])
 
@@ -99,9 +103,12 @@ def test_bad_values() -> None:
 
 
 def test_place_pose_faces_room_centre_and_mark_geometry() -> None:
-    w = World([ROOM], [Place("r1_1", 0.5, 2.5)], [
-        WorldObject("b", "gas-bottle", 3.0, 2.5, yaw=0.5, mark=Mark(np.pi / 2 - 0.5))])
-    x, y, th = w.place_pose("r1_1")
+    w = World(
+        [ROOM],
+        [Place("r1_1", 0.5, 2.5)],
+        [WorldObject("b", "gas-bottle", 3.0, 2.5, yaw=0.5, mark=Mark(np.pi / 2 - 0.5))],
+    )
+    _, _, th = w.place_pose("r1_1")
     assert th == pytest.approx(0.0)
     b = w.object("b")
     assert b.mark_direction() == pytest.approx(np.pi / 2)
@@ -111,11 +118,14 @@ def test_place_pose_faces_room_centre_and_mark_geometry() -> None:
 
 
 def test_paths_go_around_objects() -> None:
-    w = World([ROOM], [Place("r1_1", 0.5, 2.5), Place("r1_2", 5.5, 2.5)],
-              [WorldObject("can", "garbage-can", 3.0, 2.5)])
+    w = World(
+        [ROOM],
+        [Place("r1_1", 0.5, 2.5), Place("r1_2", 5.5, 2.5)],
+        [WorldObject("can", "garbage-can", 3.0, 2.5)],
+    )
     path = w.path(w.place("r1_1").xy, w.place("r1_2").xy)
     assert path is not None
-    length = sum(np.linalg.norm(b - a) for a, b in zip(path[:-1], path[1:], strict=True))
+    length = sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(path))
     assert 5.0 < length < 6.0
     assert min(w.clearance(p) for p in path) >= w.robot_radius - 1e-6
     free = World([ROOM], [Place("r1_1", 0.5, 2.5), Place("r1_2", 5.5, 2.5)])

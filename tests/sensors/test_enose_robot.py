@@ -1,0 +1,105 @@
+"""The e-nose and the robot's motion and self-localization."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sensors import (
+    ElectronicNose,
+    InvalidWorldError,
+    Place,
+    SensorNoise,
+    SimulatedRobot,
+    UnknownPerceptIdError,
+    UnknownPlaceError,
+    World,
+)
+
+pytestmark = pytest.mark.open3d
+
+
+def test_odor_only_sensed_up_close(small_world: World, rng: np.random.Generator) -> None:
+    robot = SimulatedRobot(small_world, rng, SensorNoise.perfect())
+    ids = {robot.truth(p.id).name: p.id for p in robot.look()}
+    far = robot.smell(ids["cup"])
+    assert far.id == ids["cup"]
+    assert far.modality == "olfaction"
+    assert "odor" in far.unobserved
+    assert "odor" not in far.properties
+    t0 = robot.clock
+    robot.move_to("r1_5")
+    assert small_world.smellable_from("cup", "r1_5")
+    assert not small_world.smellable_from("cup", "r1_1")
+    near = robot.smell(ids["cup"])
+    assert near.id == ids["cup"]
+    assert dict(near.properties["odor"]) == {"ethanol": 1.0}
+    assert robot.clock - t0 > robot.config.enose.sample_time  # sniffing takes time
+
+
+def test_odorless_objects_smell_of_none(small_world: World) -> None:
+    robot = SimulatedRobot(
+        small_world, np.random.default_rng(0), SensorNoise.perfect(), start="r1_3"
+    )
+    ids = {robot.truth(p.id).name: p.id for p in robot.look()}
+    small_world.add_place(Place("r1_9", 3.8, 2.5, np.pi))
+    robot.move_to("r1_9")
+    s = robot.smell(ids["ball"])
+    assert dict(s.properties["odor"]) == {"none": 1.0}
+
+
+def test_smell_and_look_need_seen_percepts(small_world: World, rng: np.random.Generator) -> None:
+    robot = SimulatedRobot(small_world, rng)
+    with pytest.raises(UnknownPerceptIdError, match="pi7"):
+        robot.smell("pi7")
+    with pytest.raises(UnknownPerceptIdError):
+        robot.look(target="pi7")
+    with pytest.raises(UnknownPerceptIdError):
+        robot.truth("pi7")
+    with pytest.raises(UnknownPlaceError):
+        robot.move_to("r9_9")
+
+
+def test_enose_confusion_matrix() -> None:
+    nose = ElectronicNose()
+    m = nose.confusion(0.9)
+    assert m.shape == (len(nose.classes), len(nose.classes))
+    assert np.allclose(m.sum(axis=1), 1.0)
+    assert np.allclose(np.diag(m), 0.9)
+    lik = nose.likelihood("ethanol", 0.9)
+    assert lik["ethanol"] == pytest.approx(0.9)
+    with pytest.raises(InvalidWorldError, match="not one of"):
+        nose.sample("gasoline", 0.1, SensorNoise(), np.random.default_rng(0))
+
+
+def test_move_report_cost_and_clock(small_world: World) -> None:
+    robot = SimulatedRobot(small_world, np.random.default_rng(0), SensorNoise.perfect())
+    assert robot.places == small_world.places
+    assert robot.at == "r1_1"
+    rep = robot.move_to("r1_3")
+    assert rep.ok
+    assert rep.reached == "r1_3"
+    assert rep.reason == "arrived"
+    assert rep.cost > 5.0  # around the can and the ball, not through them
+    assert robot.clock == pytest.approx(rep.duration)
+    assert rep.duration >= rep.cost / robot.config.speed
+    assert robot.at == "r1_3"
+    again = robot.move_to("r1_3")
+    assert again.ok
+    assert again.cost == 0.0
+    assert robot.believed_pose() == pytest.approx(small_world.place_pose("r1_3"))
+
+
+def test_localization_error_shifts_percepts(small_world: World) -> None:
+    noise = SensorNoise.perfect(localization_sd=0.3)
+    robot = SimulatedRobot(small_world, np.random.default_rng(1), noise)
+    robot.move_to("r1_3")
+    true, bel = np.array(robot.true_pose()), np.array(robot.believed_pose())
+    err = bel[:2] - true[:2]
+    assert np.linalg.norm(err) > 0.05
+    can = small_world.object("can")
+    (p,) = [p for p in robot.look() if robot.truth(p.id).name == "can"]
+    assert p.position is not None
+    # the percept is shifted roughly like the pose error (plus a rotation about the robot)
+    assert np.linalg.norm(p.position - can.xy) > 0.05
+    assert np.linalg.norm((p.position - can.xy) - err) < 0.1 + 3.0 * abs(bel[2] - true[2])
