@@ -17,6 +17,7 @@ call ``plt.show()``). matplotlib is imported inside them, so importing
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -133,15 +134,26 @@ def plot_map(
         label = o.name + (f" [{seen[o.name]}]" if o.name in seen else "")
         if o.odor:
             label += f"\n({o.odor})"
-        ax.text(
-            o.x,
-            o.y - k.footprint_radius - 0.06,
-            label,
-            ha="center",
-            va="top",
-            fontsize=6.5,
-            zorder=6,
-        )
+        if k.footprint_radius < 0.15:  # small things: label to the right
+            ax.text(
+                o.x + k.footprint_radius + 0.05,
+                o.y,
+                label,
+                ha="left",
+                va="center",
+                fontsize=6.5,
+                zorder=6,
+            )
+        else:
+            ax.text(
+                o.x,
+                o.y - k.footprint_radius - 0.06,
+                label,
+                ha="center",
+                va="top",
+                fontsize=6.5,
+                zorder=6,
+            )
     for name in world.places:
         x, y, th = world.place_pose(name)
         ax.plot(x, y, marker="s", ms=5, color="tab:blue", zorder=5)
@@ -219,7 +231,7 @@ def plot_map(
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     if title:
-        ax.set_title(title, fontsize=10)
+        ax.set_title(textwrap.fill(title, 70), fontsize=9)
     return ax
 
 

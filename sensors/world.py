@@ -358,6 +358,59 @@ class World:
         hit = geo.object_of[ids] == i
         return bool(hit.mean() >= min_fraction)
 
+    def side_table(
+        self,
+        position: Sequence[float] | np.ndarray,
+        *,
+        radius: float,
+        height: float,
+        n_sides: int = 8,
+        places: Sequence[str] | None = None,
+        camera: CameraModel | None = None,
+        min_facing: float = 0.3,
+    ) -> dict[str, tuple[bool, ...]]:
+        """For each place, which of ``n_sides`` sides of an object are visible from it.
+
+        Side ``k`` faces the world direction ``2πk / n_sides``. This is the
+        planner's ``mark-visible-from`` background knowledge (paper §4): built
+        from an estimated position (a percept's), one ray per (side, place).
+        """
+        if n_sides < 1:
+            raise InvalidWorldError(f"n_sides must be >= 1, got {n_sides}")
+        dirs = [2.0 * math.pi * k / n_sides for k in range(n_sides)]
+        return {
+            p: tuple(
+                self.side_visible_from(
+                    position,
+                    d,
+                    p,
+                    radius=radius,
+                    height=height,
+                    camera=camera,
+                    min_facing=min_facing,
+                )
+                for d in dirs
+            )
+            for p in (self.places if places is None else places)
+        }
+
+    def mark_table(self, camera: CameraModel | None = None) -> dict[tuple[str, str], bool]:
+        """``(object, place) -> mark visible`` for every marked object (ground truth)."""
+        return {
+            (o.name, p): self.mark_visible_from(o.name, p, camera)
+            for o in self.objects
+            if o.mark is not None
+            for p in self.places
+        }
+
+    def visibility_table(self, camera: CameraModel | None = None) -> dict[tuple[str, str], bool]:
+        """``(object, place) -> visible`` for every object and place (ground truth)."""
+        return {
+            (o.name, p): self.visible_from(o.name, p, camera)
+            for o in self.objects
+            for p in self.places
+        }
+
     def smellable_from(self, obj: str, place: str, enose_range: float = 0.4) -> bool:
         """Whether the e-nose can sample ``obj`` from ``place`` (surface within range)."""
         o = self.object(obj)

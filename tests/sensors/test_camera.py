@@ -158,3 +158,17 @@ def test_look_at_target_turns_the_robot(small_world: World, rng: np.random.Gener
     x, y, th = robot.true_pose()
     cup = small_world.object("cup")
     assert th == pytest.approx(math.atan2(cup.y - y, cup.x - x), abs=0.05)
+
+
+def test_planner_tables(small_world: World) -> None:
+    b = small_world.object("bottle")
+    sides = small_world.side_table(b.xy, radius=0.12, height=0.38, n_sides=4)
+    assert set(sides) == set(small_world.places)
+    assert sides["r1_4"][1]  # side 1 faces +y, towards r1_4
+    assert not sides["r1_1"][1]
+    marks = small_world.mark_table()
+    assert set(marks) == {("bottle", p) for p in small_world.places}
+    assert marks[("bottle", "r1_4")]
+    vis = small_world.visibility_table()
+    assert not vis[("ball", "r1_1")]
+    assert vis[("ball", "r1_3")]

@@ -48,3 +48,11 @@ def test_benchmark_quick(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     assert len(csv) == 7
     assert "cast_extract_ms" in capsys.readouterr().out
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_figures_script(tmp_path: Path) -> None:
+    from experiments.sensors_figures import main
+
+    assert main(["--out", str(tmp_path), "--families", "c2", "b", "--seed", "0"]) == 0
+    names = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert names == ["b_moved.png", "b_start.png", "c2_moved.png", "c2_start.png"]
