@@ -314,7 +314,7 @@ def detect(
     out: list[Detection] = []
     for i in np.nonzero(pix >= max(noise.min_pixels, 1))[0]:
         obj = world.object(view.names[int(i)])
-        u = rng.random(6)
+        u = rng.random(5)
         z = rng.standard_normal(2)
         dist3 = float(np.linalg.norm(obj.center - eye))
         expected = f2 * obj.kind.projected_area / max(dist3, 1e-3) ** 2
