@@ -91,6 +91,14 @@ class World:
         for p in places:
             self.add_place(p)
 
+    def __getstate__(self) -> dict[str, object]:
+        state = dict(self.__dict__)
+        state["_scene"] = None  # open3d scenes do not pickle; rebuilt on first use
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+
     # ------------------------------------------------------------- contents
     @staticmethod
     def _check_names(names: Iterable[str], what: str) -> None:

@@ -13,7 +13,7 @@ percept id with :meth:`Scenario.is_correct`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,6 +31,7 @@ __all__ = [
     "SUBSTANCES",
     "Scenario",
     "Target",
+    "all_seen_from_start",
     "count",
     "make_robot",
     "retry",
@@ -189,3 +190,12 @@ def ring_places(
         else:
             return False
     return True
+
+
+def all_seen_from_start(world: World, names: Sequence[str], min_pixels: int = 20) -> bool:
+    """Whether every named object covers ``min_pixels`` in the default camera from ``r1_1``."""
+    from sensors.camera import cast
+
+    view = cast(world, world.place_pose("r1_1"))
+    px = view.pixels()
+    return all(int(px[world.index_of(n)]) >= min_pixels for n in names)

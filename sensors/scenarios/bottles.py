@@ -10,6 +10,7 @@ which bottle is gb-b.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from sensors.scenarios.base import (
     START,
     Scenario,
     Target,
+    all_seen_from_start,
     count,
     make_robot,
     retry,
@@ -90,43 +92,9 @@ def gas_bottles(
                 )
             )
         names = [o.name for o in objs]
+        if not all_seen_from_start(world, [o.name for o in objs]):
+            return None
         gbb = names[marked]
-
-        def rearrange(r: np.random.Generator) -> None:
-            old = {nm: world.object(nm) for nm in names}
-            spots = [old[nm].xy for nm in names]
-            for _ in range(200):
-                perm = r.permutation(k)
-                new = []
-                for i, nm in enumerate(names):
-                    p = spots[int(perm[i])] + r.normal(0.0, 0.15, 2)
-                    if nm == gbb:
-                        away = facing(p, eye) + r.uniform(0.65, 1.35) * math.pi
-                        mk = old[nm].mark
-                        yaw = away - (mk.angle if mk is not None else 0.0)
-                    else:
-                        yaw = float(r.uniform(-math.pi, math.pi))
-                    new.append(old[nm].moved(float(p[0]), float(p[1]), float(yaw)))
-                for nm in names:
-                    world.remove_object(nm)
-                try:
-                    for o in new:
-                        world.add_object(o)
-                    if not objects_clear(new, eye, 0.02):
-                        raise InvalidWorldError("occluded")
-                    if not any(world.mark_visible_from(gbb, p) for p in world.places[1:]):
-                        raise InvalidWorldError("mark visible from nowhere")
-                    if world.mark_visible_from(gbb, "r1_1"):
-                        raise InvalidWorldError("mark still visible from the start")
-                    return
-                except InvalidWorldError:
-                    present = {o.name for o in world.objects}
-                    for nm in names:
-                        if nm in present:
-                            world.remove_object(nm)
-                    for nm in names:
-                        world.add_object(old[nm])
-            raise InvalidWorldError("could not rearrange the gas bottles")
 
         desc = f"(and (shape gb-b = gas-bottle) (color gb-b = {color}) (mark gb-b = t))"
         return Scenario(
@@ -135,7 +103,52 @@ def gas_bottles(
             make_robot(world, rng, noise, config),
             (Target("gb-b", desc, gbb),),
             info={"bottles": k, "marked": gbb},
-            _rearrange=rearrange,
+            _rearrange=partial(rearrange_bottles, world, tuple(names), gbb, tuple(eye)),
         )
 
     return retry(build, "(b)")
+
+
+def rearrange_bottles(
+    world: World, names: tuple[str, ...], gbb: str, eye: tuple[float, ...], r: np.random.Generator
+) -> None:
+    """Permute, jitter and turn the bottles so that gb-b's mark no longer faces ``eye``.
+
+    The new layout keeps the bottles apart and unoccluded from the start, and gb-b's mark visible
+    from at least one place other than ``r1_1``; the world is changed in place.
+    """
+    k = len(names)
+    old = {nm: world.object(nm) for nm in names}
+    spots = [old[nm].xy for nm in names]
+    for _ in range(200):
+        perm = r.permutation(k)
+        new = []
+        for i, nm in enumerate(names):
+            p = spots[int(perm[i])] + r.normal(0.0, 0.15, 2)
+            if nm == gbb:
+                away = facing(p, eye) + r.uniform(0.65, 1.35) * math.pi
+                mk = old[nm].mark
+                yaw = away - (mk.angle if mk is not None else 0.0)
+            else:
+                yaw = float(r.uniform(-math.pi, math.pi))
+            new.append(old[nm].moved(float(p[0]), float(p[1]), float(yaw)))
+        for nm in names:
+            world.remove_object(nm)
+        try:
+            for o in new:
+                world.add_object(o)
+            if not objects_clear(new, eye, 0.02):
+                raise InvalidWorldError("occluded")
+            if not any(world.mark_visible_from(gbb, p) for p in world.places[1:]):
+                raise InvalidWorldError("mark visible from nowhere")
+            if world.mark_visible_from(gbb, "r1_1"):
+                raise InvalidWorldError("mark still visible from the start")
+            return
+        except InvalidWorldError:
+            present = {o.name for o in world.objects}
+            for nm in names:
+                if nm in present:
+                    world.remove_object(nm)
+            for nm in names:
+                world.add_object(old[nm])
+    raise InvalidWorldError("could not rearrange the gas bottles")

@@ -23,6 +23,7 @@ from sensors.scenarios.base import (
     SUBSTANCES,
     Scenario,
     Target,
+    all_seen_from_start,
     count,
     make_robot,
     retry,
@@ -110,6 +111,8 @@ def cups(
                     odor=odor,
                 )
             )
+        if not all_seen_from_start(world, [o.name for o in objs]):
+            return None
         answer = next(o.name for o in objs if o.odor == target_odor)
         desc = f"(and (shape c1 = cup) (color c1 = green) (odor c1 = {target_odor}))"
         return Scenario(

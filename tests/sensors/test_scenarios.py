@@ -170,3 +170,18 @@ def test_bad_scenario_requests() -> None:
         make_scenario("c1", 3, rng)
     with pytest.raises(InvalidWorldError, match="no rearrange"):
         make_scenario("a", 2, rng).rearrange(rng)
+
+
+def test_scenarios_pickle_for_workers() -> None:
+    import pickle
+
+    for family in ("c2", "b"):
+        s = make_scenario(family, None, np.random.default_rng(2), PERFECT)
+        first = s.robot.look()
+        copy = pickle.loads(pickle.dumps(s))
+        assert copy.robot.look() == s.robot.look()
+        assert [p.id for p in first] == [p.id for p in copy.robot.look()]
+    before = [(o.name, o.x) for o in s.world.objects]
+    copy.rearrange(np.random.default_rng(0))
+    assert copy.world is copy.robot.world
+    assert [(o.name, o.x) for o in s.world.objects] == before
