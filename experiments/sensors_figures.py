@@ -45,7 +45,7 @@ def save_figures(family: str, out: Path, seed: int, noise: SensorNoise | None = 
         )
         what = "; ".join(t.description for t in s.targets)
         plot_map(s.world, s.robot, ax=axs[0], title=f"setup ({family}) {stage}: {what}")
-        plot_view(s.robot.last_view, s.world, ax=axs[1], robot=s.robot)
+        plot_view(s.robot.last_view, ax=axs[1], robot=s.robot)
         path = out / f"{family}_{stage}.png"
         fig.savefig(path, dpi=90)
         plt.close(fig)

@@ -51,6 +51,7 @@ from sensors.objects import (
     WorldObject,
     register_kind,
 )
+from sensors.plotting import plot_map, plot_view
 from sensors.robot import MoveReport, RobotConfig, SimulatedRobot
 from sensors.scenarios import FAMILIES, Scenario, Target, make_scenario
 from sensors.world import World
@@ -86,5 +87,7 @@ __all__ = [
     "World",
     "WorldObject",
     "make_scenario",
+    "plot_map",
+    "plot_view",
     "register_kind",
 ]

@@ -174,6 +174,9 @@ class View:
         Object names by scene index (at the time of the cast).
     colors : tuple of str
         True colour words by scene index (for pictures).
+    parts : ndarray of int, shape (h, w)
+        What each pixel hit: 0 object body, 1 mark, 2 floor (or nothing), 3 wall,
+        4 obstacle (see :mod:`sensors.geometry`).
     """
 
     geometry_ids: np.ndarray
@@ -185,6 +188,7 @@ class View:
     camera: CameraModel
     names: tuple[str, ...]
     colors: tuple[str, ...] = ()
+    parts: np.ndarray | None = None
 
     def pixels(self) -> np.ndarray:
         """Pixel count per object index (body and mark together)."""
@@ -226,6 +230,7 @@ def cast(world: World, pose: Pose, camera: CameraModel | None = None) -> View:
         cam,
         tuple(o.name for o in world.objects),
         tuple(o.color for o in world.objects),
+        geo.part[ids],
     )
 
 

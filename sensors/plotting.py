@@ -31,7 +31,7 @@ from sensors.world import World
 if TYPE_CHECKING:
     from sensors.robot import SimulatedRobot
 
-__all__ = ["plot_map", "plot_view"]
+__all__ = ["plot_map", "plot_view", "view_image"]
 
 
 def _rgb(name: str) -> tuple[float, float, float]:
@@ -244,50 +244,74 @@ def _rect_patch(
     return polygon(rot, closed=True, facecolor=face, edgecolor="black", lw=0.8, zorder=zorder)
 
 
-def view_image(view: View, world: World | None = None) -> np.ndarray:
-    """The RGB image (h, w, 3) of a view: objects in their colours, shaded by depth."""
+def view_image(view: View, color_by: str = "color", edges: bool = True) -> np.ndarray:
+    """The RGB image (h, w, 3) of a view, shaded by depth, marks in magenta.
+
+    ``color_by="color"`` paints each object in its true colour, ``"object"``
+    gives each object its own colour (a segmentation picture); ``edges`` draws
+    the segment boundaries in black.
+    """
+    if color_by not in ("color", "object"):
+        raise ValueError(f"color_by must be 'color' or 'object', got {color_by!r}")
     h, w = view.objects.shape
     img = np.ones((h, w, 3))
-    geo = world.scene() if world is not None else None
     hit = view.geometry_ids >= 0
-    if geo is not None:
-        part = geo.part[view.geometry_ids]
-        img[hit & (part == PART_FLOOR)] = (0.82, 0.82, 0.78)
-        img[hit & (part == PART_WALL)] = (0.93, 0.88, 0.76)
-        img[hit & (part == PART_OBSTACLE)] = (0.6, 0.6, 0.62)
+    if view.parts is not None:
+        img[hit & (view.parts == PART_FLOOR)] = (0.82, 0.82, 0.78)
+        img[hit & (view.parts == PART_WALL)] = (0.93, 0.88, 0.76)
+        img[hit & (view.parts == PART_OBSTACLE)] = (0.6, 0.6, 0.62)
     else:
         img[hit] = (0.82, 0.82, 0.78)
     colors = view.colors or ("gray",) * len(view.names)
     for i in range(len(view.names)):
         m = view.objects == i
         if m.any():
-            img[m] = _rgb(colors[i])
+            img[m] = _rgb(colors[i]) if color_by == "color" else _DISTINCT[i % len(_DISTINCT)]
     depth = np.where(np.isfinite(view.depth), view.depth, np.nan)
     if np.isfinite(depth).any():
         dmax = float(np.nanmax(depth))
         shade = 1.0 - 0.35 * np.nan_to_num(depth / max(dmax, 1e-9), nan=0.0)
         img *= shade[..., None]
     img[view.marks >= 0] = (1.0, 0.0, 1.0)
+    if edges:
+        o = view.objects
+        edge = np.zeros_like(o, dtype=bool)
+        edge[:, 1:] |= (o[:, 1:] != o[:, :-1]) & ((o[:, 1:] >= 0) | (o[:, :-1] >= 0))
+        edge[1:, :] |= (o[1:, :] != o[:-1, :]) & ((o[1:, :] >= 0) | (o[:-1, :] >= 0))
+        img[edge] = 0.05
     return np.clip(img, 0.0, 1.0)
+
+
+_DISTINCT = (
+    (0.12, 0.47, 0.71),
+    (1.0, 0.5, 0.05),
+    (0.17, 0.63, 0.17),
+    (0.84, 0.15, 0.16),
+    (0.58, 0.4, 0.74),
+    (0.55, 0.34, 0.29),
+    (0.89, 0.47, 0.76),
+    (0.5, 0.5, 0.5),
+    (0.74, 0.74, 0.13),
+    (0.09, 0.75, 0.81),
+)
 
 
 def plot_view(
     view: View,
-    world: World | None = None,
     ax: Any = None,
     *,
     detections: Sequence[Detection] = (),
     robot: SimulatedRobot | None = None,
     title: str | None = None,
+    color_by: str = "color",
 ) -> Any:
     """The camera's view: segmentation coloured by object, marks in magenta.
 
     Parameters
     ----------
     view : View
-        A cast (``robot.last_view`` after a look, or :func:`sensors.camera.cast`).
-    world : World, optional
-        Gives object colours and the floor / wall / obstacle parts.
+        A cast (``robot.last_view`` after a look, or :func:`sensors.camera.cast`);
+        it carries the colours and parts of the scene at the time of the cast.
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure when omitted.
     detections : sequence of Detection, optional
@@ -297,6 +321,9 @@ def plot_view(
         Labels the boxes with percept ids.
     title : str, optional
         Axes title.
+    color_by : {"color", "object"}
+        Paint objects in their true colours (segments outlined in black) or
+        each in its own colour.
 
     Returns
     -------
@@ -305,7 +332,7 @@ def plot_view(
     from matplotlib.patches import Rectangle
 
     ax = _axes(ax, (6.4, 4.8))
-    ax.imshow(view_image(view, world), interpolation="nearest")
+    ax.imshow(view_image(view, color_by), interpolation="nearest")
     dets = list(detections) if detections else (list(robot.last_detections) if robot else [])
     index = {n: i for i, n in enumerate(view.names)}
     for d in dets:

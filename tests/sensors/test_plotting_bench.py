@@ -29,10 +29,13 @@ def test_map_and_view_pictures(family: str, tmp_path: Path) -> None:
     fig.savefig(tmp_path / f"{family}_map.png", dpi=60)
     plt.close(fig)
     assert s.robot.last_view is not None
-    ax2 = plot_view(s.robot.last_view, s.world, robot=s.robot)
+    ax2 = plot_view(s.robot.last_view, robot=s.robot)
     ax2.figure.savefig(tmp_path / f"{family}_view.png", dpi=60)
     plt.close(ax2.figure)
-    for name in (f"{family}_map.png", f"{family}_view.png"):
+    ax3 = plot_view(s.robot.last_view, color_by="object")
+    ax3.figure.savefig(tmp_path / f"{family}_segments.png", dpi=60)
+    plt.close(ax3.figure)
+    for name in (f"{family}_map.png", f"{family}_view.png", f"{family}_segments.png"):
         assert (tmp_path / name).stat().st_size > 5_000
 
 
