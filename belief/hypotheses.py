@@ -1,0 +1,652 @@
+"""The paper's hypothesis formulation, steps 1-3, for any anchoring situation.
+
+Paper §4, "Formulating the initial situations and goals":
+
+1. a combined description D of the requested object and its related objects,
+   and for each relational candidate a description D_i of its perceived
+   objects (unobserved properties print with every value: ``(mark pi2 = t f)``);
+2. for each D_i the matching and mismatching extensions D+_i and D-_i: for
+   every partially matching perceived object, its unobserved properties
+   constrained to match (D+) or some of them not to (D-); several partial
+   candidates for one related object combine with "at least one matches"
+   (a disjunction of their D+) and "all mismatch" (a conjunction of their
+   D-); the primary's and every related object's parts combine into
+   D+_i = D+_i,0 ∧ (∧_k D+_i,k) and D-_i = D-_i,0 ∨ (∨_k D-_i,k);
+3. the hypotheses H_i = D+_i ∧ (∧_{j≠i} D-_j) ∧ (anchor s = pi_i), the "no
+   object matches" hypothesis ∧_j D-_j ∧ (anchor s = f) and, in the cautious
+   mode, D+_i ∧ D+_j ∧ (anchor s = f) for every pair of candidates.
+
+Hypotheses then subdivide into *worlds*: a viewpoint-dependent property (the
+mark) that is present is visible from one of the given places, so
+``(mark-visible-from pi2 = r1_2)`` etc. (and ``= f`` when there is no mark).
+Case 1 (no candidate for the primary) gives the hypotheses ``(visible-from
+s = pos)``, with ``pos = f`` for "nowhere around", and a related object with no
+candidate gives the same for it, with the relation to each primary
+candidate part of the hypothesis (``(near pi1 b1 = t)``).
+
+The result, a :class:`HypothesisSet`, is plain data: formulas, fluents with
+domains and priors, and weighted worlds that print as a ptl-problem's
+``:hypotheses``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from anchoring.cases import Result
+from anchoring.description import ObjectDescription, RelationConstraint
+from anchoring.errors import DescriptionInsufficient
+from anchoring.matching import MatchKind
+from anchoring.relational import RelationalCandidate, SecondaryCandidates, Situation
+from anchoring.vocabulary import BOOLEAN, DEFAULT_VOCABULARY, Vocabulary
+from belief.errors import BeliefError
+from belief.formula import FALSE, Fact, Formula, conj, disj, models, neg
+from belief.keys import Atom
+from belief.weighted import WeightedWorld, merge_worlds, render_hypotheses, worlds_table
+
+__all__ = [
+    "CandidateExtensions",
+    "Coupling",
+    "FluentSpec",
+    "GoalKind",
+    "Hypothesis",
+    "HypothesisKind",
+    "HypothesisSet",
+    "Viewpoints",
+    "formulate",
+]
+
+NOWHERE = "f"
+"""The value of a visible-from fluent when the object (or mark) is not around."""
+
+
+@dataclass(frozen=True, slots=True)
+class Viewpoints:
+    """Where a viewpoint-dependent property or a missing object might be seen from.
+
+    Parameters
+    ----------
+    places : sequence of str
+        Place names the robot can observe from (``r1_2``, ``r1_3``, ``r1_4``).
+    sides : sequence of str, optional
+        The sides a mark can face. Without them the hidden fluent is the
+        paper's ``(mark-visible-from pi = place)`` itself; with them it is
+        ``(mark-side pi = side)`` and ``visible`` says which place sees which
+        side.
+    visible : mapping of str to collection of str, optional
+        ``place -> sides`` seen from it (required with ``sides``).
+    """
+
+    places: tuple[str, ...]
+    sides: tuple[str, ...] | None = None
+    visible: Mapping[str, frozenset[str]] | None = None
+
+    def __post_init__(self) -> None:
+        places = tuple(self.places)
+        if not places or len(set(places)) != len(places) or NOWHERE in places:
+            raise BeliefError(f"places must be distinct, non-empty and not {NOWHERE!r}: {places}")
+        object.__setattr__(self, "places", places)
+        if self.sides is not None:
+            sides = tuple(self.sides)
+            if not sides or NOWHERE in sides or len(set(sides)) != len(sides):
+                raise BeliefError(f"sides must be distinct, non-empty and not 'f': {sides}")
+            if self.visible is None:
+                raise BeliefError("a side table needs `visible`: place -> sides seen from it")
+            vis = {p: frozenset(self.visible.get(p, ())) for p in places}
+            bad = {s for v in vis.values() for s in v} - set(sides)
+            if bad:
+                raise BeliefError(f"visible names unknown sides {sorted(bad)}")
+            object.__setattr__(self, "sides", sides)
+            object.__setattr__(self, "visible", vis)
+
+    @property
+    def hidden_values(self) -> tuple[str, ...]:
+        """The domain of the hidden visibility fluent (places or sides, then ``f``)."""
+        return (*(self.sides if self.sides is not None else self.places), NOWHERE)
+
+    def sees(self, place: str, value: str) -> bool:
+        """Whether, from ``place``, a mark whose hidden value is ``value`` is visible."""
+        if value == NOWHERE:
+            return False
+        if self.sides is None or self.visible is None:
+            return value == place
+        return value in self.visible[place]
+
+    @property
+    def fluent_name(self) -> str:
+        """``mark-visible-from`` (places) or ``mark-side`` (sides)."""
+        return "visible-from" if self.sides is None else "side"
+
+
+@dataclass(frozen=True, slots=True)
+class FluentSpec:
+    """A hidden fluent: its domain and (for a root) its prior."""
+
+    atom: Atom
+    values: tuple[str, ...]
+    prior: tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Coupling:
+    """A dependent fluent's conditional ``P(child | parents)``.
+
+    ``table`` has shape ``(*parent cardinalities, child cardinality)``; each
+    row sums to 1.
+    """
+
+    child: Atom
+    parents: tuple[Atom, ...]
+    table: np.ndarray
+
+
+class HypothesisKind(Enum):
+    """Which of the paper's hypotheses this is."""
+
+    MATCH = "match"
+    """H_i: candidate i matches, the others do not."""
+    NO_MATCH = "no-match"
+    """No candidate matches: (anchor s = f)."""
+    TWO_MATCH = "two-match"
+    """Cautious mode: two candidates match, so (anchor s = f)."""
+    VISIBLE_FROM = "visible-from"
+    """Case 1: the object is visible from some place (or nowhere, f)."""
+
+
+class GoalKind(Enum):
+    """The planning goal the paper gives for the situation."""
+
+    ANCHOR = "anchor"
+    """The action (anchor s x) has been done, with (nec (anchor s = x)) before."""
+    VISIBLE_FROM = "visible-from"
+    """(exists (?x) (nec (visible-from s = ?x)))."""
+
+
+@dataclass(frozen=True, slots=True)
+class CandidateExtensions:
+    """Step 1-2 for one relational candidate: D_i, D+_i and D-_i."""
+
+    candidate: RelationalCandidate
+    described: Formula
+    plus: Formula
+    minus: Formula
+
+    @property
+    def anchor(self) -> str:
+        """The primary percept of the candidate."""
+        return self.candidate.percept.id
+
+
+@dataclass(frozen=True, slots=True)
+class Hypothesis:
+    """One hypothesis of step 3, with its prior weight and its worlds."""
+
+    name: str
+    kind: HypothesisKind
+    formula: Formula
+    weight: float
+    worlds: tuple[WeightedWorld, ...]
+    anchor: str | None = None
+
+    def __str__(self) -> str:
+        return f"{self.name}: {self.formula.to_text()}"
+
+
+@dataclass(frozen=True)
+class HypothesisSet:
+    """The initial situation of a recovery problem (paper §4), as plain data.
+
+    Attributes
+    ----------
+    symbol : str
+        The symbol to anchor.
+    description : ObjectDescription
+        The combined description D.
+    candidates : tuple of CandidateExtensions
+        D_i, D+_i, D-_i for each relational candidate.
+    hypotheses : tuple of Hypothesis
+        The consistent hypotheses, named h1, h2, ... in order.
+    fluents : tuple of FluentSpec
+        Every hidden fluent with its domain; the anchor fluent comes last.
+    couplings : tuple of Coupling
+        Dependent fluents (visible-from) and their conditionals.
+    roots : tuple of atom
+        The fluents the hypotheses' formulas constrain.
+    goal : GoalKind
+        What the planner must achieve.
+    dropped : tuple of str
+        Hypotheses that no world satisfies, with their formulas.
+    viewpoints : Viewpoints or None
+        Where marks and missing objects may be seen from.
+    cautious : bool
+        Whether the two-match hypotheses were added.
+    """
+
+    symbol: str
+    description: ObjectDescription
+    candidates: tuple[CandidateExtensions, ...]
+    hypotheses: tuple[Hypothesis, ...]
+    fluents: tuple[FluentSpec, ...]
+    couplings: tuple[Coupling, ...]
+    roots: tuple[Atom, ...]
+    goal: GoalKind
+    dropped: tuple[str, ...] = ()
+    viewpoints: Viewpoints | None = None
+    cautious: bool = False
+    p_none: float = 0.1
+    p_multiple: float = 0.5
+    _domains: Mapping[Atom, tuple[str, ...]] = field(default_factory=dict, repr=False)
+
+    @property
+    def anchor_atom(self) -> Atom:
+        """``("anchor", symbol)`` (or ``("visible-from", symbol)`` in case 1)."""
+        return self.fluents[-1].atom
+
+    def domain(self, atom: Atom) -> tuple[str, ...]:
+        """The values of a fluent."""
+        return self._domains[atom]
+
+    def worlds(self) -> list[WeightedWorld]:
+        """All worlds of all hypotheses, identical worlds merged, weights summing to 1."""
+        return merge_worlds(w for h in self.hypotheses for w in h.worlds)
+
+    def to_ptl(self) -> str:
+        """The worlds as a ptl-problem ``:hypotheses`` list."""
+        return render_hypotheses(self.worlds())
+
+    def text(self) -> str:
+        """The paper's printout: D, D_i, D+_i, D-_i and the hypotheses."""
+        lines = [f"D = {self.description.to_text()}"]
+        for i, c in enumerate(self.candidates, 1):
+            lines.append(f"c{i} = {c.candidate.to_text()}")
+            lines.append(f"  D{i}  = {c.described.to_text()}")
+            lines.append(f"  D+{i} = {c.plus.to_text()}")
+            lines.append(f"  D-{i} = {c.minus.to_text()}")
+        for h in self.hypotheses:
+            lines.append(f"{h.name}: {h.formula.to_text()}   [{h.kind.value}, p={h.weight:.4g}]")
+            for w in h.worlds:
+                lines.append(f"    {w.to_ptl()}")
+        for d in self.dropped:
+            lines.append(f"(inconsistent, dropped) {d}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.text()
+
+    def _repr_markdown_(self) -> str:
+        rows = [f"**{self.symbol}**: `{self.description.to_text()}`", ""]
+        rows += ["| hypothesis | kind | prior | formula |", "|---|---|---|---|"]
+        for h in self.hypotheses:
+            rows.append(f"| {h.name} | {h.kind.value} | {h.weight:.4g} | `{h.formula}` |")
+        rows += ["", worlds_table(self.worlds())]
+        return "\n".join(rows)
+
+
+# --------------------------------------------------------------------------- building
+class _Builder:
+    def __init__(
+        self,
+        vocabulary: Vocabulary,
+        viewpoints: Viewpoints | None,
+        domains: Mapping[str, Sequence[str]],
+        priors: Mapping[str, Mapping[str, float]],
+        p_absent: float,
+    ) -> None:
+        self.vocab = vocabulary
+        self.view = viewpoints
+        self.domains_by_name = {k: tuple(v) for k, v in domains.items()}
+        self.priors_by_name = priors
+        self.p_absent = p_absent
+        self.fluents: dict[Atom, FluentSpec] = {}
+        self.couplings: dict[Atom, Coupling] = {}
+        self.missing: dict[str, list[Atom]] = {}  # missing secondary -> relation atoms
+        self.child_domains: dict[Atom, tuple[str, ...]] = {}
+
+    # property domains and priors
+    def domain(self, name: str, wanted: tuple[str, ...]) -> tuple[str, ...]:
+        if name in self.domains_by_name:
+            dom = self.domains_by_name[name]
+        else:
+            spec = self.vocab.properties.get(name)
+            dom = spec.values if spec is not None and spec.values else (*wanted, "other")
+        missing = [w for w in wanted if w not in dom]
+        if missing:
+            raise BeliefError(f"wanted values {missing} of {name!r} are not in its domain {dom}")
+        return tuple(dom)
+
+    def root(self, atom: Atom, values: tuple[str, ...], name: str) -> None:
+        if atom in self.fluents:
+            return
+        given = self.priors_by_name.get(name)
+        if given is None:
+            prior = np.full(len(values), 1.0 / len(values))
+        else:
+            prior = np.array([float(given.get(v, 0.0)) for v in values])
+            if prior.sum() <= 0:
+                raise BeliefError(f"prior of {name!r} puts no mass on {values}")
+            prior = prior / prior.sum()
+        self.fluents[atom] = FluentSpec(atom, values, tuple(float(x) for x in prior))
+
+    def property_parts(self, name: str, pid: str, wanted: tuple[str, ...]) -> tuple[Fact, Formula]:
+        dom = self.domain(name, wanted)
+        atom = (name, pid)
+        self.root(atom, dom, name)
+        spec = self.vocab.properties.get(name)
+        if (
+            self.view is not None
+            and spec is not None
+            and spec.viewpoint_dependent
+            and tuple(dom) == BOOLEAN
+        ):
+            self.visibility_coupling(name, pid)
+        rest = tuple(v for v in dom if v not in wanted)
+        plus = Fact(atom, wanted)
+        if not rest:
+            return plus, FALSE
+        closed = spec is not None and spec.values is not None or name in self.domains_by_name
+        minus: Formula = Fact(atom, rest) if closed else neg(plus)
+        return plus, minus
+
+    def visibility_coupling(self, name: str, pid: str) -> None:
+        assert self.view is not None
+        child = (f"{name}-{self.view.fluent_name}", pid)
+        hv = self.view.hidden_values
+        t = np.zeros((2, len(hv)))
+        t[0, :-1] = 1.0 / (len(hv) - 1)  # present: one of the places / sides
+        t[1, -1] = 1.0  # absent: visible from nowhere
+        self.couplings[child] = Coupling(child, ((name, pid),), t)
+        self.child_domains[child] = hv
+
+    def relation_parts(self, atom: Atom, wanted: tuple[str, ...]) -> tuple[Formula, Formula]:
+        self.root(atom, BOOLEAN, atom[0])
+        rest = tuple(v for v in BOOLEAN if v not in wanted)
+        return Fact(atom, wanted), (Fact(atom, rest) if rest else FALSE)
+
+    # D_i, D+_i, D-_i of one (sub)candidate
+    def node(
+        self,
+        cand: RelationalCandidate,
+        desc: ObjectDescription,
+        parent: str | None,
+        relations: tuple[RelationConstraint, ...] = (),
+    ) -> tuple[list[Formula], Formula, Formula]:
+        pid = cand.percept.id
+        described: list[Formula] = []
+        plus: list[Formula] = []
+        minus: list[Formula] = []
+        if parent is not None:
+            for rm, rc in zip(cand.relations, relations, strict=True):
+                atom = _relation_atom(rc.name, parent, pid, rc.inverse)
+                if rm.kind is MatchKind.PARTIAL:
+                    p_, m_ = self.relation_parts(atom, rm.wanted)
+                    plus.append(p_)
+                    minus.append(m_)
+                    described.append(Fact(atom, BOOLEAN))
+                else:
+                    described.append(Fact(atom, rm.wanted))
+        for pm in cand.match.properties:
+            if pm.kind is MatchKind.PARTIAL:
+                p_, m_ = self.property_parts(pm.name, pid, pm.wanted)
+                plus.append(p_)
+                minus.append(m_)
+                described.append(Fact((pm.name, pid), self.domain(pm.name, pm.wanted)))
+            else:
+                seen = tuple(v for v, q in (pm.observed or {}).items() if q > 0) or pm.wanted
+                described.append(Fact((pm.name, pid), seen))
+        sec_plus: list[Formula] = []
+        sec_minus: list[Formula] = []
+        for link, lst in zip(desc.secondaries, cand.secondaries, strict=True):
+            d_k, p_k, m_k = self.secondary(lst, link.description, pid)
+            described.extend(d_k)
+            sec_plus.append(p_k)
+            sec_minus.append(m_k)
+        return described, conj(*plus, *sec_plus), disj(*minus, *sec_minus)
+
+    def secondary(
+        self, lst: SecondaryCandidates, desc: ObjectDescription, parent: str
+    ) -> tuple[list[Formula], Formula, Formula]:
+        if not lst.candidates:
+            if self.view is None:
+                raise BeliefError(
+                    f"secondary {lst.symbol!r} of {parent!r} has no candidate: the visible-from "
+                    "hypotheses need `viewpoints` (the places it might be seen from)"
+                )
+            plus: list[Formula] = []
+            minus: list[Formula] = []
+            described: list[Formula] = []
+            for rc in lst.relations:
+                atom = _relation_atom(rc.name, parent, lst.symbol, rc.inverse)
+                p_, m_ = self.relation_parts(atom, rc.values)
+                self.missing.setdefault(lst.symbol, []).append(atom)
+                plus.append(p_)
+                minus.append(m_)
+                described.append(Fact(atom, BOOLEAN))
+            return described, conj(*plus), disj(*minus)
+        described = []
+        pluses: list[Formula] = []
+        minuses: list[Formula] = []
+        for c in lst.candidates:
+            d_j, p_j, m_j = self.node(c, desc, parent, lst.relations)
+            described.extend(d_j)
+            pluses.append(p_j)
+            minuses.append(m_j)
+        return described, disj(*pluses), conj(*minuses)
+
+    def missing_couplings(self) -> None:
+        assert self.view is not None or not self.missing
+        for sym, rel_atoms in self.missing.items():
+            assert self.view is not None
+            child = ("visible-from", sym)
+            places = self.view.places
+            n = len(places) + 1
+            t = np.zeros((2,) * len(rel_atoms) + (n,))
+            for idx in itertools.product(range(2), repeat=len(rel_atoms)):
+                if any(i == 0 for i in idx):  # related (= t) to some candidate: it is around
+                    t[idx][:-1] = 1.0 / len(places)
+                else:
+                    t[idx][:-1] = (1.0 - self.p_absent) / len(places)
+                    t[idx][-1] = self.p_absent
+            self.couplings[child] = Coupling(child, tuple(rel_atoms), t)
+            self.child_domains[child] = (*places, NOWHERE)
+
+
+def _relation_atom(name: str, parent: str, child: str, inverse: bool) -> Atom:
+    return (name, child, parent) if inverse else (name, parent, child)
+
+
+def _world_weights(
+    formula: Formula,
+    order: Sequence[Atom],
+    domains: Mapping[Atom, tuple[str, ...]],
+    roots: Mapping[Atom, FluentSpec],
+    couplings: Sequence[Coupling],
+) -> list[tuple[float, dict[Atom, str]]]:
+    out = []
+    for w in models(formula, domains, over=order):
+        p = 1.0
+        for a, spec in roots.items():
+            p *= spec.prior[spec.values.index(w[a])]
+        for c in couplings:
+            idx = tuple(domains[a].index(w[a]) for a in c.parents)
+            p *= float(c.table[idx][domains[c.child].index(w[c.child])])
+        if p > 0:
+            out.append((p, w))
+    return out
+
+
+def formulate(
+    situation: Situation,
+    vocabulary: Vocabulary = DEFAULT_VOCABULARY,
+    *,
+    viewpoints: Viewpoints | Sequence[str] | None = None,
+    cautious: bool | None = None,
+    domains: Mapping[str, Sequence[str]] | None = None,
+    priors: Mapping[str, Mapping[str, float]] | None = None,
+    p_none: float = 0.1,
+    p_multiple: float = 0.5,
+    p_absent: float = 0.5,
+) -> HypothesisSet:
+    """Formulate the initial situation of a recovery problem (paper §4, steps 1-3).
+
+    Parameters
+    ----------
+    situation : Situation
+        The classified anchoring situation (:func:`anchoring.find_situation`).
+    vocabulary : Vocabulary
+        The vocabulary the situation was found with (domains, which
+        properties are viewpoint-dependent).
+    viewpoints : Viewpoints or sequence of str, optional
+        Places a mark or a missing object may be seen from; needed for the
+        visible-from subdivision, case 1 and missing related objects.
+    cautious : bool, optional
+        Add the "two candidates match" hypotheses (default: the situation's
+        own cautious flag).
+    domains : mapping of str to sequence of str, optional
+        Domains of open properties (``{"odor": ("ethanol", "water")}``);
+        by default an open property's domain is its wanted values plus ``other``.
+    priors : mapping of str to mapping of str to float, optional
+        Priors of unobserved properties by name (default uniform).
+    p_none : float
+        Prior mass of the hypotheses with ``(anchor s = f)``.
+    p_multiple : float
+        In cautious mode, the part of ``p_none`` given to the two-match hypotheses.
+    p_absent : float
+        Prior that a missing object is nowhere around (case 1 and missing secondaries).
+
+    Returns
+    -------
+    HypothesisSet
+
+    Raises
+    ------
+    DescriptionInsufficient
+        The situation is a conflict (case 5): no observation can help.
+    BeliefError
+        Case 1 or a missing secondary without viewpoints.
+    """
+    if situation.result is Result.CONFLICT:
+        raise DescriptionInsufficient(
+            f"{situation.outcome}: the description of {situation.symbol!r} is insufficient; "
+            "no hypotheses can be formulated",
+            situation,
+        )
+    if not 0.0 < p_none < 1.0 or not 0.0 <= p_multiple < 1.0 or not 0.0 < p_absent < 1.0:
+        raise BeliefError("p_none and p_absent must be in (0, 1), p_multiple in [0, 1)")
+    view = Viewpoints(tuple(viewpoints)) if isinstance(viewpoints, list | tuple) else viewpoints
+    is_cautious = situation.cautious if cautious is None else cautious
+    if not situation.candidates:
+        return _case_one(situation, view, p_absent)
+    b = _Builder(vocabulary, view, domains or {}, priors or {}, p_absent)
+    exts = []
+    for cand in situation.candidates:
+        described, plus, minus = b.node(cand, situation.description, None)
+        exts.append(CandidateExtensions(cand, conj(*described), plus, minus))
+    b.missing_couplings()
+    s = situation.symbol
+    anchor_atom: Atom = ("anchor", s)
+    anchor_vals = (*(e.anchor for e in exts), NOWHERE)
+    # step 3: the hypotheses with their priors
+    degrees = np.array([max(e.candidate.degree, 1e-12) for e in exts])
+    raw: list[tuple[HypothesisKind, Formula, float, str]] = []
+    for i, e in enumerate(exts):
+        parts = [x.plus if j == i else x.minus for j, x in enumerate(exts)]
+        f = conj(*parts, Fact(anchor_atom, (e.anchor,)))
+        raw.append((HypothesisKind.MATCH, f, (1 - p_none) * degrees[i] / degrees.sum(), e.anchor))
+    pairs = list(itertools.combinations(range(len(exts)), 2)) if is_cautious else []
+    share = p_multiple if pairs else 0.0
+    f_none = conj(*(x.minus for x in exts), Fact(anchor_atom, (NOWHERE,)))
+    raw.append((HypothesisKind.NO_MATCH, f_none, p_none * (1 - share), NOWHERE))
+    for i, j in pairs:
+        f = conj(exts[i].plus, exts[j].plus, Fact(anchor_atom, (NOWHERE,)))
+        raw.append((HypothesisKind.TWO_MATCH, f, p_none * share / len(pairs), NOWHERE))
+    fluents = [*b.fluents.values()]
+    doms: dict[Atom, tuple[str, ...]] = {f.atom: f.values for f in fluents}
+    couplings = list(b.couplings.values())
+    doms.update(b.child_domains)
+    # printing order: each root followed by its dependent fluents, the anchor last
+    order: list[Atom] = []
+    for f in fluents:
+        order.append(f.atom)
+        order.extend(c.child for c in couplings if c.parents == (f.atom,))
+    order.extend(c.child for c in couplings if c.child not in order)
+    order.append(anchor_atom)
+    doms[anchor_atom] = anchor_vals
+    all_specs = [
+        *fluents,
+        *(FluentSpec(c.child, doms[c.child], ()) for c in couplings),
+        FluentSpec(anchor_atom, anchor_vals, ()),
+    ]
+    specs_in_order = tuple(next(x for x in all_specs if x.atom == a) for a in order)
+    return _finish(
+        s, situation.description, tuple(exts), raw, specs_in_order, couplings,
+        {f.atom: f for f in fluents}, doms, order, GoalKind.ANCHOR, view, is_cautious,
+        p_none, p_multiple,
+    )  # fmt: skip
+
+
+def _finish(
+    symbol: str,
+    description: ObjectDescription,
+    exts: tuple[CandidateExtensions, ...],
+    raw: Sequence[tuple[HypothesisKind, Formula, float, str]],
+    specs: tuple[FluentSpec, ...],
+    couplings: Sequence[Coupling],
+    roots: Mapping[Atom, FluentSpec],
+    doms: Mapping[Atom, tuple[str, ...]],
+    order: Sequence[Atom],
+    goal: GoalKind,
+    view: Viewpoints | None,
+    cautious: bool,
+    p_none: float,
+    p_multiple: float,
+) -> HypothesisSet:
+    kept: list[tuple[HypothesisKind, Formula, float, str, list[tuple[float, dict[Atom, str]]]]]
+    kept = []
+    dropped = []
+    for kind, f, w, anchor in raw:
+        ws = _world_weights(f, order, doms, roots, couplings)
+        if not ws or w <= 0:
+            dropped.append(f.to_text())
+            continue
+        kept.append((kind, f, w, anchor, ws))
+    if not kept:
+        raise BeliefError(f"no hypothesis for {symbol!r} is consistent")
+    total = sum(k[2] for k in kept)
+    hyps = []
+    for n, (kind, f, w, anchor, ws) in enumerate(kept, 1):
+        z = sum(p for p, _ in ws)
+        name = f"h{n}"
+        worlds = tuple(WeightedWorld(w / total * p / z, wd, name) for p, wd in ws)
+        hyps.append(Hypothesis(name, kind, f, w / total, worlds, anchor))
+    return HypothesisSet(
+        symbol, description, exts, tuple(hyps), specs, tuple(couplings), tuple(roots),
+        goal, tuple(dropped), view, cautious, p_none, p_multiple, dict(doms),
+    )  # fmt: skip
+
+
+def _case_one(situation: Situation, view: Viewpoints | None, p_absent: float) -> HypothesisSet:
+    if view is None:
+        raise BeliefError(
+            f"case 1 for {situation.symbol!r}: the visible-from hypotheses need `viewpoints`"
+        )
+    atom: Atom = ("visible-from", situation.symbol)
+    vals = (*view.places, NOWHERE)
+    prior = tuple([(1 - p_absent) / len(view.places)] * len(view.places) + [p_absent])
+    spec = FluentSpec(atom, vals, prior)
+    raw = [(HypothesisKind.VISIBLE_FROM, Fact(atom, (v,)), p, v) for v, p in zip(vals, prior, strict=True)]
+    return _finish(
+        situation.symbol, situation.description, (), raw, (spec,), (), {atom: spec},
+        {atom: vals}, (atom,), GoalKind.VISIBLE_FROM, view, False, p_absent, 0.0,
+    )  # fmt: skip
+
+
+def iter_formulas(hset: HypothesisSet) -> Iterator[tuple[str, str]]:
+    """``(name, formula text)`` of every hypothesis (handy in tests and notebooks)."""
+    for h in hset.hypotheses:
+        yield h.name, h.formula.to_text()
+
