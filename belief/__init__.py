@@ -1,1 +1,105 @@
-"""The belief package of anchor-recovery (see DESIGN.md)."""
+"""Anchor hypotheses and object positions as beliefs (Broxvall et al., §4).
+
+* :mod:`belief.hypotheses`: the paper's hypothesis formulation, steps 1-3
+  (D, D_i, D+_i, D-_i, H_i, no-match, cautious two-match, visible-from);
+* :mod:`belief.formula` and :mod:`belief.weighted`: formulas in the paper's
+  syntax, and hypotheses as weighted worlds printed as a ptl-problem's
+  ``:hypotheses``;
+* :mod:`belief.discrete`, :mod:`belief.construct`, :mod:`belief.sensor_models`:
+  the belief as a gtsam discrete factor graph, built from the hypotheses,
+  updated by sensor-model likelihoods;
+* :mod:`belief.dense` and :mod:`belief.possibilistic`: the same belief as a
+  dense numpy joint (for the planner) and as possibility degrees;
+* :mod:`belief.tracking` (filterpy Kalman tracks, imported lazily) and
+  :mod:`belief.landmarks` (gtsam ISAM2 landmarks).
+
+``import belief`` does not import filterpy.
+"""
+
+from belief.construct import anchor_weights, belief_from_hypotheses, structure_layout
+from belief.dense import CompiledObservation, DenseBelief, Layout
+from belief.discrete import AnchorBelief, Evidence
+from belief.errors import BeliefError, BeliefTooLarge, InconsistentEvidence, UnknownFluentError
+from belief.formula import FALSE, TRUE, And, Fact, Formula, Not, Or, conj, disj, models, neg
+from belief.hypotheses import (
+    CandidateExtensions,
+    Coupling,
+    FluentSpec,
+    GoalKind,
+    Hypothesis,
+    HypothesisKind,
+    HypothesisSet,
+    Viewpoints,
+    formulate,
+)
+from belief.keys import Atom, KeyRegistry, Variable
+from belief.landmarks import LandmarkMap, near_degree
+from belief.possibilistic import PossibilisticBelief, possibilistic_likelihood
+from belief.sensor_models import (
+    ConfusionModel,
+    ObservationModel,
+    color_confusion,
+    enose,
+    mark_detector,
+    object_detector,
+    shape_confusion,
+)
+from belief.tracking import KalmanTrack, association_likelihoods, kalman_track_factory
+from belief.weighted import WeightedWorld, fact_text, render_hypotheses, worlds_table
+
+__all__ = [
+    "FALSE",
+    "TRUE",
+    "AnchorBelief",
+    "And",
+    "Atom",
+    "BeliefError",
+    "BeliefTooLarge",
+    "CandidateExtensions",
+    "CompiledObservation",
+    "ConfusionModel",
+    "Coupling",
+    "DenseBelief",
+    "Evidence",
+    "Fact",
+    "FluentSpec",
+    "Formula",
+    "GoalKind",
+    "Hypothesis",
+    "HypothesisKind",
+    "HypothesisSet",
+    "InconsistentEvidence",
+    "KalmanTrack",
+    "KeyRegistry",
+    "LandmarkMap",
+    "Layout",
+    "Not",
+    "ObservationModel",
+    "Or",
+    "PossibilisticBelief",
+    "UnknownFluentError",
+    "Variable",
+    "Viewpoints",
+    "WeightedWorld",
+    "anchor_weights",
+    "association_likelihoods",
+    "belief_from_hypotheses",
+    "color_confusion",
+    "conj",
+    "disj",
+    "enose",
+    "fact_text",
+    "formulate",
+    "kalman_track_factory",
+    "mark_detector",
+    "models",
+    "near_degree",
+    "neg",
+    "object_detector",
+    "possibilistic_likelihood",
+    "render_hypotheses",
+    "shape_confusion",
+    "structure_layout",
+    "worlds_table",
+]
+# (belief/worlds.py, the planner's compiled belief state, appends its exports below.)

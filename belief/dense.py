@@ -168,7 +168,9 @@ class DenseBelief:
             for a, vals, i in zip(self.layout.atoms, self.layout.values, idx, strict=True)
         }
 
-    def worlds(self, min_weight: float = 0.0, order: Sequence[Atom] | None = None) -> list[WeightedWorld]:
+    def worlds(
+        self, min_weight: float = 0.0, order: Sequence[Atom] | None = None
+    ) -> list[WeightedWorld]:
         """The worlds with probability above ``min_weight``, in C order.
 
         ``order`` gives the printing order of the facts (default: the layout's).

@@ -201,7 +201,9 @@ class AnchorBelief:
                 if e.kind == "observation" and e.atoms == ats:
                     merged = e.table * t
                     m2 = float(merged.max())
-                    ev = Evidence(ats, merged / m2 if m2 > 0 else merged, (*e.provenance, provenance), kind)
+                    ev = Evidence(
+                        ats, merged / m2 if m2 > 0 else merged, (*e.provenance, provenance), kind
+                    )
                     self._evidence[i] = ev
                     break
             else:
@@ -307,8 +309,7 @@ class AnchorBelief:
     def _raise_if_inconsistent(self) -> None:
         if self._inconsistent is not None:
             raise InconsistentEvidence(
-                "no hypothesis is consistent with the evidence "
-                f"({'; '.join(self._inconsistent)})",
+                f"no hypothesis is consistent with the evidence ({'; '.join(self._inconsistent)})",
                 self._inconsistent,
             )
 
@@ -320,7 +321,9 @@ class AnchorBelief:
         atoms = [v.atom for v in self.registry if self._mentioned(v.atom)]
         try:
             m = gtsam.DiscreteMarginals(g)
-            out = {a: np.asarray(m.marginalProbabilities(self.registry[a].dkey)).ravel() for a in atoms}
+            out = {
+                a: np.asarray(m.marginalProbabilities(self.registry[a].dkey)).ravel() for a in atoms
+            }
         except RuntimeError as err:
             raise InconsistentEvidence(
                 f"no hypothesis is consistent: {err}", self._provenances()
@@ -418,14 +421,14 @@ class AnchorBelief:
                 rest = allowed[i] - {xs[i]}
                 if not rest:
                     continue
-                sub = tuple(frozenset({xs[j]}) for j in range(i)) + (rest,) + allowed[i + 1 :]
+                sub = (*(frozenset({xs[j]}) for j in range(i)), rest, *allowed[i + 1 :])
                 r = solve(sub)
                 if r is not None:
                     heapq.heappush(heap, (-r[0], next(count), r[1], sub))
         return out
 
     def _log_normalizer(self, g: Any) -> float:
-        """log of the total mass of ``g``: ``g(x) / P(x)`` at the MPE."""
+        """Log of the total mass of ``g``: ``g(x) / P(x)`` at the MPE."""
         x = g.optimize()
         bn = g.sumProduct()
         return float(np.log(g(x)) - np.log(bn.evaluate(x)))

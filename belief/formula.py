@@ -34,12 +34,12 @@ __all__ = [
     "Formula",
     "Not",
     "Or",
+    "atoms_of",
     "conj",
     "disj",
-    "models",
-    "atoms_of",
     "evaluate",
     "holds",
+    "models",
     "neg",
 ]
 
@@ -247,5 +247,3 @@ def models(
         del world[a]
 
     yield from rec(0)
-
-

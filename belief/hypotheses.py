@@ -348,7 +348,7 @@ class _Builder:
         plus = Fact(atom, wanted)
         if not rest:
             return plus, FALSE
-        closed = spec is not None and spec.values is not None or name in self.domains_by_name
+        closed = (spec is not None and spec.values is not None) or name in self.domains_by_name
         minus: Formula = Fact(atom, rest) if closed else neg(plus)
         return plus, minus
 
@@ -537,7 +537,11 @@ def formulate(
         )
     if not 0.0 < p_none < 1.0 or not 0.0 <= p_multiple < 1.0 or not 0.0 < p_absent < 1.0:
         raise BeliefError("p_none and p_absent must be in (0, 1), p_multiple in [0, 1)")
-    view = Viewpoints(tuple(viewpoints)) if isinstance(viewpoints, list | tuple) else viewpoints
+    view = (
+        viewpoints
+        if viewpoints is None or isinstance(viewpoints, Viewpoints)
+        else Viewpoints(tuple(viewpoints))
+    )
     is_cautious = situation.cautious if cautious is None else cautious
     if not situation.candidates:
         return _case_one(situation, view, p_absent)
@@ -565,14 +569,14 @@ def formulate(
         f = conj(exts[i].plus, exts[j].plus, Fact(anchor_atom, (NOWHERE,)))
         raw.append((HypothesisKind.TWO_MATCH, f, p_none * share / len(pairs), NOWHERE))
     fluents = [*b.fluents.values()]
-    doms: dict[Atom, tuple[str, ...]] = {f.atom: f.values for f in fluents}
+    doms: dict[Atom, tuple[str, ...]] = {fs.atom: fs.values for fs in fluents}
     couplings = list(b.couplings.values())
     doms.update(b.child_domains)
     # printing order: each root followed by its dependent fluents, the anchor last
     order: list[Atom] = []
-    for f in fluents:
-        order.append(f.atom)
-        order.extend(c.child for c in couplings if c.parents == (f.atom,))
+    for fs in fluents:
+        order.append(fs.atom)
+        order.extend(c.child for c in couplings if c.parents == (fs.atom,))
     order.extend(c.child for c in couplings if c.child not in order)
     order.append(anchor_atom)
     doms[anchor_atom] = anchor_vals
@@ -584,7 +588,7 @@ def formulate(
     specs_in_order = tuple(next(x for x in all_specs if x.atom == a) for a in order)
     return _finish(
         s, situation.description, tuple(exts), raw, specs_in_order, couplings,
-        {f.atom: f for f in fluents}, doms, order, GoalKind.ANCHOR, view, is_cautious,
+        {fs.atom: fs for fs in fluents}, doms, order, GoalKind.ANCHOR, view, is_cautious,
         p_none, p_multiple,
     )  # fmt: skip
 
@@ -638,7 +642,10 @@ def _case_one(situation: Situation, view: Viewpoints | None, p_absent: float) ->
     vals = (*view.places, NOWHERE)
     prior = tuple([(1 - p_absent) / len(view.places)] * len(view.places) + [p_absent])
     spec = FluentSpec(atom, vals, prior)
-    raw = [(HypothesisKind.VISIBLE_FROM, Fact(atom, (v,)), p, v) for v, p in zip(vals, prior, strict=True)]
+    raw = [
+        (HypothesisKind.VISIBLE_FROM, Fact(atom, (v,)), p, v)
+        for v, p in zip(vals, prior, strict=True)
+    ]
     return _finish(
         situation.symbol, situation.description, (), raw, (spec,), (), {atom: spec},
         {atom: vals}, (atom,), GoalKind.VISIBLE_FROM, view, False, p_absent, 0.0,
@@ -649,4 +656,3 @@ def iter_formulas(hset: HypothesisSet) -> Iterator[tuple[str, str]]:
     """``(name, formula text)`` of every hypothesis (handy in tests and notebooks)."""
     for h in hset.hypotheses:
         yield h.name, h.formula.to_text()
-

@@ -46,7 +46,7 @@ __all__ = [
 
 
 def _spec(rows: np.ndarray) -> str:
-    """gtsam signature string: one ``a/b/c`` block per parent assignment."""
+    """Return the gtsam signature string: one ``a/b/c`` block per parent assignment."""
     return " ".join("/".join(f"{v:.17g}" for v in r) for r in rows)
 
 
@@ -135,7 +135,7 @@ def mark_detector(
     p_fa: float = 0.02,
     prop: str = "mark",
 ) -> ObservationModel:
-    """``look-at`` from ``place``: is the mark of ``percept`` seen?
+    """Look at ``percept`` from ``place``: is its mark seen.
 
     The outcome is ``(mark! pi = t)`` with probability ``p_det`` when the
     mark faces a side visible from ``place``, and ``p_fa`` otherwise (no mark,
