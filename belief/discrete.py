@@ -121,7 +121,7 @@ class AnchorBelief:
         self,
         symbol: str,
         candidates: Sequence[str],
-        prior: Sequence[float] | None = None,
+        prior: Sequence[float] | np.ndarray | None = None,
         p_none: float = 0.1,
     ) -> Variable:
         """Add ``(anchor symbol)`` over ``candidates`` and ``f``, with a prior.

@@ -459,6 +459,10 @@ def _relation_atom(name: str, parent: str, child: str, inverse: bool) -> Atom:
     return (name, child, parent) if inverse else (name, parent, child)
 
 
+def _text(parts: Sequence[Formula]) -> str:
+    return "(and " + " ".join(p.to_text() for p in parts) + ")"
+
+
 def _world_weights(
     formula: Formula,
     order: Sequence[Atom],
@@ -556,18 +560,20 @@ def formulate(
     anchor_vals = (*(e.anchor for e in exts), NOWHERE)
     # step 3: the hypotheses with their priors
     degrees = np.array([max(e.candidate.degree, 1e-12) for e in exts])
-    raw: list[tuple[HypothesisKind, Formula, float, str]] = []
+    raw: list[tuple[HypothesisKind, Formula, float, str, str]] = []
     for i, e in enumerate(exts):
         parts = [x.plus if j == i else x.minus for j, x in enumerate(exts)]
-        f = conj(*parts, Fact(anchor_atom, (e.anchor,)))
-        raw.append((HypothesisKind.MATCH, f, (1 - p_none) * degrees[i] / degrees.sum(), e.anchor))
+        parts.append(Fact(anchor_atom, (e.anchor,)))
+        w = (1 - p_none) * degrees[i] / degrees.sum()
+        raw.append((HypothesisKind.MATCH, conj(*parts), w, e.anchor, _text(parts)))
     pairs = list(itertools.combinations(range(len(exts)), 2)) if is_cautious else []
     share = p_multiple if pairs else 0.0
-    f_none = conj(*(x.minus for x in exts), Fact(anchor_atom, (NOWHERE,)))
-    raw.append((HypothesisKind.NO_MATCH, f_none, p_none * (1 - share), NOWHERE))
+    parts = [*(x.minus for x in exts), Fact(anchor_atom, (NOWHERE,))]
+    raw.append((HypothesisKind.NO_MATCH, conj(*parts), p_none * (1 - share), NOWHERE, _text(parts)))
     for i, j in pairs:
-        f = conj(exts[i].plus, exts[j].plus, Fact(anchor_atom, (NOWHERE,)))
-        raw.append((HypothesisKind.TWO_MATCH, f, p_none * share / len(pairs), NOWHERE))
+        parts = [exts[i].plus, exts[j].plus, Fact(anchor_atom, (NOWHERE,))]
+        w = p_none * share / len(pairs)
+        raw.append((HypothesisKind.TWO_MATCH, conj(*parts), w, NOWHERE, _text(parts)))
     fluents = [*b.fluents.values()]
     doms: dict[Atom, tuple[str, ...]] = {fs.atom: fs.values for fs in fluents}
     couplings = list(b.couplings.values())
@@ -597,7 +603,7 @@ def _finish(
     symbol: str,
     description: ObjectDescription,
     exts: tuple[CandidateExtensions, ...],
-    raw: Sequence[tuple[HypothesisKind, Formula, float, str]],
+    raw: Sequence[tuple[HypothesisKind, Formula, float, str, str]],
     specs: tuple[FluentSpec, ...],
     couplings: Sequence[Coupling],
     roots: Mapping[Atom, FluentSpec],
@@ -612,10 +618,10 @@ def _finish(
     kept: list[tuple[HypothesisKind, Formula, float, str, list[tuple[float, dict[Atom, str]]]]]
     kept = []
     dropped = []
-    for kind, f, w, anchor in raw:
+    for kind, f, w, anchor, text in raw:
         ws = _world_weights(f, order, doms, roots, couplings)
         if not ws or w <= 0:
-            dropped.append(f.to_text())
+            dropped.append(text)
             continue
         kept.append((kind, f, w, anchor, ws))
     if not kept:
@@ -643,7 +649,7 @@ def _case_one(situation: Situation, view: Viewpoints | None, p_absent: float) ->
     prior = tuple([(1 - p_absent) / len(view.places)] * len(view.places) + [p_absent])
     spec = FluentSpec(atom, vals, prior)
     raw = [
-        (HypothesisKind.VISIBLE_FROM, Fact(atom, (v,)), p, v)
+        (HypothesisKind.VISIBLE_FROM, Fact(atom, (v,)), p, v, Fact(atom, (v,)).to_text())
         for v, p in zip(vals, prior, strict=True)
     ]
     return _finish(
