@@ -181,7 +181,7 @@ class LandmarkMap:
         return self._l(self._landmarks[name])
 
     def landmark(self, name: str) -> tuple[FloatArray, FloatArray]:
-        """Mean and marginal covariance of an object's position."""
+        """Mean and marginal covariance (ISAM2's, at its linearization point)."""
         est = self._ready()
         k = self._key(name)
         return np.asarray(est.atPoint2(k), float), np.asarray(
@@ -197,7 +197,11 @@ class LandmarkMap:
         )
 
     def joint(self, a: str, b: str) -> FloatArray:
-        """The 4x4 joint covariance of two objects' positions."""
+        """The 4x4 joint covariance of two objects' positions (relinearized at the estimate).
+
+        Its diagonal blocks can differ from :meth:`landmark`'s by about 1 %
+        (ISAM2 keeps an older linearization point).
+        """
         gtsam = _gtsam()
         est = self._ready()
         kv = gtsam.KeyVector()
@@ -209,10 +213,10 @@ class LandmarkMap:
     def near(self, a: str, b: str, spec: RelationSpec | None = None) -> float:
         """Degree of ``(near a b)`` from the joint estimate (correlations included)."""
         s = spec or DEFAULT_VOCABULARY.relation("near")
-        ma, ca = self.landmark(a)
-        mb, cb = self.landmark(b)
-        j = self.joint(a, b)
-        return near_degree(s, ma, ca, mb, cb, cross=j[:2, 2:])
+        ma, _ = self.landmark(a)
+        mb, _ = self.landmark(b)
+        j = self.joint(a, b)  # one linearization for all blocks (keeps the difference PSD)
+        return near_degree(s, ma, j[:2, :2], mb, j[2:, 2:], cross=j[:2, 2:])
 
     def percept(
         self, name: str, pid: str, properties: Mapping[str, str] | None = None, time: float = 0.0

@@ -60,8 +60,13 @@ def random_problem(rng: np.random.Generator) -> tuple[AnchorBelief, list[Observa
         lik = rng.uniform(0.05, 1.0, len(vals))
         b.add_factor([("anchor", sym)], lik, f"position of {sym}", kind="observation")
         models.append(
-            ObservationModel(f"unary on {sym}", (("anchor", sym),), (vals,), ("a", "b"),
-                             np.stack([lik / 2, 1 - lik / 2], axis=1))  # fmt: skip
+            ObservationModel(
+                f"unary on {sym}",
+                (("anchor", sym),),
+                (vals,),
+                ("a", "b"),
+                np.stack([lik / 2, 1 - lik / 2], axis=1),
+            )  # fmt: skip
         )
     return b, models
 

@@ -1,0 +1,28 @@
+"""Package hygiene: importing belief stays light, and the benchmark runs (tiny sizes)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from experiments import bench_belief
+
+
+def test_import_belief_does_not_import_filterpy() -> None:
+    code = "import sys, belief; print('filterpy' in sys.modules, 'open3d' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False False"
+
+
+def test_benchmark_quick_writes_table(tmp_path: Path, capsys) -> None:
+    assert bench_belief.main(["--quick", "--out", str(tmp_path)]) == 0
+    md = (tmp_path / "bench_belief.md").read_text()
+    csv = (tmp_path / "bench_belief.csv").read_text().splitlines()
+    assert "gtsam_build_ms" in md and "dense_update_ms" in md
+    assert csv[0].startswith("candidates,symbols,worlds")
+    assert len(csv) == 5  # header + 2 sizes x 2 symbol counts
+    rows = [dict(zip(csv[0].split(","), r.split(","), strict=True)) for r in csv[1:]]
+    assert all(float(r["max_abs_diff"]) < 1e-9 for r in rows)
+    assert "| candidates |" in capsys.readouterr().out
+    assert not list(tmp_path.glob(".*.tmp"))
