@@ -198,10 +198,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/bench_belief"))
     ap.add_argument("--quick", action="store_true", help="tiny sizes (for the test suite)")
     args = ap.parse_args(argv)
-    if args.quick:
-        rows = run([2, 5], [1, 2], reps=2)
-    else:
-        rows = run([2, 5, 10, 20, 50], [1, 2, 3], reps=5)
+    sizes = ([2, 5], [1, 2], 2) if args.quick else ([2, 5, 10, 20, 50], [1, 2, 3], 5)
+    rows = run(sizes[0], sizes[1], reps=sizes[2])
     md = markdown(rows)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")

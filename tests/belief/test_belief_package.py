@@ -19,7 +19,8 @@ def test_benchmark_quick_writes_table(tmp_path: Path, capsys) -> None:
     assert bench_belief.main(["--quick", "--out", str(tmp_path)]) == 0
     md = (tmp_path / "bench_belief.md").read_text()
     csv = (tmp_path / "bench_belief.csv").read_text().splitlines()
-    assert "gtsam_build_ms" in md and "dense_update_ms" in md
+    assert "gtsam_build_ms" in md
+    assert "dense_update_ms" in md
     assert csv[0].startswith("candidates,symbols,worlds")
     assert len(csv) == 5  # header + 2 sizes x 2 symbol counts
     rows = [dict(zip(csv[0].split(","), r.split(","), strict=True)) for r in csv[1:]]

@@ -66,7 +66,7 @@ def random_problem(rng: np.random.Generator) -> tuple[AnchorBelief, list[Observa
                 (vals,),
                 ("a", "b"),
                 np.stack([lik / 2, 1 - lik / 2], axis=1),
-            )  # fmt: skip
+            )
         )
     return b, models
 

@@ -199,7 +199,8 @@ def test_many_observations_do_not_underflow() -> None:
     for _ in range(400):
         b.add_factor([("anchor", "s")], [1e-3, 2e-3, 1e-3], "weak", kind="observation")
     p = b.marginal(("anchor", "s"))
-    assert np.all(np.isfinite(p)) and p[1] == pytest.approx(1.0)
+    assert np.all(np.isfinite(p))
+    assert p[1] == pytest.approx(1.0)
 
 
 def test_registry_rejects_second_cardinality() -> None:

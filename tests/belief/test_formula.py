@@ -21,16 +21,21 @@ def test_printing_in_paper_style() -> None:
     assert str(disj(M2, M4)) == "(or (mark pi2 = t) (mark pi4 = f))"
     assert str(neg(M2)) == "(not (mark pi2 = t))"
     assert str(Fact(("mark", "pi2"), ("t", "f"))) == "(mark pi2 = t f)"
-    assert str(TRUE) == "true" and str(FALSE) == "false"
+    assert str(TRUE) == "true"
+    assert str(FALSE) == "false"
 
 
 def test_simplification() -> None:
-    assert conj() == TRUE and disj() == FALSE
-    assert conj(M2, TRUE) == M2 and conj(M2, FALSE) == FALSE
-    assert disj(M2, TRUE) == TRUE and disj(M2, FALSE) == M2
+    assert conj() == TRUE
+    assert disj() == FALSE
+    assert conj(M2, TRUE) == M2
+    assert conj(M2, FALSE) == FALSE
+    assert disj(M2, TRUE) == TRUE
+    assert disj(M2, FALSE) == M2
     assert conj(conj(M2, M4), A) == conj(M2, M4, A)
     assert conj(M2, M2) == M2
-    assert neg(neg(M2)) == M2 and neg(TRUE) == FALSE
+    assert neg(neg(M2)) == M2
+    assert neg(TRUE) == FALSE
 
 
 def test_models_enumerate_worlds() -> None:
@@ -62,5 +67,7 @@ def test_weighted_worlds_render_as_ptl_hypotheses() -> None:
     )
     assert render_hypotheses([]) == "()"
     merged = merge_worlds([w1, WeightedWorld(0.25, dict(w1.facts), "h4")])
-    assert len(merged) == 1 and merged[0].weight == 0.75 and merged[0].hypothesis == "h1+h4"
+    assert len(merged) == 1
+    assert merged[0].weight == 0.75
+    assert merged[0].hypothesis == "h1+h4"
     assert "| h1 | 0.5 | t | pi1 |" in worlds_table([w1])

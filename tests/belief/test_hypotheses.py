@@ -203,12 +203,14 @@ def test_side_table_viewpoints() -> None:
     hs = formulate(paper_situation(), viewpoints=v)
     assert hs.domain(("mark-side", "pi2")) == ("n", "e", "s", "w", "f")
     assert len(hs.hypotheses[0].worlds) == 4
-    assert v.sees("r1_2", "e") and not v.sees("r1_4", "e")
+    assert v.sees("r1_2", "e")
+    assert not v.sees("r1_4", "e")
 
 
 def test_markdown_table() -> None:
     md = formulate(paper_situation(), viewpoints=PLACES)._repr_markdown_()
-    assert "| h1 | match |" in md and "mark-visible-from pi2" in md
+    assert "| h1 | match |" in md
+    assert "mark-visible-from pi2" in md
 
 
 def test_world_weights_sum_within_hypotheses() -> None:

@@ -43,15 +43,16 @@ def test_landmark_estimates_and_covariances(rng: np.random.Generator) -> None:
     assert j.shape == (4, 4)
     np.testing.assert_allclose(j[:2, :2], m.landmark("can")[1], rtol=0.05)
     pose, pcov = m.pose()
-    assert pose.shape == (3,) and pcov.shape == (3, 3)
+    assert pose.shape == (3,)
+    assert pcov.shape == (3, 3)
     assert m.names() == ("can", "ball")
     assert "| can |" in m._repr_markdown_()
 
 
 def test_near_uses_covariances(rng: np.random.Generator) -> None:
     m = build_map(rng)
-    ma, ca = m.landmark("can")
-    mb, cb = m.landmark("ball")
+    ma, _ = m.landmark("can")
+    mb, _ = m.landmark("ball")
     crisp = NEAR.membership(float(np.linalg.norm(mb - ma)))
     deg = m.near("can", "ball")
     assert 0.0 <= deg <= 1.0
@@ -86,5 +87,7 @@ def test_landmark_percepts_feed_relational_anchoring(rng: np.random.Generator) -
         "(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball) (color b1 = red))"
     )
     s = find_situation(d, ps)
-    assert s.case == 3 and s.to_text() == "((pi1 (pi2)))"
-    assert ps[0].covariance is not None and ps[0].covariance[0, 0] > 0
+    assert s.case == 3
+    assert s.to_text() == "((pi1 (pi2)))"
+    assert ps[0].covariance is not None
+    assert ps[0].covariance[0, 0] > 0

@@ -70,11 +70,13 @@ def test_find_track_reacquire_with_kalman_tracks() -> None:
     # Find: the mark faces the robot, so gb-b is found easily (case 3)
     out = store.find("gb-b", BOTTLE, [bottle("pi1", [2.0, 0.0], 0.0, "t"),
                                       bottle("pi2", [2.0, 1.0], 0.0, "f")])  # fmt: skip
-    assert out.status is Status.ANCHORED and out.anchor is not None
+    assert out.status is Status.ANCHORED
+    assert out.anchor is not None
     assert isinstance(out.anchor.track, KalmanTrack)
     # Track: the near percept updates the Kalman track, the far one is outside the gate
     out = store.track("gb-b", [bottle("pi1", [2.02, 0.01], 1.0), bottle("pi7", [4.0, 3.0], 1.0)])
-    assert out.status is Status.UPDATED and out.anchor is not None
+    assert out.status is Status.UPDATED
+    assert out.anchor is not None
     assert out.anchor.percept.id == "pi1"
     # Track loses it when the only percept is out of the gate
     lost = store.track("gb-b", [bottle("pi8", [3.5, 1.0], 2.0)])
@@ -116,7 +118,8 @@ def test_reacquire_two_bottles_in_gate_feeds_discrete_belief() -> None:
     track = store["gb-b"].track
     assert isinstance(track, KalmanTrack)
     lik = association_likelihoods(track, [p for p in ps if p.id in ids], 100.0)
-    assert set(lik) == {"pi5", "pi6", "f"} and lik["pi5"] > lik["pi6"] > 0
+    assert set(lik) == {"pi5", "pi6", "f"}
+    assert lik["pi5"] > lik["pi6"] > 0
     b = AnchorBelief()
     b.add_symbol("gb-b", ids)
     b.add_anchor_likelihood("gb-b", lik, "position gating")
@@ -129,4 +132,5 @@ def test_association_gates_out_far_percepts() -> None:
     k = KalmanTrack([0.0, 0.0], R, 0.0)
     lik = association_likelihoods(k, [bottle("near", [0.05, 0.0], 1.0),
                                       bottle("far", [5.0, 0.0], 1.0)], 1.0)  # fmt: skip
-    assert lik["far"] == 0.0 and lik["near"] > lik["f"]
+    assert lik["far"] == 0.0
+    assert lik["near"] > lik["f"]
