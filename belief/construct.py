@@ -8,15 +8,17 @@ the same time) into an :class:`~belief.discrete.AnchorBelief`:
   unobserved properties and unknown relations the hypotheses constrain) and
   the dependent fluents (``mark-visible-from``, a missing object's
   ``visible-from``);
+* each root fluent's prior and each dependent fluent's conditional
+  ``P(child | parents)``, once even when several symbols share the fluent;
 * structure factors so that the belief's worlds are exactly the hypotheses'
   worlds with their weights. In the *decomposed* layout (incautious
   hypotheses whose candidates constrain disjoint fluents) each candidate i
-  contributes a factor on ``(anchor s, L_i)``: the root prior restricted to
-  D+_i when ``anchor s = pi_i`` and to D-_i otherwise, each normalized, and
-  ``(anchor s)`` gets the hypotheses' priors. Otherwise (cautious mode,
-  shared fluents) one *joint* factor over ``(anchor s)`` and every root holds
-  the hypotheses' weights. Dependent fluents enter through their conditionals
-  ``P(child | parents)``;
+  contributes an indicator factor on ``(anchor s, L_i)``: D+_i must hold
+  when ``anchor s = pi_i`` and D-_i otherwise; ``(anchor s)`` gets the
+  hypotheses' priors divided by the prior probability of their formulas
+  (so that ``P(anchor s)`` is exactly the hypotheses' prior). Otherwise
+  (cautious mode, shared fluents) one *joint* factor over ``(anchor s)`` and
+  every root holds ``sum_h w_h [h] / P_prior(h)``;
 * mutual exclusion between the symbols.
 """
 
@@ -29,11 +31,19 @@ import numpy as np
 
 from belief.discrete import AnchorBelief
 from belief.errors import BeliefError, BeliefTooLarge
-from belief.formula import atoms_of, holds
+from belief.formula import atoms_of, holds, models
 from belief.hypotheses import GoalKind, HypothesisKind, HypothesisSet
 from belief.keys import Atom, KeyRegistry
+from belief.relational_percepts import percepts_of
+from belief.sensor_models import ObservationModel, mark_detector
 
-__all__ = ["anchor_weights", "belief_from_hypotheses", "structure_layout"]
+__all__ = [
+    "anchor_weights",
+    "belief_from_hypotheses",
+    "hypothesis_probabilities",
+    "structure_layout",
+    "view_evidence",
+]
 
 _MAX_JOINT = 1 << 20
 
@@ -65,7 +75,9 @@ def belief_from_hypotheses(
     Parameters
     ----------
     hsets : HypothesisSet or sequence of them
-        One per symbol anchored at the same time.
+        One per symbol anchored at the same time. A fluent that several
+        sets share (a ball related to two cans) gets its prior and its
+        conditional once.
     layout : {"auto", "decomposed", "joint"}
         Structure factors (see the module docstring); ``"auto"`` picks
         decomposed when it is exact.
@@ -76,23 +88,27 @@ def belief_from_hypotheses(
     """
     sets = [hsets] if isinstance(hsets, HypothesisSet) else list(hsets)
     belief = AnchorBelief(registry)
+    done: set[Atom] = set()
     for h in sets:
-        _add(belief, h, layout)
+        _add(belief, h, layout, done)
     if exclusion:
         belief.exclude_all()
     return belief
 
 
-def _add(belief: AnchorBelief, h: HypothesisSet, layout: str) -> None:
+def _add(belief: AnchorBelief, h: HypothesisSet, layout: str, done: set[Atom]) -> None:
     for f in h.fluents:
         belief.declare(f.atom, f.values)
+    for f in h.fluents:
+        if f.atom in h.roots and f.atom not in done:
+            belief.add_factor([f.atom], f.prior, f"prior of ({' '.join(f.atom)})", kind="prior")
+            done.add(f.atom)
     for c in h.couplings:
-        belief.add_factor([*c.parents, c.child], c.table, f"P({' '.join(c.child)} | parents)",
-                          kind="coupling")  # fmt: skip
+        if c.child not in done:
+            belief.add_factor([*c.parents, c.child], c.table,
+                              f"P({' '.join(c.child)} | parents)", kind="coupling")  # fmt: skip
+            done.add(c.child)
     if h.goal is GoalKind.VISIBLE_FROM:
-        spec = h.fluents[-1]
-        belief.add_factor([spec.atom], spec.prior, f"prior of ({' '.join(spec.atom)})",
-                          kind="prior")  # fmt: skip
         return
     anchor = h.anchor_atom
     belief.declare_symbol(h.symbol, h.domain(anchor)[:-1])
@@ -105,7 +121,16 @@ def _add(belief: AnchorBelief, h: HypothesisSet, layout: str) -> None:
         raise BeliefError(f"layout must be 'auto', 'decomposed' or 'joint', not {layout!r}")
 
 
+def _prior_of(h: HypothesisSet, atoms: Sequence[Atom], w: Mapping[Atom, str]) -> float:
+    p = 1.0
+    for a in atoms:
+        spec = next(f for f in h.fluents if f.atom == a)
+        p *= spec.prior[spec.values.index(w[a])]
+    return p
+
+
 def _joint(belief: AnchorBelief, h: HypothesisSet) -> None:
+    """One factor on (anchor s, roots): sum over hypotheses of w_h [h] / P_prior(h)."""
     atoms = [h.anchor_atom, *h.roots]
     shape = [len(h.domain(a)) for a in atoms]
     if int(np.prod(shape, dtype=np.float64)) > _MAX_JOINT:
@@ -113,37 +138,47 @@ def _joint(belief: AnchorBelief, h: HypothesisSet) -> None:
             f"the joint structure factor of {h.symbol!r} would have {np.prod(shape):.0f} "
             "entries; use incautious hypotheses over disjoint fluents (decomposed layout)"
         )
+    doms = {a: h.domain(a) for a in atoms}
     t = np.zeros(shape)
-    for w in h.worlds():
-        t[tuple(h.domain(a).index(w.facts[a]) for a in atoms)] += w.weight
+    for hyp in h.hypotheses:
+        sat = list(models(hyp.formula, doms, over=atoms))
+        z = sum(_prior_of(h, h.roots, w) for w in sat)
+        for w in sat:
+            t[tuple(doms[a].index(w[a]) for a in atoms)] += hyp.weight / z
     belief.add_factor(atoms, t, f"hypotheses of {h.symbol} (joint)", kind="structure")
 
 
 def _decomposed(belief: AnchorBelief, h: HypothesisSet) -> None:
+    """Per candidate i, [anchor = pi_i] [D+_i] + [anchor != pi_i] [D-_i]; a corrected prior."""
     anchor = h.anchor_atom
     avals = h.domain(anchor)
     prior = np.zeros(len(avals))
     for hyp in h.hypotheses:
         prior[avals.index(hyp.anchor or "f")] += hyp.weight
-    belief.add_factor([anchor], prior, f"hypothesis priors of {h.symbol}", kind="prior")
-    roots = {f.atom: f for f in h.fluents if f.atom in h.roots}
+    # P_prior(D+_i), P_prior(D-_i) under the independent root priors
+    p_plus, p_minus = [], []
     for c in h.candidates:
         mine = [a for a in h.roots if a in set(atoms_of(c.plus)) | set(atoms_of(c.minus))]
-        doms = [roots[a].values for a in mine]
+        doms = [h.domain(a) for a in mine]
         t = np.zeros((len(avals), *(len(d) for d in doms)))
-        plus = np.zeros(t.shape[1:])
-        minus = np.zeros(t.shape[1:])
+        pp = pm = 0.0
         for idx in itertools.product(*(range(len(d)) for d in doms)):
             w = {a: d[i] for a, d, i in zip(mine, doms, idx, strict=True)}
-            p = float(np.prod([roots[a].prior[i] for a, i in zip(mine, idx, strict=True)]))
-            plus[idx] = p if holds(c.plus, w) else 0.0
-            minus[idx] = p if holds(c.minus, w) else 0.0
-        for i, a in enumerate(avals):
-            part = plus if a == c.anchor else minus
-            z = part.sum()
-            t[i] = part / z if z > 0 else part
+            q = _prior_of(h, mine, w)
+            plus, minus = holds(c.plus, w), holds(c.minus, w)
+            pp += q * plus
+            pm += q * minus
+            for i, a in enumerate(avals):
+                t[(i, *idx)] = float(plus if a == c.anchor else minus)
+        p_plus.append(pp)
+        p_minus.append(pm)
         belief.add_factor([anchor, *mine], t, f"D+/D- of candidate {c.candidate.to_text()}",
                           kind="structure")  # fmt: skip
+    for i, a in enumerate(avals):
+        z = float(np.prod([p_plus[j] if c.anchor == a else p_minus[j]
+                           for j, c in enumerate(h.candidates)]))  # fmt: skip
+        prior[i] = prior[i] / z if z > 0 else 0.0
+    belief.add_factor([anchor], prior, f"hypothesis priors of {h.symbol}", kind="prior")
 
 
 def anchor_weights(h: HypothesisSet) -> Mapping[str, float]:
@@ -152,3 +187,36 @@ def anchor_weights(h: HypothesisSet) -> Mapping[str, float]:
     for hyp in h.hypotheses:
         out[hyp.anchor or "f"] += hyp.weight
     return out
+
+
+def view_evidence(
+    hset: HypothesisSet, *, p_det: float = 0.9, p_fa: float = 0.02
+) -> list[tuple[ObservationModel, str]]:
+    """The looks already made: each partial percept's mark was *not* seen from its viewpoint.
+
+    For every percept with a hidden ``mark-visible-from`` fluent whose
+    :attr:`~anchoring.Percept.viewpoint` is one of the hypothesis set's
+    places, a ``(mark! pi = f)`` observation from there. Enter them with
+    :meth:`~belief.discrete.AnchorBelief.observe` to start the belief from
+    what the robot has seen.
+    """
+    view = hset.viewpoints
+    if view is None:
+        return []
+    out = []
+    atoms = {f.atom for f in hset.fluents}
+    for p in percepts_of(hset):
+        if p.viewpoint is None or p.viewpoint not in view.places:
+            continue
+        for prop in p.unobserved | {a[0] for a in atoms if len(a) == 2 and a[1] == p.id}:
+            child = (f"{prop}-{view.fluent_name}", p.id)
+            if child in atoms:
+                out.append((mark_detector(p.id, p.viewpoint, view, p_det=p_det, p_fa=p_fa,
+                                          prop=prop), "f"))  # fmt: skip
+    return out
+
+
+def hypothesis_probabilities(belief: AnchorBelief, hset: HypothesisSet) -> dict[str, float]:
+    """``P(h)`` of each of the hypothesis set's hypotheses under the (updated) belief."""
+    dense = belief.to_dense()
+    return {h.name: dense.probability(h.formula) for h in hset.hypotheses}

@@ -165,6 +165,17 @@ class AnchorBelief:
         t = np.array([float(likelihood.get(v, 0.0)) for v in var.values])
         return self.add_factor([var.atom], t, provenance, kind="prior")
 
+    def decided(self, symbol: str, threshold: float = 0.99) -> str | None:
+        """The value of ``(anchor s)`` whose probability reaches ``threshold``, if any.
+
+        The probabilistic reading of the paper's ``(nec (anchor s = x))``,
+        the precondition of the ``(anchor s x)`` action.
+        """
+        for v, p in self.anchor_marginal(symbol).items():
+            if p >= threshold:
+                return v
+        return None
+
     def anchor_atom(self, symbol: str) -> Atom:
         """``("anchor", symbol)``."""
         if symbol not in self._symbols:
@@ -254,6 +265,10 @@ class AnchorBelief:
     ) -> Evidence:
         """Enter a real observation as the likelihood factor ``P(z | parents)``.
 
+        The factor is the model's gtsam ``DiscreteConditional``'s
+        ``likelihood(z)``: a factor on the parents only, so repeated
+        observations of the same fluent multiply on that fluent.
+
         Raises
         ------
         InconsistentEvidence
@@ -262,9 +277,8 @@ class AnchorBelief:
         model.check(self.registry)
         zi = model.outcome_index(z)
         prov = provenance or f"{model.name}: {model.outcomes[zi]}"
-        return self.add_factor(
-            model.parents, model.likelihood(zi), prov, kind="observation", strict=strict
-        )
+        lik = model.gtsam_likelihood(self.registry, zi)
+        return self.add_factor(model.parents, lik, prov, kind="observation", strict=strict)
 
     def copy(self) -> AnchorBelief:
         """An independent copy (records are immutable and shared)."""

@@ -470,16 +470,33 @@ def _world_weights(
     roots: Mapping[Atom, FluentSpec],
     couplings: Sequence[Coupling],
 ) -> list[tuple[float, dict[Atom, str]]]:
+    """The worlds of a hypothesis with their unnormalized weights.
+
+    The formula constrains the roots and the anchor; the dependent fluents
+    are expanded over the values their conditional allows (weight > 0).
+    """
+    children = {c.child for c in couplings}
+    top = [a for a in order if a not in children]
     out = []
-    for w in models(formula, domains, over=order):
+    for w in models(formula, domains, over=top):
         p = 1.0
         for a, spec in roots.items():
             p *= spec.prior[spec.values.index(w[a])]
+        if p <= 0:
+            continue
+        options: list[list[tuple[str, float]]] = []
         for c in couplings:
-            idx = tuple(domains[a].index(w[a]) for a in c.parents)
-            p *= float(c.table[idx][domains[c.child].index(w[c.child])])
-        if p > 0:
-            out.append((p, w))
+            row = c.table[tuple(domains[a].index(w[a]) for a in c.parents)]
+            options.append(
+                [(v, float(q)) for v, q in zip(domains[c.child], row, strict=True) if q > 0]
+            )
+        for combo in itertools.product(*options):
+            full = dict(w)
+            q = p
+            for c, (v, pv) in zip(couplings, combo, strict=True):
+                full[c.child] = v
+                q *= pv
+            out.append((q, {a: full[a] for a in order}))
     return out
 
 

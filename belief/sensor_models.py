@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -104,7 +105,7 @@ class ObservationModel:
         """``P(z | parents)`` as an array over the parents."""
         return np.array(self.table[..., self.outcome_index(z)])
 
-    def conditional(self, registry: KeyRegistry, z_key: int) -> object:
+    def conditional(self, registry: KeyRegistry, z_key: int) -> Any:
         """The gtsam ``DiscreteConditional`` ``P(Z | parents)`` (``Z`` gets ``z_key``).
 
         The first parent is the most significant in gtsam's row order, as in
@@ -115,6 +116,27 @@ class ObservationModel:
         keys = [registry[a].dkey for a in self.parents]
         rows = self.table.reshape(-1, len(self.outcomes))
         return gtsam.DiscreteConditional((z_key, len(self.outcomes)), keys, _spec(rows))
+
+    def gtsam_likelihood(self, registry: KeyRegistry, z: str | int) -> np.ndarray:
+        """``DiscreteConditional.likelihood(z)`` evaluated back into an array over the parents.
+
+        This is the factor a real observation adds to the gtsam record; it
+        equals :meth:`likelihood` (a test checks it), and computing it through
+        gtsam keeps the record's factors exactly gtsam's.
+        """
+        import gtsam
+
+        zi = self.outcome_index(z)
+        z_key = max((v.key for v in registry), default=-1) + 1  # outside the belief's keys
+        factor = self.conditional(registry, z_key).likelihood(zi)
+        variables = [registry[a] for a in self.parents]
+        out = np.empty(tuple(v.cardinality for v in variables))
+        for idx in np.ndindex(out.shape):
+            dv = gtsam.DiscreteValues()
+            for v, i in zip(variables, idx, strict=True):
+                dv[v.key] = int(i)
+            out[idx] = factor(dv)
+        return out
 
     def check(self, registry: KeyRegistry) -> None:
         """Raise :class:`BeliefError` when the parents' domains disagree with ``registry``."""

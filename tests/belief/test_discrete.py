@@ -257,3 +257,15 @@ def test_brute_force_marginal(rng: np.random.Generator) -> None:
     best = max(itertools.product(range(3), range(2)), key=lambda ij: joint[ij])
     mpe = b.mpe()
     assert (mpe[("x",)], mpe[("y",)]) == (("a", "b", "c")[best[0]], ("t", "f")[best[1]])
+
+
+def test_observe_uses_gtsam_likelihood_values() -> None:
+    _, b = paper_belief()
+    m = mark_detector("pi2", "r1_3", VIEW)
+    np.testing.assert_allclose(m.gtsam_likelihood(b.registry, "t"), m.likelihood("t"))
+    b.observe(m, "t")
+    e = b.evidence[-1]
+    np.testing.assert_allclose(e.table, m.likelihood("t") / m.likelihood("t").max())
+    assert e.kind == "observation"
+    assert b.decided("g1", 0.99) is None
+    assert b.decided("g1", 0.5) == "pi1"
