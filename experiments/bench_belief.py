@@ -12,7 +12,12 @@ mutual exclusion), it times in one run, side by side:
   ``observe``: graph rebuilt and solved) vs dense (elementwise multiply);
 * the planner's hypothetical update with a pre-compiled observation table
   (dense ``posterior``), in microseconds;
-* the largest difference between the two forms' posteriors (a check).
+* the largest difference between the two forms' posteriors (a check);
+* the same for the paper's latent model (rows ``latent``): one symbol, n
+  (can, ball) candidates, each ball with hidden ``(mark)`` and
+  ``(mark-visible-from)`` over 3 places, built from the formulated
+  hypotheses. Its dense joint grows as ``(n+1) * 8^n``, so it is "n/a"
+  beyond about 6 candidates (the gtsam record has no such limit).
 
 Usage::
 
@@ -36,16 +41,21 @@ from pathlib import Path
 
 import numpy as np
 
+from anchoring import Percept, find_situation, parse_description
+from belief.construct import belief_from_hypotheses
 from belief.dense import DenseBelief
 from belief.discrete import AnchorBelief
-from belief.sensor_models import ObservationModel
+from belief.errors import BeliefTooLarge
+from belief.hypotheses import HypothesisSet, Viewpoints, formulate
+from belief.sensor_models import ObservationModel, mark_detector
 
 __all__ = ["main", "run"]
 
 COLUMNS = [
+    "model",
     "candidates",
     "symbols",
-    "worlds",
+    "joint_size",
     "gtsam_build_ms",
     "dense_build_ms",
     "build_ratio",
@@ -93,7 +103,7 @@ def _median_ms(fn: Callable[[], object], reps: int) -> float:
     return statistics.median(ts)
 
 
-def _row(n: int, s: int, reps: int, rng: np.random.Generator) -> dict[str, float]:
+def _row(n: int, s: int, reps: int, rng: np.random.Generator) -> dict[str, object]:
     seed = int(rng.integers(2**31))
     symbols = [("anchor", f"s{k}") for k in range(s)]
 
@@ -140,9 +150,10 @@ def _row(n: int, s: int, reps: int, rng: np.random.Generator) -> dict[str, float
     g_after, d_after = gtsam_update(), dense_update()
     diff = max(float(np.abs(g_after.marginal(a) - d_after.marginal(a)).max()) for a in symbols)
     return {
+        "model": "anchor",
         "candidates": n,
         "symbols": s,
-        "worlds": (n + 1) ** s,
+        "joint_size": (n + 1) ** s,
         "gtsam_build_ms": t_b_g,
         "dense_build_ms": t_b_d,
         "build_ratio": t_b_g / t_b_d,
@@ -154,16 +165,106 @@ def _row(n: int, s: int, reps: int, rng: np.random.Generator) -> dict[str, float
     }
 
 
+VIEW = Viewpoints(("r1_2", "r1_3", "r1_4"))
+CAN_BALL = "(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball) (mark b1 = t))"
+
+
+def _paper_scene(n: int) -> HypothesisSet:
+    """The paper's example with ``n`` (can, ball) pairs: hypotheses with latent marks."""
+    ps = []
+    for i in range(n):
+        at = np.array([3.0 * i, 0.0])
+        ps.append(Percept(f"c{i}", properties={"shape": {"garbage-can": 1.0}}, position=at))
+        ps.append(
+            Percept(
+                f"b{i}", properties={"shape": {"ball": 1.0}}, position=at + np.array([0.4, 0.0])
+            )
+        )
+    return formulate(find_situation(parse_description(CAN_BALL), ps), viewpoints=VIEW)
+
+
+def _latent_row(n: int, reps: int) -> dict[str, object]:
+    """One symbol, ``n`` candidates, each with (mark, mark-visible-from) latent fluents."""
+    hs = _paper_scene(n)
+    anchor = ("anchor", "g1")
+    look = mark_detector("b0", "r1_2", VIEW)
+
+    def gtsam_build() -> AnchorBelief:
+        b = belief_from_hypotheses(hs)
+        b.marginal(anchor)
+        return b
+
+    base = gtsam_build()
+
+    def gtsam_update() -> AnchorBelief:
+        b = base.copy()
+        b.observe(look, "f")
+        b.marginal(anchor)
+        return b
+
+    row: dict[str, object] = {
+        "model": "latent",
+        "candidates": n,
+        "symbols": 1,
+        "joint_size": int(np.prod([v.cardinality for v in base.registry], dtype=np.float64)),
+        "gtsam_build_ms": _median_ms(gtsam_build, reps),
+        "gtsam_update_ms": _median_ms(gtsam_update, reps),
+    }
+    try:
+        dense = DenseBelief.from_belief(base)
+    except BeliefTooLarge:
+        for c in ("dense_build_ms", "build_ratio", "dense_update_ms", "update_ratio",
+                  "dense_compiled_update_us", "max_abs_diff"):  # fmt: skip
+            row[c] = float("nan")
+        return row
+
+    def dense_build() -> DenseBelief:
+        d = DenseBelief.from_belief(belief_from_hypotheses(hs))
+        d.marginal(anchor)
+        return d
+
+    def dense_update() -> DenseBelief:
+        d = dense.copy()
+        d.observe(look, "f")
+        d.marginal(anchor)
+        return d
+
+    compiled = dense.compile(look)
+    row["dense_build_ms"] = _median_ms(dense_build, reps)
+    row["dense_update_ms"] = _median_ms(dense_update, reps)
+    row["build_ratio"] = float(row["gtsam_build_ms"]) / float(row["dense_build_ms"])  # type: ignore[arg-type]
+    row["update_ratio"] = float(row["gtsam_update_ms"]) / float(row["dense_update_ms"])  # type: ignore[arg-type]
+    inner = 20
+    t0 = time.perf_counter()
+    for _ in range(inner):
+        dense.posterior(compiled, "f")
+    row["dense_compiled_update_us"] = (time.perf_counter() - t0) / inner * 1e6
+    diff = np.abs(gtsam_update().marginal(anchor) - dense_update().marginal(anchor)).max()
+    row["max_abs_diff"] = float(diff)
+    return row
+
+
 def run(
-    candidates: Sequence[int], symbols: Sequence[int], reps: int, seed: int = 2005
-) -> list[dict[str, float]]:
-    """Measure every (candidates, symbols) pair; one row each."""
+    candidates: Sequence[int],
+    symbols: Sequence[int],
+    reps: int,
+    seed: int = 2005,
+    latent: Sequence[int] = (),
+) -> list[dict[str, object]]:
+    """Measure every (candidates, symbols) pair, then the latent-mark model; one row each."""
     rng = np.random.default_rng(seed)
-    return [_row(n, s, reps, rng) for s in symbols for n in candidates]
+    rows: list[dict[str, object]] = [_row(n, s, reps, rng) for s in symbols for n in candidates]
+    rows += [_latent_row(n, reps) for n in latent]
+    return rows
 
 
-def _fmt(col: str, v: float) -> str:
-    if col in ("candidates", "symbols", "worlds"):
+def _fmt(col: str, v: object) -> str:
+    if isinstance(v, str):
+        return v
+    assert isinstance(v, int | float)
+    if np.isnan(v):
+        return "n/a"
+    if col in ("candidates", "symbols", "joint_size"):
         return str(int(v))
     if col == "max_abs_diff":
         return f"{v:.1e}"
@@ -172,7 +273,7 @@ def _fmt(col: str, v: float) -> str:
     return f"{v:.3g}"
 
 
-def markdown(rows: Sequence[dict[str, float]]) -> str:
+def markdown(rows: Sequence[dict[str, object]]) -> str:
     """The table in markdown."""
     head = "| " + " | ".join(COLUMNS) + " |"
     sep = "|" + "---|" * len(COLUMNS)
@@ -198,8 +299,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/bench_belief"))
     ap.add_argument("--quick", action="store_true", help="tiny sizes (for the test suite)")
     args = ap.parse_args(argv)
-    sizes = ([2, 5], [1, 2], 2) if args.quick else ([2, 5, 10, 20, 50], [1, 2, 3], 5)
-    rows = run(sizes[0], sizes[1], reps=sizes[2])
+    if args.quick:
+        rows = run([2, 5], [1, 2], reps=2, latent=[2, 3])
+    else:
+        rows = run([2, 5, 10, 20, 50], [1, 2, 3], reps=5, latent=[2, 5, 10, 20, 50])
     md = markdown(rows)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")

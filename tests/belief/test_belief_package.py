@@ -21,8 +21,8 @@ def test_benchmark_quick_writes_table(tmp_path: Path, capsys) -> None:
     csv = (tmp_path / "bench_belief.csv").read_text().splitlines()
     assert "gtsam_build_ms" in md
     assert "dense_update_ms" in md
-    assert csv[0].startswith("candidates,symbols,worlds")
-    assert len(csv) == 5  # header + 2 sizes x 2 symbol counts
+    assert csv[0].startswith("model,candidates,symbols,joint_size")
+    assert len(csv) == 7  # header + 2 sizes x 2 symbol counts + 2 latent rows
     rows = [dict(zip(csv[0].split(","), r.split(","), strict=True)) for r in csv[1:]]
     assert all(float(r["max_abs_diff"]) < 1e-9 for r in rows)
     assert "| candidates |" in capsys.readouterr().out
