@@ -101,6 +101,7 @@ class AnchorBelief:
         self._symbols: dict[str, Atom] = {}
         self._inconsistent: tuple[str, ...] | None = None
         self._marg: dict[Atom, np.ndarray] | None = None
+        self._solver: Any = None
 
     # ------------------------------------------------------------- building
     @property
@@ -286,7 +287,8 @@ class AnchorBelief:
         out._evidence = list(self._evidence)
         out._symbols = dict(self._symbols)
         out._inconsistent = self._inconsistent
-        out._marg = self._marg
+        out._marg = None if self._marg is None else dict(self._marg)
+        out._solver = self._solver
         return out
 
     def __getstate__(self) -> dict[str, object]:
@@ -299,6 +301,7 @@ class AnchorBelief:
         self._symbols = dict(state["symbols"])
         self._inconsistent = state["inconsistent"]
         self._marg = None
+        self._solver = None
 
     # ------------------------------------------------------------ queries
     @property
@@ -328,25 +331,41 @@ class AnchorBelief:
             )
 
     def _compute_marginals(self) -> dict[Atom, np.ndarray]:
+        """Solve once (``DiscreteMarginals``) and check consistency; marginals come lazily."""
         if self._marg is not None:
             return self._marg
         gtsam = _gtsam()
-        g = self.graph()
         atoms = [v.atom for v in self.registry if self._mentioned(v.atom)]
         try:
-            m = gtsam.DiscreteMarginals(g)
-            out = {
-                a: np.asarray(m.marginalProbabilities(self.registry[a].dkey)).ravel() for a in atoms
-            }
+            solver = gtsam.DiscreteMarginals(self.graph())
         except RuntimeError as err:
             raise InconsistentEvidence(
                 f"no hypothesis is consistent: {err}", self._provenances()
             ) from None
-        for a, p in out.items():
+        self._solver = solver
+        self._marg = {}
+        if atoms:
+            self._marginal_of(atoms[0])
+        return self._marg
+
+    def _marginal_of(self, a: Atom) -> np.ndarray:
+        assert self._marg is not None
+        if a not in self._marg:
+            try:
+                p = np.asarray(self._solver.marginalProbabilities(self.registry[a].dkey)).ravel()
+            except RuntimeError as err:
+                self._marg = None
+                raise InconsistentEvidence(
+                    f"no hypothesis is consistent: {err}", self._provenances()
+                ) from None
             if not np.all(np.isfinite(p)) or p.sum() <= 0:
-                raise InconsistentEvidence(f"no hypothesis is consistent (marginal of {a})")
-        self._marg = out
-        return out
+                self._marg = None
+                raise InconsistentEvidence(
+                    f"no hypothesis is consistent (marginal of ({atom_text(a)}))",
+                    self._provenances(),
+                )
+            self._marg[a] = p
+        return self._marg[a]
 
     def _provenances(self) -> tuple[str, ...]:
         return tuple(p for e in self._evidence if e.kind == "observation" for p in e.provenance)
@@ -360,10 +379,10 @@ class AnchorBelief:
             self._raise_if_inconsistent()
         a = tuple(atom)
         var = self.registry[a]
-        m = self._compute_marginals()
-        if a not in m:
+        self._compute_marginals()
+        if not self._mentioned(a):
             return np.full(var.cardinality, 1.0 / var.cardinality)
-        return m[a].copy()
+        return self._marginal_of(a).copy()
 
     def marginal_dict(self, atom: Sequence[str]) -> dict[str, float]:
         """``{value: probability}`` of one fluent."""

@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import math
 import os
 import statistics
 import tempfile
@@ -262,10 +263,12 @@ def _fmt(col: str, v: object) -> str:
     if isinstance(v, str):
         return v
     assert isinstance(v, int | float)
-    if np.isnan(v):
+    if isinstance(v, float) and math.isnan(v):
         return "n/a"
-    if col in ("candidates", "symbols", "joint_size"):
+    if col in ("candidates", "symbols"):
         return str(int(v))
+    if col == "joint_size":
+        return str(int(v)) if v < 1e7 else f"{float(v):.1e}"
     if col == "max_abs_diff":
         return f"{v:.1e}"
     if col.endswith("ratio"):
