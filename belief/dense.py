@@ -183,6 +183,22 @@ class DenseBelief:
             out.append(WeightedWorld(float(flat[i]), {a: w[a] for a in atoms}))
         return out
 
+    def world_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The support as ``(index, p)``: ``index[w, k]`` is fluent k's value index in world w.
+
+        Worlds with zero probability are left out; ``p`` sums to 1. With
+        :meth:`world_likelihoods` this is the "worlds x probabilities" form.
+        """
+        flat = self.p.ravel()
+        nz = np.flatnonzero(flat > 0)
+        index = np.stack(np.unravel_index(nz, self.layout.shape), axis=1)
+        return index.astype(np.int64), flat[nz].copy()
+
+    def world_likelihoods(self, model: ObservationModel, index: np.ndarray) -> np.ndarray:
+        """``lik[z, w] = P(z | world w)`` for the worlds of :meth:`world_arrays`."""
+        cols = [self.layout.axis(a) for a in model.parents]
+        return np.ascontiguousarray(model.table[tuple(index[:, c] for c in cols)].T)
+
     # ------------------------------------------------------------ updates
     def compile(self, model: ObservationModel) -> CompiledObservation:
         """Expand an observation model once, for fast repeated use."""

@@ -170,3 +170,21 @@ def test_dense_update_contradiction_leaves_state() -> None:
     with pytest.raises(InconsistentEvidence):
         d.update([("anchor", "g1")], np.zeros(3))
     np.testing.assert_array_equal(d.p, before)
+
+
+def test_world_arrays_reproduce_dense_updates(rng: np.random.Generator) -> None:
+    for _ in range(5):
+        b, models = random_problem(rng)
+        d = b.to_dense()
+        index, p = d.world_arrays()
+        assert p.sum() == pytest.approx(1.0)
+        m = models[int(rng.integers(len(models)))]
+        lik = d.world_likelihoods(m, index)
+        assert lik.shape == (len(m.outcomes), len(p))
+        pz = lik @ p
+        np.testing.assert_allclose(pz, d.outcome_probabilities(m), atol=TOL)
+        z = int(np.argmax(pz))
+        q = p * lik[z]
+        q /= q.sum()
+        post = d.posterior(d.compile(m), z)
+        np.testing.assert_allclose(np.sort(q[q > 0]), np.sort(post.p[post.p > 0]), atol=TOL)

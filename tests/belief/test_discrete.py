@@ -19,10 +19,12 @@ from belief import (
     UnknownFluentError,
     Viewpoints,
     belief_from_hypotheses,
+    color_confusion,
     enose,
     formulate,
     mark_detector,
     object_detector,
+    shape_confusion,
     structure_layout,
 )
 from belief.formula import Fact, conj
@@ -269,3 +271,18 @@ def test_observe_uses_gtsam_likelihood_values() -> None:
     assert e.kind == "observation"
     assert b.decided("g1", 0.99) is None
     assert b.decided("g1", 0.5) == "pi1"
+
+
+def test_color_and_shape_confusion_on_latent_color() -> None:
+    d = parse_description("(and (shape c1 = cup) (color c1 = green))")
+    ps = [Percept("pi1", properties={"shape": "cup"}), Percept("pi2", properties={"shape": "cup"})]
+    colors = ("green", "olive", "red")
+    hs = formulate(find_situation(d, ps), domains={"color": colors})
+    b = belief_from_hypotheses(hs)
+    cam = color_confusion(colors)
+    np.testing.assert_allclose(cam.matrix.sum(axis=1), 1.0)
+    b.observe(cam.model_for("pi1", colors), "red")
+    b.observe(cam.model_for("pi2", colors), "green")
+    p = b.anchor_marginal("c1")
+    assert p["pi2"] > 0.8
+    assert shape_confusion(("cup", "can")).matrix[0, 0] == pytest.approx(0.9)
