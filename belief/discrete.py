@@ -33,7 +33,6 @@ raises the same error from every query.
 
 from __future__ import annotations
 
-import heapq
 import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -421,50 +420,12 @@ class AnchorBelief:
             self._raise_if_inconsistent()
         if k < 1:
             return []
-        gtsam = _gtsam()
-        base = self.graph()
-        variables = list(self.registry)
-        z = self._log_normalizer(base)
+        from belief.kbest import k_best_assignments
 
-        def solve(allowed: tuple[frozenset[int], ...]) -> tuple[float, Any] | None:
-            g = gtsam.DiscreteFactorGraph()
-            g.push_back(base)
-            for var, ok in zip(variables, allowed, strict=True):
-                if len(ok) < var.cardinality:
-                    g.add(var.dkey, [1.0 if i in ok else 0.0 for i in range(var.cardinality)])
-            try:
-                x = g.optimize()
-            except RuntimeError:
-                return None
-            v = float(g(x))
-            return (v, x) if v > 0 else None
-
-        full = tuple(frozenset(range(v.cardinality)) for v in variables)
-        first = solve(full)
-        if first is None:
-            raise InconsistentEvidence("no hypothesis is consistent")
-        heap = [(-first[0], 0, first[1], full)]
-        count = itertools.count(1)
-        out: list[tuple[float, dict[Atom, str]]] = []
-        while heap and len(out) < k:
-            negv, _, x, allowed = heapq.heappop(heap)
-            out.append((float(np.exp(np.log(-negv) - z)), self._assignment(x)))
-            xs = [int(x[v.key]) for v in variables]
-            for i in range(len(variables)):
-                rest = allowed[i] - {xs[i]}
-                if not rest:
-                    continue
-                sub = (*(frozenset({xs[j]}) for j in range(i)), rest, *allowed[i + 1 :])
-                r = solve(sub)
-                if r is not None:
-                    heapq.heappush(heap, (-r[0], next(count), r[1], sub))
-        return out
-
-    def _log_normalizer(self, g: Any) -> float:
-        """Log of the total mass of ``g``: ``g(x) / P(x)`` at the MPE."""
-        x = g.optimize()
-        bn = g.sumProduct()
-        return float(np.log(g(x)) - np.log(bn.evaluate(x)))
+        found = k_best_assignments(self.graph(), list(self.registry), k)
+        if not found:
+            raise InconsistentEvidence("no hypothesis is consistent", self._provenances())
+        return [(p, self._assignment(x)) for p, x in found]
 
     def to_dense(self, max_entries: int = 1 << 22) -> Any:
         """The dense numpy joint (:class:`belief.dense.DenseBelief`)."""

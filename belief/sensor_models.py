@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from belief.errors import BeliefError
-from belief.hypotheses import NOWHERE, Viewpoints
+from belief.hypothesis_set import NOWHERE, Viewpoints
 from belief.keys import Atom, KeyRegistry
 
 __all__ = [
