@@ -1,0 +1,310 @@
+"""The planner's compiled belief state: a fixed table of worlds and weight vectors.
+
+Paper §4 ("Recovery Planning for Anchoring"): a belief state is a set of
+hypotheses about the actual state of the world, each with a degree
+(a probability, or a possibility in the possibilistic semantics); an
+observation splits it into new, more informative belief states.
+
+Representation
+--------------
+The planner's inner loop must not copy gtsam graphs (DESIGN.md, "Engines"),
+so a planning problem is compiled once into numpy data:
+
+* a :class:`WorldTable`: every hypothesis is one *world*, an assignment of the
+  *hidden* fluents (those whose value some hypothesis gives, e.g.
+  ``(mark pi2)``, ``(mark-visible-from pi2)``, ``(anchor g1)``), interned as an
+  ``int32`` matrix of shape ``(n_worlds, n_fluents)``;
+* a belief is that fixed table plus a weight vector of shape ``(n_worlds,)``
+  (zero where a world has been ruled out) plus the *known* part of the state,
+  the dynamic fluents such as ``robot-at`` that effects change
+  deterministically (an interned integer kept by the planner);
+* an :class:`OutcomeTable` per ground action and known state, of shape
+  ``(n_outcomes, n_worlds)``: the probability (or possibility) of each
+  observation outcome in each world; an update is an elementwise product (or
+  minimum) and a normalization, a few microseconds.
+
+Limits
+------
+Hidden fluents are static: no action changes them (the anchoring domain's
+actions only observe them). Effects on dynamic fluents may not depend on
+hidden fluents, except through an observation that tells the outcomes apart,
+so the known part stays known in every branch. Worlds are enumerated
+explicitly: the table is exactly the hypothesis list, which is what the
+paper's recovery module produces (tens of hypotheses, not millions).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from types import MappingProxyType
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "FluentKey",
+    "OutcomeTable",
+    "Semantics",
+    "WorldTable",
+    "belief_key",
+    "condition",
+    "measure",
+    "necessity",
+    "normalize",
+    "probability_of",
+]
+
+FluentKey = tuple[str, tuple[str, ...]]
+"""A fluent instance: ``("mark-visible-from", ("pi2",))``."""
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int32]
+BoolArray = npt.NDArray[np.bool_]
+
+_EPS = 1e-12
+
+
+class Semantics(Enum):
+    """How belief weights combine (paper §4: PTLplan is possibilistic/probabilistic)."""
+
+    PROBABILISTIC = "probabilistic"
+    """Weights are probabilities: sum 1, Bayes' rule, ``nec F`` when ``P(F) >= c``."""
+    POSSIBILISTIC = "possibilistic"
+    """Weights are possibility degrees: maximum 1, min-combination, ``nec F`` when ``N(F) >= c``."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class WorldTable:
+    """The hypotheses of a belief state as an interned matrix of hidden-fluent values.
+
+    Attributes
+    ----------
+    fluents : tuple of FluentKey
+        The hidden fluent instances (the matrix's columns), in first-seen order.
+    values : tuple of str
+        Interned values; ``matrix`` holds indices into it. ``values[0]`` is
+        the default value ``"f"`` (closed world).
+    matrix : ndarray of int32, shape (n_worlds, n_fluents)
+        ``values[matrix[w, j]]`` is the value of ``fluents[j]`` in world ``w``.
+    prior : ndarray of float64, shape (n_worlds,)
+        The hypotheses' weights as given (positive; normalize with :func:`normalize`).
+    names : tuple of str
+        The hypotheses' names.
+    columns : mapping FluentKey -> int
+        The column of each hidden fluent (derived from ``fluents``).
+    """
+
+    fluents: tuple[FluentKey, ...]
+    values: tuple[str, ...]
+    matrix: IntArray
+    prior: FloatArray
+    names: tuple[str, ...]
+    columns: Mapping[FluentKey, int] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.columns:
+            object.__setattr__(
+                self, "columns", MappingProxyType({k: i for i, k in enumerate(self.fluents)})
+            )
+
+    @classmethod
+    def from_situations(
+        cls,
+        situations: Sequence[Mapping[FluentKey, str]],
+        weights: Sequence[float] | FloatArray,
+        names: Sequence[str] | None = None,
+        default: str = "f",
+    ) -> WorldTable:
+        """Build the table from weighted situations (hidden-fluent assignments).
+
+        Parameters
+        ----------
+        situations : sequence of mapping FluentKey -> str
+            One mapping per hypothesis; a fluent missing from a mapping has
+            the value ``default``.
+        weights : sequence of float
+            Positive weights, one per situation.
+        names : sequence of str, optional
+            Hypothesis names (default ``h1, h2, ...``).
+
+        Raises
+        ------
+        ValueError
+            On a count mismatch, or a weight that is not finite and positive.
+        """
+        w = np.asarray(weights, dtype=np.float64).reshape(-1)
+        if w.shape[0] != len(situations) or not situations:
+            raise ValueError(
+                f"expected one weight per situation (and at least one), got {w.shape[0]} "
+                f"weights for {len(situations)} situations"
+            )
+        if not np.all(np.isfinite(w)) or np.any(w <= 0):
+            raise ValueError(f"situation weights must be finite and > 0, got {w.tolist()}")
+        fl: dict[FluentKey, int] = {}
+        vals: dict[str, int] = {default: 0}
+        for s in situations:
+            for k, v in s.items():
+                fl.setdefault(k, len(fl))
+                vals.setdefault(v, len(vals))
+        m = np.zeros((len(situations), len(fl)), dtype=np.int32)
+        for i, s in enumerate(situations):
+            for k, v in s.items():
+                m[i, fl[k]] = vals[v]
+        m.setflags(write=False)
+        w.setflags(write=False)
+        nm = tuple(names) if names is not None else tuple(f"h{i + 1}" for i in range(len(w)))
+        if len(nm) != len(w):
+            raise ValueError(f"expected {len(w)} names, got {len(nm)}")
+        return cls(tuple(fl), tuple(vals), m, w, nm)
+
+    @property
+    def n_worlds(self) -> int:
+        """Number of worlds (hypotheses)."""
+        return int(self.matrix.shape[0])
+
+    def is_hidden(self, key: FluentKey) -> bool:
+        """True when some hypothesis gives ``key`` a value."""
+        return key in self.columns
+
+    def mask(self, key: FluentKey, value: str) -> BoolArray:
+        """Boolean vector over worlds: where the hidden fluent ``key`` has ``value``."""
+        j = self.columns[key]
+        try:
+            v = self.values.index(value)
+        except ValueError:
+            return np.zeros(self.n_worlds, dtype=bool)
+        out: BoolArray = self.matrix[:, j] == v
+        return out
+
+    def value(self, world: int, key: FluentKey) -> str:
+        """The value of ``key`` in ``world`` (the default for a fluent no hypothesis gives)."""
+        j = self.columns.get(key)
+        if j is None:
+            return self.values[0]
+        return self.values[int(self.matrix[world, j])]
+
+    def situation(self, world: int) -> dict[FluentKey, str]:
+        """World ``world`` as a mapping (default values left out)."""
+        out = {}
+        for j, k in enumerate(self.fluents):
+            v = int(self.matrix[world, j])
+            if v != 0:
+                out[k] = self.values[v]
+        return out
+
+
+def normalize(weights: FloatArray, semantics: Semantics) -> FloatArray:
+    """Scale weights to sum 1 (probabilities) or to maximum 1 (possibilities)."""
+    total = float(weights.sum() if semantics is Semantics.PROBABILISTIC else weights.max())
+    if total <= 0:
+        raise ValueError("cannot normalize a belief with no weight")
+    out: FloatArray = weights / total
+    return out
+
+
+def measure(weights: FloatArray, mask: BoolArray, semantics: Semantics) -> float:
+    """``P(F)`` or ``Pi(F)`` of the worlds in ``mask``."""
+    if semantics is Semantics.PROBABILISTIC:
+        return float(weights[mask].sum())
+    sel = weights[mask]
+    return float(sel.max()) if sel.size else 0.0
+
+
+def necessity(weights: FloatArray, mask: BoolArray, semantics: Semantics) -> float:
+    """``P(F)`` (probabilistic) or ``N(F) = 1 - Pi(not F)`` (possibilistic)."""
+    if semantics is Semantics.PROBABILISTIC:
+        return float(weights[mask].sum())
+    sel = weights[~mask]
+    return 1.0 - (float(sel.max()) if sel.size else 0.0)
+
+
+def probability_of(weights: FloatArray, mask: BoolArray) -> float:
+    """The probability of ``mask`` when ``weights`` are read as (unnormalized) probabilities."""
+    total = float(weights.sum())
+    return float(weights[mask].sum()) / total if total > 0 else 0.0
+
+
+def condition(
+    weights: FloatArray, likelihood: FloatArray, semantics: Semantics
+) -> tuple[float, FloatArray]:
+    """Condition a belief on one observation outcome.
+
+    Parameters
+    ----------
+    weights : ndarray, shape (n_worlds,)
+        The normalized belief.
+    likelihood : ndarray, shape (n_worlds,)
+        The outcome's probability (or possibility) in each world.
+
+    Returns
+    -------
+    weight : float
+        The outcome's probability ``sum_w b(w) l(w)`` (or possibility ``max_w min(b, l)``).
+    posterior : ndarray
+        The normalized posterior (zeros when ``weight`` is 0).
+    """
+    if semantics is Semantics.PROBABILISTIC:
+        joint = weights * likelihood
+        p = float(joint.sum())
+    else:
+        joint = np.minimum(weights, likelihood)
+        p = float(joint.max()) if joint.size else 0.0
+    if p <= _EPS:
+        return 0.0, np.zeros_like(weights)
+    return p, joint / p
+
+
+def belief_key(known: int, weights: FloatArray) -> tuple[int, bytes]:
+    """A hashable key of a belief: the known state and the rounded weights.
+
+    Noise-free observations only zero out worlds, so two beliefs with the
+    same support get the same key; rounding to 12 decimals merges beliefs
+    that differ by floating-point noise only.
+    """
+    return known, np.round(weights, 12).tobytes()
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OutcomeTable:
+    """The observation model of one ground action in one known state.
+
+    Attributes
+    ----------
+    table : ndarray of float64, shape (n_outcomes, n_worlds)
+        Probability (or possibility) of each outcome in each world.
+    labels : tuple
+        One label per outcome (the planner uses the observed literals).
+    """
+
+    table: FloatArray
+    labels: tuple[object, ...]
+
+    @property
+    def n_outcomes(self) -> int:
+        """Number of outcomes."""
+        return int(self.table.shape[0])
+
+    def split(
+        self, weights: FloatArray, semantics: Semantics
+    ) -> list[tuple[int, float, FloatArray]]:
+        """The outcomes possible under ``weights``: ``(index, weight, posterior)`` in order.
+
+        One vectorized product (or minimum) and a normalization per outcome.
+        """
+        if semantics is Semantics.PROBABILISTIC:
+            joint = self.table * weights
+            ps = joint.sum(axis=1)
+        else:
+            joint = np.minimum(self.table, weights)
+            ps = joint.max(axis=1)
+        out = []
+        for i in np.flatnonzero(ps > _EPS):
+            p = float(ps[i])
+            out.append((int(i), p, joint[i] / p))
+        return out
+
+    def deterministic(self) -> bool:
+        """True when every world has exactly one outcome (noise-free sensing)."""
+        return bool(np.all((self.table > _EPS).sum(axis=0) <= 1))

@@ -1,0 +1,78 @@
+"""Typed errors of the planning package.
+
+Every error a user can provoke with bad input (a domain, problem or plan
+text, or an unsolvable problem) is one of these. They derive from
+:class:`PlanningError`, itself an :class:`anchoring.errors.AnchoringError`, so
+a caller can catch the whole family at once. The CLI maps
+:class:`NoPlanError` to exit code 1 and every other planning error to 2.
+"""
+
+from __future__ import annotations
+
+from anchoring.errors import AnchoringError, ParseError
+
+__all__ = [
+    "BudgetExceeded",
+    "InvalidDomainError",
+    "InvalidProblemError",
+    "NoPlanError",
+    "PlanningError",
+    "PlanningParseError",
+    "UndefinedNameError",
+]
+
+
+class PlanningError(AnchoringError):
+    """Base class of every error raised by :mod:`planning`."""
+
+
+class PlanningParseError(ParseError, PlanningError):
+    """A domain, problem or plan text does not follow the syntax.
+
+    The message names the file, line and column and what was expected
+    (see :class:`anchoring.errors.ParseError`).
+    """
+
+
+class UndefinedNameError(PlanningError, ValueError):
+    """An action, fluent or object that the domain or problem does not declare.
+
+    Parameters
+    ----------
+    message : str
+        What is undefined and where it was used.
+    kind : str
+        ``"action"``, ``"fluent"``, ``"object"`` or ``"variable"``.
+    name : str
+        The undefined name.
+    """
+
+    def __init__(self, message: str, kind: str = "", name: str = "") -> None:
+        super().__init__(message)
+        self.kind = kind
+        self.name = name
+
+
+class InvalidDomainError(PlanningError, ValueError):
+    """A domain that parses but cannot be used (an unbound parameter, bad weights...)."""
+
+
+class InvalidProblemError(PlanningError, ValueError):
+    """A problem that parses but cannot be planned for.
+
+    For example a hypothesis with a non-positive weight, a hypothesis that
+    contradicts the initial facts, or an effect on a dynamic fluent that
+    depends on a hidden fluent (the compiled belief keeps dynamic fluents known).
+    """
+
+
+class NoPlanError(PlanningError):
+    """No plan reaches the goal; :attr:`reason` says why."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+class BudgetExceeded(PlanningError):
+    """The search ran out of its time or node budget before finding any plan."""

@@ -1,0 +1,164 @@
+"""Admissible lower bounds on the optimal cost of a belief state, and the known-state graph.
+
+Used by :mod:`planning.search` for branch and bound (paper §4 asks for
+plans that handle situations "in an optimal way in terms of the number of
+observation and movement actions required"; bounds make the optimum cheap).
+
+Two bounds, both valid lower bounds on the cost still to pay:
+
+* *one look*: when the goal does not hold and does not depend on known
+  fluents, some action that tells two worlds of the support apart must be
+  paid for, plus the cheapest way to reach the known state where it applies:
+  ``min_a D[k, k_a] + c_a`` over informative ``a``;
+* *clairvoyant*, in the strict semantics (confidence 1, a monotone goal):
+  if the true world is ``w``, the plan must separate ``w`` from every world
+  ``w'`` of the support that cannot share a leaf with it (no goal witness in
+  common), so it pays at least ``max_{w'} min_{a separates w, w'} D[k, k_a] + c_a``;
+  the bound is the expectation of that over ``w``.
+
+``D`` is the all-pairs cheapest-cost matrix of the known-state graph, built
+from every ground action's effect on the known state, ignoring belief
+preconditions (a relaxation, so distances are lower bounds).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from belief.worlds import FloatArray, Semantics
+from planning.conditions import monotone
+from planning.grounding import CompiledProblem
+
+__all__ = ["Bounds"]
+
+_INF = float("inf")
+MAX_KNOWN_STATES = 2000
+
+
+class Bounds:
+    """Lower bounds for one compiled problem (built once, cached per known state)."""
+
+    def __init__(self, compiled: CompiledProblem, clairvoyant: bool = True) -> None:
+        self.c = compiled
+        self.enabled = not compiled.goal_uses_known
+        self._explore()
+        ks0 = compiled.known(compiled.initial_known)
+        self.strict = (
+            clairvoyant
+            and self.enabled
+            and compiled.confidence >= 1.0 - 1e-9
+            and monotone(ks0.goal)
+        )
+        self._pc: dict[int, np.ndarray] = {}
+        self._conflict: np.ndarray | None = None
+        self.cache: dict[tuple[int, bytes], float] = {}
+
+    # --------------------------------------------------------- known-state graph
+    def _explore(self) -> None:
+        c = self.c
+        order = [c.initial_known]
+        seen = {c.initial_known}
+        i = 0
+        edges: list[tuple[int, int, float]] = []
+        while i < len(order) and len(order) <= MAX_KNOWN_STATES:
+            k = order[i]
+            i += 1
+            for ga in (*c.known(k).actions, *c.known(k).decisions):
+                for nk in ga.next_known:
+                    if nk != k:
+                        edges.append((k, nk, ga.cost))
+                    if nk not in seen:
+                        seen.add(nk)
+                        order.append(nk)
+        self.complete = i >= len(order)
+        n = c.n_known
+        d = np.full((n, n), _INF)
+        np.fill_diagonal(d, 0.0)
+        for a, b, w in edges:
+            d[a, b] = min(d[a, b], w)
+        for m in range(n):  # Floyd-Warshall, vectorized per pivot
+            d = np.minimum(d, d[:, m : m + 1] + d[m : m + 1, :])
+        self.dist = d
+        sense = [ga for k in order[:i] for ga in c.known(k).actions if ga.sensing]
+        self.sense_known = np.array([ga.known for ga in sense], dtype=np.int64)
+        self.sense_cost = np.array([ga.cost for ga in sense], dtype=np.float64)
+        self.sense_class = (
+            np.array([ga.classes for ga in sense], dtype=np.int64)
+            if sense
+            else np.zeros((0, c.n_worlds), dtype=np.int64)
+        )
+
+    def distance(self, a: int, b: int) -> float:
+        """Cheapest cost from known state ``a`` to ``b`` (0 when unknown: still a lower bound)."""
+        if not self.complete or a >= self.dist.shape[0] or b >= self.dist.shape[1]:
+            return 0.0
+        return float(self.dist[a, b])
+
+    def _costs(self, k: int) -> FloatArray:
+        if not self.complete or k >= self.dist.shape[0]:
+            out: FloatArray = self.sense_cost.copy()
+            return out
+        res: FloatArray = self.dist[k, self.sense_known] + self.sense_cost
+        return res
+
+    # ------------------------------------------------------------------- bounds
+    def conflict(self) -> np.ndarray:
+        """``conflict[w, v]``: the goal cannot hold in a belief containing both worlds."""
+        if self._conflict is None:
+            n = self.c.n_worlds
+            goal = self.c.known(self.c.initial_known).goal
+            out = np.zeros((n, n), dtype=bool)
+            for a in range(n):
+                for b in range(a + 1, n):
+                    w = np.zeros(n)
+                    w[a] = w[b] = 0.5
+                    out[a, b] = out[b, a] = not goal.holds(w)
+            self._conflict = out
+        return self._conflict
+
+    def _pair_costs(self, k: int) -> np.ndarray:
+        pc = self._pc.get(k)
+        if pc is None:
+            n = self.c.n_worlds
+            pc = np.full((n, n), _INF)
+            costs = self._costs(k)
+            for a in np.argsort(costs, kind="stable"):
+                cls = self.sense_class[a]
+                sep = cls[:, None] != cls[None, :]
+                np.minimum(pc, np.where(sep, costs[a], _INF), out=pc)
+            self._pc[k] = pc
+        return pc
+
+    def lower(self, k: int, w: FloatArray, key: bytes) -> float:
+        """A lower bound on the cost to reach the goal from belief ``(k, w)`` (goal not holding)."""
+        ck = (k, key)
+        v = self.cache.get(ck)
+        if v is not None:
+            return v
+        v = self._lower(k, w)
+        self.cache[ck] = v
+        return v
+
+    def _lower(self, k: int, w: FloatArray) -> float:
+        if not self.enabled:
+            return 0.0
+        supp = np.flatnonzero(w > 1e-12)
+        if self.sense_class.shape[0] == 0:
+            return _INF
+        cls = self.sense_class[:, supp]
+        informative = cls.max(axis=1) != cls.min(axis=1)
+        if not informative.any():
+            return _INF
+        h1 = float(self._costs(k)[informative].min())
+        if not self.strict:
+            return h1
+        pc = self._pair_costs(k)[np.ix_(supp, supp)]
+        conf = self.conflict()[np.ix_(supp, supp)]
+        per = np.where(conf, pc, 0.0).max(axis=1)
+        if not np.all(np.isfinite(per)):
+            return _INF
+        if self.c.semantics is Semantics.POSSIBILISTIC:  # worst case: the worst world
+            h2 = float(per.max())
+        else:
+            h2 = float(np.dot(w[supp] / w[supp].sum(), per))
+        return max(h1, h2)

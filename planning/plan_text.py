@@ -1,0 +1,159 @@
+"""Printing conditional plans in the paper's form, and parsing them back.
+
+Paper §4, the printed plan::
+
+    ((move r1_2) (look-at pi2)
+     (cond
+      ((mark! pi2 = f) (move r1_3) (look-at pi2) ...)
+      ((mark! pi2 = t) (anchor g1 pi1) :success)))
+
+A plan is a list of actions followed by ``(cond clause ...)`` or by a leaf
+keyword ``:success`` / ``:fail``; each clause starts with the observations
+``(name args = value)`` that select it (they contain ``=``, actions do not).
+:func:`parse_plan` of :func:`format_plan`'s text gives an equal plan.
+"""
+
+from __future__ import annotations
+
+from anchoring.errors import ParseError
+from anchoring.sexpr import Atom, Node, SList, read, render
+from planning.domain import Domain
+from planning.errors import PlanningParseError, UndefinedNameError
+from planning.plan import Branch, ConditionalPlan
+
+__all__ = ["format_plan", "parse_plan"]
+
+
+def _act(a: tuple[str, ...]) -> str:
+    return "(" + " ".join(a) + ")"
+
+
+def format_plan(plan: ConditionalPlan, pretty: bool = True) -> str:
+    """The plan in the paper's syntax.
+
+    Parameters
+    ----------
+    plan : ConditionalPlan
+    pretty : bool
+        Lay the plan out on several lines as the paper prints it (each
+        ``cond`` and each clause on its own line); otherwise one line.
+    """
+    if not pretty:
+        return _one(plan, [])
+    return "\n".join(_lines(plan, [], 0))
+
+
+def _one(plan: ConditionalPlan, head: list[str]) -> str:
+    items = [*head, *(_act(a) for a in plan.actions)]
+    if plan.is_leaf:
+        items.append(f":{plan.outcome}")
+    else:
+        items.append("(cond " + " ".join(_one(b.plan, list(b.observations)) for b in plan.branches) + ")")
+    return "(" + " ".join(items) + ")"
+
+
+def _lines(plan: ConditionalPlan, head: list[str], col: int) -> list[str]:
+    items = [*head, *(_act(a) for a in plan.actions)]
+    if plan.is_leaf:
+        return ["(" + " ".join([*items, f":{plan.outcome}"]) + ")"]
+    out = ["(" + " ".join(items)]
+    out.append(" " * (col + 1) + "(cond")
+    for b in plan.branches:
+        sub = _lines(b.plan, list(b.observations), col + 2)
+        sub[0] = " " * (col + 2) + sub[0]
+        out += sub
+    out[-1] += "))"
+    return out
+
+
+def parse_plan(text: str, source: str = "<string>", domain: Domain | None = None) -> ConditionalPlan:
+    """Parse a plan printed by :func:`format_plan` (or written by hand).
+
+    Parameters
+    ----------
+    text : str
+    source : str
+        The file name for error messages.
+    domain : Domain, optional
+        When given, action names and arities are checked against it.
+
+    Raises
+    ------
+    PlanningParseError
+        With the file, line and column and what was expected.
+    UndefinedNameError
+        An action the domain does not define.
+    """
+    try:
+        forms = read(text, source)
+    except ParseError as e:
+        raise PlanningParseError(e.reason, e.source, e.line, e.column) from None
+    if len(forms) != 1:
+        node = forms[1] if forms else Atom("", 1, 1)
+        raise PlanningParseError("expected exactly one plan ((action ...) ...)", source, node.line, node.column)
+    top = forms[0]
+    if not isinstance(top, SList):
+        raise PlanningParseError("expected a plan: a list of actions", source, top.line, top.column)
+    return _Reader(source, domain).sequence(top, list(top.items))
+
+
+class _Reader:
+    def __init__(self, source: str, domain: Domain | None) -> None:
+        self.source = source
+        self.domain = domain
+
+    def fail(self, node: Node, msg: str) -> PlanningParseError:
+        return PlanningParseError(msg, self.source, node.line, node.column)
+
+    def sequence(self, owner: Node, items: list[Node]) -> ConditionalPlan:
+        actions: list[tuple[str, ...]] = []
+        for i, x in enumerate(items):
+            last = i == len(items) - 1
+            if isinstance(x, Atom):
+                if x.text in (":success", ":fail"):
+                    if not last:
+                        raise self.fail(items[i + 1], f"expected nothing after {x.text}")
+                    return ConditionalPlan(tuple(actions), (), x.text[1:])
+                raise self.fail(x, f"expected an action, (cond ...), :success or :fail, found '{x.text}'")
+            if x.head() == "cond":
+                if not last:
+                    raise self.fail(items[i + 1], "expected nothing after (cond ...)")
+                branches = tuple(self.clause(c) for c in x.items[1:])
+                if not branches:
+                    raise self.fail(x, "expected at least one clause in (cond ...)")
+                return ConditionalPlan(tuple(actions), branches, None)
+            actions.append(self.action(x))
+        raise self.fail(owner, "expected the plan to end with (cond ...), :success or :fail")
+
+    def action(self, x: SList) -> tuple[str, ...]:
+        texts = []
+        for t in x.items:
+            if not isinstance(t, Atom):
+                raise self.fail(t, "expected an action (name args ...) of atoms")
+            texts.append(t.text)
+        if not texts or "=" in texts:
+            raise self.fail(x, "expected an action (name args ...); observations start a clause")
+        if self.domain is not None:
+            a = self.domain.action(texts[0])
+            if a is None:
+                raise UndefinedNameError(
+                    f"{self.source}:{x.line}:{x.column}: undefined action '{texts[0]}'",
+                    "action",
+                    texts[0],
+                )
+            if len(a.params) != len(texts) - 1:
+                raise self.fail(x, f"action '{a.name}' takes {len(a.params)} argument(s)")
+        return tuple(texts)
+
+    def clause(self, c: Node) -> Branch:
+        if not isinstance(c, SList):
+            raise self.fail(c, "expected a clause ((obs ... = v) action ... :success)")
+        obs: list[str] = []
+        items = list(c.items)
+        while items and isinstance(items[0], SList) and any(
+            isinstance(t, Atom) and t.text == "=" for t in items[0].items
+        ):
+            obs.append(render(items.pop(0)))
+        if not obs:
+            raise self.fail(c, "expected a clause starting with its observation (name args = value)")
+        return Branch(tuple(obs), self.sequence(c, items))

@@ -1,0 +1,86 @@
+"""Planning problems: objects, initial facts, weighted hypotheses and a goal.
+
+Paper §4, "Formulating the initial situations and goals". The initial belief
+state is a set of hypotheses, each a situation with a weight: the facts in
+``:init`` hold in every hypothesis and each hypothesis adds its own facts,
+such as ``(mark pi2 = t) (mark-visible-from pi2 = r1_2) (anchor g1 = pi1)``.
+Weights are normalized (to sum 1 for probabilities, to maximum 1 for
+possibility degrees). A fluent with no value in a situation has the value
+``f`` (closed world), so ``(anchor g1 = f)`` holds where no anchor is given.
+
+The goal is a belief-level formula, e.g. ``(exists (?x) (nec (anchor g1 = ?x)))``
+or, for case 1, ``(exists (?x) (nec (visible-from s = ?x)))``.
+
+Problems come from ``ptl-problem`` files (:func:`planning.parser.parse_problem`)
+or are built directly (the belief package builds the same values from an
+ambiguous anchoring situation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from planning.formulas import Formula, literal_text
+
+__all__ = ["BUILTIN_CONSTANTS", "Fact", "Hypothesis", "Problem"]
+
+BUILTIN_CONSTANTS = ("t", "f")
+"""Constants every problem knows: the truth values (``f`` also means "no object")."""
+
+
+@dataclass(frozen=True, slots=True)
+class Fact:
+    """A ground fluent value ``(fluent args = value)`` (a number for numeric fluents)."""
+
+    fluent: str
+    args: tuple[str, ...]
+    value: str
+
+    @property
+    def key(self) -> tuple[str, tuple[str, ...]]:
+        """The fluent instance ``(fluent, args)``."""
+        return (self.fluent, self.args)
+
+    def __str__(self) -> str:
+        return literal_text(self.fluent, self.args, self.value)
+
+
+@dataclass(frozen=True, slots=True)
+class Hypothesis:
+    """A weighted situation of the initial belief state."""
+
+    weight: float
+    facts: tuple[Fact, ...]
+    name: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Problem:
+    """A ``ptl-problem``.
+
+    Attributes
+    ----------
+    name, domain : str
+        The problem's name and the name of the domain it is written for.
+    objects : tuple of str
+        Declared objects, in declaration order (ties are broken by it).
+    init : tuple of Fact
+        Facts true in every hypothesis.
+    hypotheses : tuple of Hypothesis
+        The weighted situations (at least one; one empty hypothesis when the
+        file gives none).
+    goal : Formula
+        The belief-level goal.
+    """
+
+    name: str
+    domain: str
+    objects: tuple[str, ...]
+    init: tuple[Fact, ...]
+    hypotheses: tuple[Hypothesis, ...]
+    goal: Formula
+    source: str = field(default="<string>", compare=False)
+
+    def constants(self) -> tuple[str, ...]:
+        """Objects then the built-in constants, in order: the range of quantified variables."""
+        return tuple(dict.fromkeys((*self.objects, *BUILTIN_CONSTANTS)))

@@ -1,0 +1,535 @@
+"""The expected-cost-optimal conditional planner (paper §4, "Generating the recovery plan").
+
+Progressive search over belief states, as PTLplan: from the initial belief
+state, each applicable action gives new belief states, one per observation
+outcome; an action with several outcomes inserts a conditional branch and
+each branch is planned separately. A branch is closed when the goal holds:
+the applicable *decision* actions (``(anchor g1 pi1)``: ``:decision t`` in
+the domain) are appended, and the leaf is ``:fail`` when one of them is
+declared to fail there (``(anchor g1 f)``), ``:success`` otherwise.
+
+Objective. In the probabilistic semantics the planner minimizes the expected
+cost ``c(a) + sum_o P(o) V(b_o)``; in the possibilistic one (possibility
+degrees have no expectation) the worst-case cost ``c(a) + max_o V(b_o)``
+over possible outcomes. Among plans of equal cost, the first action in
+declaration order (of actions, then objects) wins, so output is
+deterministic. Every leaf satisfies the goal in the chosen semantics
+(``nec`` with the confidence threshold), so the success probability of a
+returned plan is at least the confidence.
+
+Search. Depth-first branch and bound over the AND-OR graph of beliefs
+(AO*-style bounds, without an explicit graph): beliefs are memoized by
+their hash (known state and rounded weights; noise-free beliefs hash by
+their support), values are bounded below by the admissible bounds of
+:mod:`planning.heuristics`, actions are tried best bound first, each
+outcome's sub-search receives the budget its siblings leave, and a greedy
+information-per-cost plan gives the first upper bound. Actions that cannot
+change the belief (one possible outcome, same known state) are pruned; the
+domain's control rules (:class:`planning.domain.ControlRule`) prune more.
+An anytime mode stops at a node or time budget and returns the best plan
+found with a lower bound on the optimum.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from belief.worlds import FloatArray, Semantics, belief_key
+from planning.domain import Domain, HistoryAtom
+from planning.errors import BudgetExceeded, NoPlanError
+from planning.formulas import is_var
+from planning.grounding import CompiledProblem, GroundAction
+from planning.heuristics import Bounds
+from planning.plan import Branch, ConditionalPlan, evaluate
+from planning.problem import Problem
+
+__all__ = ["PlanResult", "Planner", "SearchStats", "plan", "solve"]
+
+_INF = float("inf")
+
+
+class _Node:
+    """A solved belief: the chosen action and its children, or a leaf with decisions."""
+
+    __slots__ = ("action", "children", "decisions", "height")
+
+    def __init__(
+        self,
+        action: GroundAction | None,
+        children: tuple[tuple[int, _Node], ...] = (),
+        decisions: tuple[GroundAction, ...] = (),
+    ) -> None:
+        self.action = action
+        self.children = children
+        self.decisions = decisions
+        self.height = 0 if action is None else 1 + max((c.height for _, c in children), default=0)
+
+
+class _Entry(NamedTuple):
+    value: float
+    node: _Node | None
+    depth: int
+    cut: bool
+
+
+class _Hist(NamedTuple):
+    last: tuple[str, ...] | None
+    since: frozenset[tuple[str, ...]]
+
+
+class _Stop(Exception):
+    pass
+
+
+@dataclass(frozen=True, slots=True)
+class SearchStats:
+    """Search effort: belief nodes expanded, memo hits, bound prunings, wall time."""
+
+    nodes: int
+    memo_hits: int
+    pruned: int
+    memo_size: int
+    time_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    """A plan with its exact metrics.
+
+    Attributes
+    ----------
+    plan : ConditionalPlan
+    expected_cost : float
+        Exact, by walking the tree (probabilities = normalized weights).
+    worst_case_cost : float
+        The most expensive path.
+    success_probability : float
+        Exact (see :class:`planning.plan.PlanEvaluation`).
+    objective : float
+        What the search minimized: expected cost (probabilistic) or worst-case cost.
+    lower_bound : float
+        A lower bound on the optimal objective (equal to it when ``optimal``).
+    optimal : bool
+        False when an anytime budget stopped the search first.
+    semantics : Semantics
+    stats : SearchStats
+    """
+
+    plan: ConditionalPlan
+    expected_cost: float
+    worst_case_cost: float
+    success_probability: float
+    objective: float
+    lower_bound: float
+    optimal: bool
+    semantics: Semantics
+    stats: SearchStats
+
+
+class Planner:
+    """Branch-and-bound expectimin over compiled belief states.
+
+    Parameters
+    ----------
+    compiled : CompiledProblem
+    max_depth : int, optional
+        Most actions (decisions excepted) on a branch; default ``2 n + 2``
+        for ``n`` hypotheses.
+    use_control : bool
+        Apply the domain's control rules.
+    use_bounds : bool
+        Use the admissible lower bounds and the greedy upper bound (turn off
+        to measure their effect; the result is the same).
+    node_budget, time_budget : optional
+        Anytime mode: stop after this many expanded beliefs / seconds.
+    """
+
+    def __init__(
+        self,
+        compiled: CompiledProblem,
+        *,
+        max_depth: int | None = None,
+        use_control: bool = True,
+        use_bounds: bool = True,
+        node_budget: int | None = None,
+        time_budget: float | None = None,
+    ) -> None:
+        self.c = compiled
+        self.sem = compiled.semantics
+        self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
+        self.use_control = use_control and bool(compiled.domain.controls)
+        self.use_bounds = use_bounds
+        self.node_budget = node_budget
+        self.time_budget = time_budget
+        self.bounds = Bounds(compiled, clairvoyant=use_bounds)
+        self.memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
+        self.nodes = self.hits = self.pruned = 0
+        self._t0 = 0.0
+        self._uses_last = any(
+            h.kind == "last" for r in compiled.domain.controls for h in r.history
+        )
+        self._uses_since = any(
+            h.kind == "since-obs" for r in compiled.domain.controls for h in r.history
+        )
+
+    # ------------------------------------------------------------------ helpers
+    def _combine(self, cost: float, ps: list[float], vs: list[float]) -> float:
+        if self.sem is Semantics.PROBABILISTIC:
+            return cost + sum(p * v for p, v in zip(ps, vs, strict=True))
+        return cost + max(vs)
+
+    def _h(self, k: int, w: FloatArray, key: bytes) -> float:
+        if self.c.known(k).goal.holds(w):
+            return 0.0
+        if not self.use_bounds:
+            return 0.0
+        return self.bounds.lower(k, w, key)
+
+    def _forbidden(self, ga: GroundAction, hist: _Hist, w: FloatArray) -> bool:
+        for chk in ga.controls:
+            if all(_hist_holds(h, hist) for h in chk.history) and chk.test.holds(w):
+                return True
+        return False
+
+    def _next_hist(self, hist: _Hist, ga: GroundAction, split: bool) -> _Hist:
+        since = frozenset() if split else hist.since | {ga.name}
+        return _Hist(ga.name if self._uses_last else None, since if self._uses_since else frozenset())
+
+    def _leaf(self, k: int, w: FloatArray) -> tuple[float, _Node]:
+        ks = self.c.known(k)
+        decs = tuple(d for d in ks.decisions if all(t.holds(w) for t in d.tests))
+        return sum(d.cost for d in decs), _Node(None, (), decs)
+
+    def _tick(self) -> None:
+        self.nodes += 1
+        if self.node_budget is not None and self.nodes > self.node_budget:
+            raise _Stop
+        if self.time_budget is not None and self.nodes % 64 == 0:
+            if time.perf_counter() - self._t0 > self.time_budget:
+                raise _Stop
+
+    # ------------------------------------------------------------------- search
+    def _solve(
+        self, k: int, w: FloatArray, depth: int, alpha: float, hist: _Hist
+    ) -> tuple[float, _Node | None, bool]:
+        """Optimal value of belief ``(k, w)`` if it is below ``alpha``, else a lower bound."""
+        ks = self.c.known(k)
+        if ks.goal.holds(w):
+            v, node = self._leaf(k, w)
+            return v, node, False
+        _, wkey = belief_key(k, w)
+        mkey = (k, wkey, hist if self.use_control else None)
+        e = self.memo.get(mkey)
+        floor = 0.0
+        if e is not None:
+            if e.node is not None and (e.depth == depth or (not e.cut and depth >= e.node.height)):
+                self.hits += 1
+                if e.value < alpha:
+                    return e.value, e.node, e.cut
+                return e.value, None, e.cut
+            if e.node is None and (depth <= e.depth or not e.cut):
+                if e.value >= alpha:
+                    self.hits += 1
+                    return e.value, None, e.cut
+                floor = e.value
+        if depth <= 0:
+            return _INF, None, True
+        self._tick()
+        h = max(floor, self._h(k, w, wkey))
+        if h >= alpha:
+            self.pruned += 1
+            return h, None, False
+        cands = []
+        for ga in ks.actions:
+            if ga.tests and not all(t.holds(w) for t in ga.tests):
+                continue
+            if self.use_control and ga.controls and self._forbidden(ga, hist, w):
+                continue
+            outs = ga.outcomes.split(w, self.sem)
+            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+                continue  # cannot change the belief
+            kids = []
+            for o, p, post in outs:
+                nk = ga.next_known[o]
+                _, ck = belief_key(nk, post)
+                kids.append((p, o, nk, post, self._h(nk, post, ck)))
+            kids.sort(key=lambda x: -x[0])
+            qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
+            cands.append((qlb, ga.rank, ga, kids))
+        cands.sort(key=lambda x: (x[0], x[1]))
+        best, best_node, best_rank, cut_any = _INF, None, -1, False
+        for qlb, rank, ga, kids in cands:
+            if best_node is None:
+                bound = alpha
+            else:
+                tol = 1e-9 * max(1.0, abs(best))
+                bound = min(alpha, best + tol if rank < best_rank else best - tol)
+            if qlb >= bound:
+                self.pruned += 1
+                continue
+            split = len(kids) > 1
+            nh = self._next_hist(hist, ga, split) if self.use_control else hist
+            ps = [x[0] for x in kids]
+            vs = [x[4] for x in kids]
+            nodes: list[tuple[int, _Node]] = []
+            ok = True
+            for i, (p, o, nk, post, _) in enumerate(kids):
+                if self.sem is Semantics.PROBABILISTIC:
+                    rest = self._combine(ga.cost, ps, vs) - p * vs[i]
+                    child_alpha = (bound - rest) / p
+                else:
+                    child_alpha = bound - ga.cost
+                v, node, cut = self._solve(nk, post, depth - 1, child_alpha, nh)
+                cut_any |= cut
+                if node is None or v >= child_alpha:
+                    ok = False
+                    break
+                vs[i] = v
+                nodes.append((o, node))
+            if not ok:
+                continue
+            q = self._combine(ga.cost, ps, vs)
+            if q < bound:
+                nodes.sort(key=lambda x: x[0])
+                best, best_node, best_rank = q, _Node(ga, tuple(nodes)), rank
+        if best_node is None:
+            lb = alpha if cands else _INF
+            self.memo[mkey] = _Entry(lb, None, depth, cut_any)
+            return lb, None, cut_any
+        self.memo[mkey] = _Entry(best, best_node, depth, cut_any)
+        return best, best_node, cut_any
+
+    # ------------------------------------------------------------------- greedy
+    def greedy(self) -> tuple[float, _Node] | None:
+        """A plan by the myopic rule "most information per unit of cost" (an upper bound)."""
+        hist = _Hist(None, frozenset())
+        try:
+            return self._greedy(self.c.initial_known, self.c.prior, self.max_depth, hist)
+        except RecursionError:  # pragma: no cover - depth is bounded
+            return None
+
+    def _greedy(self, k: int, w: FloatArray, depth: int, hist: _Hist) -> tuple[float, _Node] | None:
+        ks = self.c.known(k)
+        if ks.goal.holds(w):
+            return self._leaf(k, w)
+        if depth <= 0:
+            return None
+        best: tuple[float, int, GroundAction, list[tuple[int, float, FloatArray]]] | None = None
+        for ga in ks.actions:
+            if ga.tests and not all(t.holds(w) for t in ga.tests):
+                continue
+            if self.use_control and ga.controls and self._forbidden(ga, hist, w):
+                continue
+            outs = ga.outcomes.split(w, self.sem)
+            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+                continue
+            score = self._score(ga, w, outs, k)
+            if best is None or score > best[0] + 1e-12:
+                best = (score, ga.rank, ga, outs)
+        if best is None:
+            return None
+        _, _, ga, outs = best
+        nh = self._next_hist(hist, ga, len(outs) > 1) if self.use_control else hist
+        ps, vs, nodes = [], [], []
+        for o, p, post in outs:
+            r = self._greedy(ga.next_known[o], post, depth - 1, nh)
+            if r is None:
+                return None
+            ps.append(p)
+            vs.append(r[0])
+            nodes.append((o, r[1]))
+        return self._combine(ga.cost, ps, vs), _Node(ga, tuple(nodes))
+
+    def _score(self, ga: GroundAction, w: FloatArray, outs: list[tuple[int, float, FloatArray]], k: int) -> float:
+        if len(outs) > 1:
+            return _info(ga, w) / max(ga.cost, 1e-9)
+        # A move: the best information per cost of what it leads to.
+        nk = ga.next_known[outs[0][0]]
+        best = 0.0
+        for a2 in self.c.known(nk).actions:
+            if a2.sensing and not a2.tests:
+                best = max(best, _info(a2, w) / max(ga.cost + a2.cost, 1e-9))
+        return best * 0.999  # ties go to observing here
+
+    # -------------------------------------------------------------------- entry
+    def run(self) -> PlanResult:
+        """Search and return the optimal plan (or the anytime best with a lower bound)."""
+        self._t0 = time.perf_counter()
+        c = self.c
+        w0 = c.prior
+        k0 = c.initial_known
+        incumbent: tuple[float, _Node] | None = None
+        if self.use_bounds:
+            incumbent = self.greedy()
+        alpha = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
+        hist = _Hist(None, frozenset())
+        optimal = True
+        lower = 0.0
+        try:
+            v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
+            if node is not None:
+                incumbent = (v, node)
+            lower = incumbent[0] if incumbent is not None else _INF
+        except _Stop:
+            optimal = False
+            _, wkey = belief_key(k0, w0)
+            lower = self._h(k0, w0, wkey)
+            e = self.memo.get((k0, wkey, hist if self.use_control else None))
+            if e is not None and e.node is None:
+                lower = max(lower, e.value)
+            if incumbent is not None:
+                lower = min(lower, incumbent[0])
+        elapsed = time.perf_counter() - self._t0
+        stats = SearchStats(self.nodes, self.hits, self.pruned, len(self.memo), elapsed)
+        if incumbent is None:
+            if not optimal:
+                raise BudgetExceeded(
+                    f"the budget ran out after {self.nodes} belief states before any plan was found"
+                )
+            raise NoPlanError(self._why())
+        plan = build_plan(c, incumbent[1])
+        ev = evaluate(plan, c)
+        plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
+        objective = ev.expected_cost if self.sem is Semantics.PROBABILISTIC else ev.worst_case_cost
+        return PlanResult(
+            plan,
+            ev.expected_cost,
+            ev.worst_case_cost,
+            ev.success_probability,
+            objective,
+            objective if optimal else lower,
+            optimal,
+            self.sem,
+            stats,
+        )
+
+    def _why(self) -> str:
+        goal = self.c.problem.goal
+        return (
+            f"no plan reaches the goal {goal} within {self.max_depth} actions per branch "
+            f"(searched {self.nodes} belief states): no sequence of observations can make it "
+            f"hold with confidence {self.c.confidence:g} in every branch"
+        )
+
+
+def _hist_holds(h: HistoryAtom, hist: _Hist) -> bool:
+    if h.kind == "last":
+        return hist.last is not None and _matches(h, hist.last)
+    return any(_matches(h, n) for n in hist.since)
+
+
+def _matches(h: HistoryAtom, name: tuple[str, ...]) -> bool:
+    if name[0] != h.action or len(name) - 1 != len(h.args):
+        return False
+    return all(is_var(a) or a == v for a, v in zip(h.args, name[1:], strict=True))
+
+
+def _info(ga: GroundAction, w: FloatArray) -> float:
+    """Mutual information (bits) between the world and the action's outcome under ``w``."""
+    pw = w / w.sum()
+    t = ga.prob_table
+    po = t @ pw
+    hz = -sum(float(p) * np.log2(p) for p in po if p > 1e-15)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cond = np.where(t > 1e-15, -t * np.log2(np.where(t > 1e-15, t, 1.0)), 0.0).sum(axis=0)
+    return hz - float(np.dot(pw, cond))
+
+
+def build_plan(c: CompiledProblem, node: _Node) -> ConditionalPlan:
+    """Turn a solved policy into a :class:`ConditionalPlan`.
+
+    Branches are ordered by decreasing probability, ties by the order in
+    which the action's results produce them (the paper's printed plan).
+    """
+    return _build(c, node, c.prob_prior)
+
+
+def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
+    actions: list[tuple[str, ...]] = []
+    while node.action is not None and len(node.children) == 1:
+        ga = node.action
+        o, child = node.children[0]
+        actions.append(ga.name)
+        pw = _post(ga.prob_table[o], pw)
+        node = child
+    if node.action is None:
+        actions += [d.name for d in node.decisions]
+        fails = any(d.fails for d in node.decisions)
+        return ConditionalPlan(tuple(actions), (), "fail" if fails else "success")
+    ga = node.action
+    actions.append(ga.name)
+    kids = []
+    for o, child in node.children:
+        p = float(ga.prob_table[o] @ pw)
+        kids.append((-p, o, Branch(ga.observations[o], _build(c, child, _post(ga.prob_table[o], pw)))))
+    kids.sort(key=lambda x: (x[0], x[1]))
+    return ConditionalPlan(tuple(actions), tuple(b for _, _, b in kids), None)
+
+
+def _post(lik: FloatArray, pw: FloatArray) -> FloatArray:
+    j = lik * pw
+    s = float(j.sum())
+    out: FloatArray = j / s if s > 0 else j
+    return out
+
+
+def solve(compiled: CompiledProblem, **options: object) -> PlanResult:
+    """Plan for an already compiled problem (options as :class:`Planner`)."""
+    return Planner(compiled, **options).run()  # type: ignore[arg-type]
+
+
+def plan(
+    domain: Domain,
+    problem: Problem,
+    *,
+    semantics: Semantics | str = Semantics.PROBABILISTIC,
+    confidence: float = 1.0,
+    max_depth: int | None = None,
+    use_control: bool = True,
+    use_bounds: bool = True,
+    node_budget: int | None = None,
+    time_budget: float | None = None,
+) -> PlanResult:
+    """Find the optimal conditional plan for ``problem`` in ``domain``.
+
+    Parameters
+    ----------
+    domain, problem : Domain, Problem
+    semantics : Semantics or str
+        ``"probabilistic"`` (minimize expected cost) or ``"possibilistic"``
+        (minimize worst-case cost; ``nec`` by necessity degrees).
+    confidence : float
+        Threshold of ``nec``: ``P(F) >= confidence`` (probabilistic) or
+        ``N(F) >= confidence`` (possibilistic). 1 means certainty.
+    max_depth : int, optional
+        Bound on the actions per branch.
+    use_control, use_bounds : bool
+        Domain control rules; admissible bounds and the greedy first bound.
+    node_budget, time_budget : optional
+        Anytime mode (see :class:`PlanResult` ``optimal`` and ``lower_bound``).
+
+    Returns
+    -------
+    PlanResult
+
+    Raises
+    ------
+    NoPlanError
+        No plan reaches the goal within the depth bound.
+    BudgetExceeded
+        The anytime budget ran out before any plan was found.
+    """
+    sem = Semantics(semantics) if isinstance(semantics, str) else semantics
+    compiled = CompiledProblem(domain, problem, sem, confidence)
+    return Planner(
+        compiled,
+        max_depth=max_depth,
+        use_control=use_control,
+        use_bounds=use_bounds,
+        node_budget=node_budget,
+        time_budget=time_budget,
+    ).run()
