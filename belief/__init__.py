@@ -16,7 +16,13 @@
 ``import belief`` does not import filterpy.
 """
 
-from belief.construct import anchor_weights, belief_from_hypotheses, structure_layout
+from belief.construct import (
+    anchor_weights,
+    belief_from_hypotheses,
+    hypothesis_probabilities,
+    structure_layout,
+    view_evidence,
+)
 from belief.dense import CompiledObservation, DenseBelief, Layout
 from belief.discrete import AnchorBelief, Evidence
 from belief.errors import BeliefError, BeliefTooLarge, InconsistentEvidence, UnknownFluentError
@@ -90,6 +96,7 @@ __all__ = [
     "enose",
     "fact_text",
     "formulate",
+    "hypothesis_probabilities",
     "kalman_track_factory",
     "mark_detector",
     "models",
@@ -100,6 +107,7 @@ __all__ = [
     "render_hypotheses",
     "shape_confusion",
     "structure_layout",
+    "view_evidence",
     "worlds_table",
 ]
 # (belief/worlds.py, the planner's compiled belief state, appends its exports below.)

@@ -148,3 +148,40 @@ def test_strict_observe_on_hypothesis_belief_keeps_state() -> None:
         b.observe(mark_detector("pi1", "r1_3", VIEW, **sure), "t")
     assert "look-at pi1 from r1_3" in " ".join(err.value.provenance)
     assert b.decided("g1") == "pi1"
+
+
+def test_paper_printed_plan_with_perfect_sensing() -> None:
+    """The paper's plan for one can and one ball: look at pi2 from r1_2, r1_3, r1_4.
+
+    With the paper's deterministic look-at (p_det = 1, p_fa = 0), every branch ends
+    with the anchor decided: (anchor g1 pi1) on a mark, (anchor g1 f) after three misses.
+    """
+    from belief import PossibilisticBelief
+    from belief.formula import Fact
+
+    d = parse_description(CAN_BALL.format(s="g1", b="b1"))
+    ps = [
+        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
+        Percept("pi2", properties={"shape": "ball"}, position=[0.4, 0.0]),
+    ]
+    s = find_situation(d, ps)
+    assert (s.case, s.to_text()) == (2, "((pi1 (pi2)))")
+    hs = formulate(s, viewpoints=VIEW)
+    assert [str(h.formula) for h in hs.hypotheses] == [
+        "(and (mark pi2 = t) (anchor g1 = pi1))",
+        "(and (mark pi2 = f) (anchor g1 = f))",
+    ]
+    sure = {"p_det": 1.0, "p_fa": 0.0}
+    for found_at in ("r1_2", "r1_3", "r1_4", None):
+        b = belief_from_hypotheses(hs)
+        pb = PossibilisticBelief.from_probabilities(b.to_dense())
+        for place in PLACES:
+            z = "t" if place == found_at else "f"
+            m = mark_detector("pi2", place, VIEW, **sure)
+            b.observe(m, z)
+            pb.observe(m, z)
+            if z == "t":
+                break
+        x = "pi1" if found_at else "f"
+        assert b.decided("g1", 1.0 - 1e-12) == x
+        assert pb.necessity(Fact(("anchor", "g1"), (x,))) == 1.0
