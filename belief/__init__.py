@@ -20,6 +20,7 @@ from belief.construct import (
     anchor_weights,
     belief_from_hypotheses,
     hypothesis_probabilities,
+    rank_hypotheses,
     structure_layout,
     view_evidence,
 )
@@ -104,6 +105,7 @@ __all__ = [
     "neg",
     "object_detector",
     "possibilistic_likelihood",
+    "rank_hypotheses",
     "render_hypotheses",
     "shape_confusion",
     "structure_layout",

@@ -41,6 +41,7 @@ __all__ = [
     "anchor_weights",
     "belief_from_hypotheses",
     "hypothesis_probabilities",
+    "rank_hypotheses",
     "structure_layout",
     "view_evidence",
 ]
@@ -217,6 +218,31 @@ def view_evidence(
 
 
 def hypothesis_probabilities(belief: AnchorBelief, hset: HypothesisSet) -> dict[str, float]:
-    """``P(h)`` of each of the hypothesis set's hypotheses under the (updated) belief."""
-    dense = belief.to_dense()
+    """``P(h)`` of each of the hypothesis set's hypotheses under the (updated) belief.
+
+    Exact through the dense joint when it fits; otherwise, when each hypothesis is
+    one value of ``(anchor s)`` (incautious hypotheses: the structure factors make
+    H_i equivalent to ``anchor s = pi_i``), from gtsam's anchor marginal.
+
+    Raises
+    ------
+    BeliefTooLarge
+        Neither way applies (cautious hypotheses over a belief too large to densify).
+    """
+    try:
+        dense = belief.to_dense()
+    except BeliefTooLarge:
+        anchors = [h.anchor for h in hset.hypotheses]
+        if hset.goal is GoalKind.VISIBLE_FROM or len(set(anchors)) != len(anchors):
+            raise
+        marg = belief.anchor_marginal(hset.symbol)
+        return {h.name: marg[h.anchor or "f"] for h in hset.hypotheses}
     return {h.name: dense.probability(h.formula) for h in hset.hypotheses}
+
+
+def rank_hypotheses(
+    belief: AnchorBelief, hset: HypothesisSet, k: int | None = None
+) -> list[tuple[str, float]]:
+    """The ``k`` most probable hypotheses (all by default), best first."""
+    ranked = sorted(hypothesis_probabilities(belief, hset).items(), key=lambda x: -x[1])
+    return ranked if k is None else ranked[:k]

@@ -194,7 +194,12 @@ class AnchorBelief:
         """Add a factor over declared fluents (axes in the order of ``atoms``)."""
         ats = tuple(tuple(a) for a in atoms)
         shape = tuple(self.registry[a].cardinality for a in ats)
-        t = np.asarray(table, dtype=np.float64).reshape(shape) if shape else np.asarray(table)
+        t = np.asarray(table, dtype=np.float64)
+        if t.size != int(np.prod(shape, dtype=np.int64)):
+            raise BeliefError(
+                f"{provenance}: table has {t.size} entries, the fluents {ats} need {shape}"
+            )
+        t = t.reshape(shape)
         if len(set(ats)) != len(ats):
             raise BeliefError(f"{provenance}: a factor lists a fluent twice: {ats}")
         if not np.all(np.isfinite(t)) or np.any(t < 0):

@@ -10,9 +10,12 @@ from experiments import bench_belief
 
 
 def test_import_belief_does_not_import_filterpy() -> None:
-    code = "import sys, belief; print('filterpy' in sys.modules, 'open3d' in sys.modules)"
+    code = (
+        "import sys, belief; heavy = {'filterpy', 'open3d', 'gtsam', 'planning', 'sensors'};"
+        "print(sorted(heavy & set(sys.modules)))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False False"
+    assert out.stdout.strip() == "[]"
 
 
 def test_benchmark_quick_writes_table(tmp_path: Path, capsys) -> None:

@@ -185,3 +185,23 @@ def test_paper_printed_plan_with_perfect_sensing() -> None:
         x = "pi1" if found_at else "f"
         assert b.decided("g1", 1.0 - 1e-12) == x
         assert pb.necessity(Fact(("anchor", "g1"), (x,))) == 1.0
+
+
+def test_rank_hypotheses_dense_and_large(rng: np.random.Generator) -> None:
+    from belief import rank_hypotheses
+
+    d = parse_description(CAN_BALL.format(s="g1", b="b1"))
+    ps = scene(rng, 2, 1)
+    hs = formulate(find_situation(d, ps), viewpoints=VIEW)
+    b = belief_from_hypotheses(hs)
+    ball = hs.candidates[0].candidate.secondaries[0].ids()[0]
+    b.observe(mark_detector(ball, "r1_2", VIEW), "t")
+    ranked = rank_hypotheses(b, hs)
+    assert ranked[0][0] == "h1"
+    assert sum(p for _, p in ranked) == pytest.approx(1.0)
+    # 12 (can, ball) pairs: the dense joint is too large, the anchor marginal answers
+    big = formulate(find_situation(d, scene(rng, 12, 1)), viewpoints=VIEW)
+    bb = belief_from_hypotheses(big)
+    top = rank_hypotheses(bb, big, k=2)
+    assert len(top) == 2
+    assert top[0][1] == pytest.approx(max(bb.anchor_marginal("g1").values()))

@@ -286,3 +286,18 @@ def test_color_and_shape_confusion_on_latent_color() -> None:
     p = b.anchor_marginal("c1")
     assert p["pi2"] > 0.8
     assert shape_confusion(("cup", "can")).matrix[0, 0] == pytest.approx(0.9)
+
+
+def test_bad_factor_tables_are_typed_errors() -> None:
+    b = AnchorBelief()
+    b.add_symbol("g1", ["pi1"])
+    with pytest.raises(BeliefError, match="entries"):
+        b.add_factor([("anchor", "g1")], [1.0, 2.0, 3.0], "too long")
+    with pytest.raises(BeliefError, match="finite"):
+        b.add_factor([("anchor", "g1")], [np.nan, 1.0], "nan")
+    with pytest.raises(BeliefError, match="finite"):
+        b.add_factor([("anchor", "g1")], [-1.0, 1.0], "negative")
+    with pytest.raises(BeliefError):
+        b.add_symbol("g2", ["pi1"], p_none=0.0)
+    with pytest.raises(BeliefError, match="'f'"):
+        b.add_anchor_likelihood("g1", {"pi1": 1.0}, "no f")
