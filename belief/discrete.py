@@ -285,6 +285,30 @@ class AnchorBelief:
         lik = model.gtsam_likelihood(self.registry, zi)
         return self.add_factor(model.parents, lik, prov, kind="observation", strict=strict)
 
+    def observe_relation(
+        self,
+        atom: Sequence[str],
+        degree: float,
+        *,
+        provenance: str | None = None,
+        strict: bool = True,
+    ) -> Evidence:
+        """Enter the measured degree of a relation fluent, e.g. ``(near pi1 b1)``.
+
+        The degree (for ``near``, :func:`belief.landmarks.near_degree` from the
+        positions and their covariances) is read as the likelihood of ``t``,
+        its complement as that of ``f``: ``[degree, 1 - degree]``.
+        """
+        a = tuple(atom)
+        var = self.registry[a]
+        if var.values != ("t", "f"):
+            raise BeliefError(f"({atom_text(a)}) is not a t/f relation fluent")
+        d = float(degree)
+        if not 0.0 <= d <= 1.0:
+            raise BeliefError(f"relation degree {d} is not in [0, 1]")
+        prov = provenance or f"({atom_text(a)}) measured {d:.3g}"
+        return self.add_factor([a], [d, 1.0 - d], prov, kind="observation", strict=strict)
+
     def copy(self) -> AnchorBelief:
         """An independent copy (records are immutable and shared)."""
         out = AnchorBelief(self.registry.copy())

@@ -205,3 +205,26 @@ def test_rank_hypotheses_dense_and_large(rng: np.random.Generator) -> None:
     top = rank_hypotheses(bb, big, k=2)
     assert len(top) == 2
     assert top[0][1] == pytest.approx(max(bb.anchor_marginal("g1").values()))
+
+
+def test_missing_ball_found_then_near_measured() -> None:
+    """Experiment c1: two cans, the ball hidden; look around, then measure "near"."""
+    from anchoring import DEFAULT_VOCABULARY
+    from belief import near_degree, object_detector
+
+    d = parse_description("(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball))")
+    ps = [
+        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
+        Percept("pi3", properties={"shape": "garbage-can"}, position=[4.0, 0.0]),
+    ]
+    hs = formulate(find_situation(d, ps), viewpoints=VIEW)
+    b = belief_from_hypotheses(hs)
+    b.observe(object_detector("b1", "r1_2", PLACES), "f")
+    b.observe(object_detector("b1", "r1_3", PLACES), "t")
+    assert b.marginal_dict(("visible-from", "b1"))["r1_3"] > 0.9
+    spec = DEFAULT_VOCABULARY.relation("near")
+    ball, cov = np.array([0.5, 0.2]), np.eye(2) * 0.01
+    for can, at in (("pi1", [0.0, 0.0]), ("pi3", [4.0, 0.0])):
+        deg = near_degree(spec, np.array(at), cov, ball, cov)
+        b.observe_relation(("near", can, "b1"), deg)
+    assert b.decided("g1", 0.95) == "pi1"
