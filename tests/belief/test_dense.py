@@ -188,3 +188,29 @@ def test_world_arrays_reproduce_dense_updates(rng: np.random.Generator) -> None:
         q /= q.sum()
         post = d.posterior(d.compile(m), z)
         np.testing.assert_allclose(np.sort(q[q > 0]), np.sort(post.p[post.p > 0]), atol=TOL)
+
+
+def test_contradictions_agree_between_gtsam_and_dense(rng: np.random.Generator) -> None:
+    """Perfect sensors provoke contradictions: both forms refuse the same observations."""
+    n_contradictions = 0
+    for _ in range(20):
+        b, models = random_problem(rng)
+        d = b.to_dense()
+        looks = [m for m in models if m.name.startswith("look-at")]
+        if not looks:
+            continue
+        for _ in range(6):
+            m = looks[int(rng.integers(len(looks)))]
+            sure = ObservationModel(m.name, m.parents, m.parent_values, m.outcomes,
+                                    np.round(m.table))  # fmt: skip
+            z = int(rng.integers(2))
+            try:
+                b.observe(sure, z)
+            except InconsistentEvidence:
+                n_contradictions += 1
+                with pytest.raises(InconsistentEvidence):
+                    d.observe(sure, z)
+                continue
+            d.observe(sure, z)
+            assert_agree(b, d)
+    assert n_contradictions > 0
