@@ -16,7 +16,14 @@
 ``import belief`` does not import filterpy.
 """
 
-from belief.construct import anchor_weights, belief_from_hypotheses, structure_layout
+from belief.construct import (
+    anchor_weights,
+    belief_from_hypotheses,
+    hypothesis_probabilities,
+    rank_hypotheses,
+    structure_layout,
+    view_evidence,
+)
 from belief.dense import CompiledObservation, DenseBelief, Layout
 from belief.discrete import AnchorBelief, Evidence
 from belief.errors import BeliefError, BeliefTooLarge, InconsistentEvidence, UnknownFluentError
@@ -90,6 +97,7 @@ __all__ = [
     "enose",
     "fact_text",
     "formulate",
+    "hypothesis_probabilities",
     "kalman_track_factory",
     "mark_detector",
     "models",
@@ -97,9 +105,11 @@ __all__ = [
     "neg",
     "object_detector",
     "possibilistic_likelihood",
+    "rank_hypotheses",
     "render_hypotheses",
     "shape_confusion",
     "structure_layout",
+    "view_evidence",
     "worlds_table",
 ]
 # (belief/worlds.py, the planner's compiled belief state, appends its exports below.)

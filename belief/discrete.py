@@ -194,7 +194,12 @@ class AnchorBelief:
         """Add a factor over declared fluents (axes in the order of ``atoms``)."""
         ats = tuple(tuple(a) for a in atoms)
         shape = tuple(self.registry[a].cardinality for a in ats)
-        t = np.asarray(table, dtype=np.float64).reshape(shape) if shape else np.asarray(table)
+        t = np.asarray(table, dtype=np.float64)
+        if t.size != int(np.prod(shape, dtype=np.int64)):
+            raise BeliefError(
+                f"{provenance}: table has {t.size} entries, the fluents {ats} need {shape}"
+            )
+        t = t.reshape(shape)
         if len(set(ats)) != len(ats):
             raise BeliefError(f"{provenance}: a factor lists a fluent twice: {ats}")
         if not np.all(np.isfinite(t)) or np.any(t < 0):
@@ -279,6 +284,30 @@ class AnchorBelief:
         prov = provenance or f"{model.name}: {model.outcomes[zi]}"
         lik = model.gtsam_likelihood(self.registry, zi)
         return self.add_factor(model.parents, lik, prov, kind="observation", strict=strict)
+
+    def observe_relation(
+        self,
+        atom: Sequence[str],
+        degree: float,
+        *,
+        provenance: str | None = None,
+        strict: bool = True,
+    ) -> Evidence:
+        """Enter the measured degree of a relation fluent, e.g. ``(near pi1 b1)``.
+
+        The degree (for ``near``, :func:`belief.landmarks.near_degree` from the
+        positions and their covariances) is read as the likelihood of ``t``,
+        its complement as that of ``f``: ``[degree, 1 - degree]``.
+        """
+        a = tuple(atom)
+        var = self.registry[a]
+        if var.values != ("t", "f"):
+            raise BeliefError(f"({atom_text(a)}) is not a t/f relation fluent")
+        d = float(degree)
+        if not 0.0 <= d <= 1.0:
+            raise BeliefError(f"relation degree {d} is not in [0, 1]")
+        prov = provenance or f"({atom_text(a)}) measured {d:.3g}"
+        return self.add_factor([a], [d, 1.0 - d], prov, kind="observation", strict=strict)
 
     def copy(self) -> AnchorBelief:
         """An independent copy (records are immutable and shared)."""

@@ -148,3 +148,83 @@ def test_strict_observe_on_hypothesis_belief_keeps_state() -> None:
         b.observe(mark_detector("pi1", "r1_3", VIEW, **sure), "t")
     assert "look-at pi1 from r1_3" in " ".join(err.value.provenance)
     assert b.decided("g1") == "pi1"
+
+
+def test_paper_printed_plan_with_perfect_sensing() -> None:
+    """The paper's plan for one can and one ball: look at pi2 from r1_2, r1_3, r1_4.
+
+    With the paper's deterministic look-at (p_det = 1, p_fa = 0), every branch ends
+    with the anchor decided: (anchor g1 pi1) on a mark, (anchor g1 f) after three misses.
+    """
+    from belief import PossibilisticBelief
+    from belief.formula import Fact
+
+    d = parse_description(CAN_BALL.format(s="g1", b="b1"))
+    ps = [
+        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
+        Percept("pi2", properties={"shape": "ball"}, position=[0.4, 0.0]),
+    ]
+    s = find_situation(d, ps)
+    assert (s.case, s.to_text()) == (2, "((pi1 (pi2)))")
+    hs = formulate(s, viewpoints=VIEW)
+    assert [str(h.formula) for h in hs.hypotheses] == [
+        "(and (mark pi2 = t) (anchor g1 = pi1))",
+        "(and (mark pi2 = f) (anchor g1 = f))",
+    ]
+    sure = {"p_det": 1.0, "p_fa": 0.0}
+    for found_at in ("r1_2", "r1_3", "r1_4", None):
+        b = belief_from_hypotheses(hs)
+        pb = PossibilisticBelief.from_probabilities(b.to_dense())
+        for place in PLACES:
+            z = "t" if place == found_at else "f"
+            m = mark_detector("pi2", place, VIEW, **sure)
+            b.observe(m, z)
+            pb.observe(m, z)
+            if z == "t":
+                break
+        x = "pi1" if found_at else "f"
+        assert b.decided("g1", 1.0 - 1e-12) == x
+        assert pb.necessity(Fact(("anchor", "g1"), (x,))) == 1.0
+
+
+def test_rank_hypotheses_dense_and_large(rng: np.random.Generator) -> None:
+    from belief import rank_hypotheses
+
+    d = parse_description(CAN_BALL.format(s="g1", b="b1"))
+    ps = scene(rng, 2, 1)
+    hs = formulate(find_situation(d, ps), viewpoints=VIEW)
+    b = belief_from_hypotheses(hs)
+    ball = hs.candidates[0].candidate.secondaries[0].ids()[0]
+    b.observe(mark_detector(ball, "r1_2", VIEW), "t")
+    ranked = rank_hypotheses(b, hs)
+    assert ranked[0][0] == "h1"
+    assert sum(p for _, p in ranked) == pytest.approx(1.0)
+    # 12 (can, ball) pairs: the dense joint is too large, the anchor marginal answers
+    big = formulate(find_situation(d, scene(rng, 12, 1)), viewpoints=VIEW)
+    bb = belief_from_hypotheses(big)
+    top = rank_hypotheses(bb, big, k=2)
+    assert len(top) == 2
+    assert top[0][1] == pytest.approx(max(bb.anchor_marginal("g1").values()))
+
+
+def test_missing_ball_found_then_near_measured() -> None:
+    """Experiment c1: two cans, the ball hidden; look around, then measure "near"."""
+    from anchoring import DEFAULT_VOCABULARY
+    from belief import near_degree, object_detector
+
+    d = parse_description("(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball))")
+    ps = [
+        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
+        Percept("pi3", properties={"shape": "garbage-can"}, position=[4.0, 0.0]),
+    ]
+    hs = formulate(find_situation(d, ps), viewpoints=VIEW)
+    b = belief_from_hypotheses(hs)
+    b.observe(object_detector("b1", "r1_2", PLACES), "f")
+    b.observe(object_detector("b1", "r1_3", PLACES), "t")
+    assert b.marginal_dict(("visible-from", "b1"))["r1_3"] > 0.9
+    spec = DEFAULT_VOCABULARY.relation("near")
+    ball, cov = np.array([0.5, 0.2]), np.eye(2) * 0.01
+    for can, at in (("pi1", [0.0, 0.0]), ("pi3", [4.0, 0.0])):
+        deg = near_degree(spec, np.array(at), cov, ball, cov)
+        b.observe_relation(("near", can, "b1"), deg)
+    assert b.decided("g1", 0.95) == "pi1"
