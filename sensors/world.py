@@ -419,6 +419,18 @@ class World:
             for p in self.places
         }
 
+    def places_within(
+        self, position: Sequence[float] | np.ndarray, distance: float
+    ) -> tuple[str, ...]:
+        """The places within ``distance`` of a floor point, nearest first.
+
+        With a percept's estimated position and ``enose_range`` plus the
+        object's radius, these are the places from which it can be smelled.
+        """
+        p = np.asarray(position, dtype=float)[:2]
+        d = {n: float(np.linalg.norm(self.place(n).xy - p)) for n in self.places}
+        return tuple(sorted((n for n in d if d[n] <= distance), key=lambda n: d[n]))
+
     def smellable_from(self, obj: str, place: str, enose_range: float = 0.4) -> bool:
         """Whether the e-nose can sample ``obj`` from ``place`` (surface within range)."""
         o = self.object(obj)

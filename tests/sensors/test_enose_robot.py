@@ -28,6 +28,8 @@ def test_odor_only_sensed_up_close(small_world: World, rng: np.random.Generator)
     assert "odor" in far.unobserved
     assert "odor" not in far.properties
     t0 = robot.clock
+    cup_pos = next(p.position for p in robot.look() if p.id == ids["cup"])
+    assert small_world.places_within(cup_pos, 0.4 + 0.0675) == ("r1_5",)
     robot.move_to("r1_5")
     assert small_world.smellable_from("cup", "r1_5")
     assert not small_world.smellable_from("cup", "r1_1")
