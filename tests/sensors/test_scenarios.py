@@ -185,3 +185,31 @@ def test_scenarios_pickle_for_workers() -> None:
     copy.rearrange(np.random.default_rng(0))
     assert copy.world is copy.robot.world
     assert [(o.name, o.x) for o in s.world.objects] == before
+
+
+def _naive_find_a(s: Scenario) -> str | None:
+    """Sniff every green cup seen from r1_1 (from the place nearest it); pick the first 'ethanol'."""
+    for p in s.robot.look():
+        if p.most_likely("shape") != "cup" or p.most_likely("color") != "green":
+            continue
+        assert p.position is not None
+        near = s.world.places_within(p.position, 0.5)
+        if not near:
+            continue
+        s.robot.move_to(near[0])
+        if s.robot.smell(p.id).most_likely("odor") == "ethanol":
+            return p.id
+    return None
+
+
+def test_a_success_rate_falls_with_enose_accuracy() -> None:
+    rates = {}
+    for acc in (1.0, 0.6):
+        ok = 0
+        for seed in range(30):
+            noise = SensorNoise.perfect(enose_accuracy=acc)
+            s = make_scenario("a", None, np.random.default_rng(100 + seed), noise)
+            ok += s.is_correct(_naive_find_a(s))
+        rates[acc] = ok / 30
+    assert rates[1.0] == 1.0
+    assert rates[0.6] < 0.85
