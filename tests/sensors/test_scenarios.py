@@ -188,7 +188,7 @@ def test_scenarios_pickle_for_workers() -> None:
 
 
 def _naive_find_a(s: Scenario) -> str | None:
-    """Sniff every green cup seen from r1_1 (from the place nearest it); pick the first 'ethanol'."""
+    """Sniff each green cup seen from r1_1 (from the place nearest it); pick the first 'ethanol'."""
     for p in s.robot.look():
         if p.most_likely("shape") != "cup" or p.most_likely("color") != "green":
             continue
