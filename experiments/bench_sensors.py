@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import io
 import math
 import os
@@ -73,28 +74,28 @@ def make_world(n_objects: int, rng: np.random.Generator) -> World:
     return world
 
 
-def _median_ms(fn: Callable[[], object], repeats: int) -> float:
-    fn()  # warm-up
-    times = []
+def _interleaved_medians(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """Median time (ms) of each function, timed round-robin so load affects all alike."""
+    for fn in fns.values():
+        fn()  # warm-up
+    times: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    return {k: 1e3 * statistics.median(v) for k, v in times.items()}
 
 
-def _camera_row(
-    world: World,
-    n: int,
-    cam: CameraModel,
-    noise: SensorNoise,
-    build_ms: float,
-    repeats: int,
-    seed: int,
-) -> dict[str, object]:
+def _camera_fns(
+    world: World, cam: CameraModel, noise: SensorNoise, seed: int
+) -> dict[str, Callable[[], object]]:
     pose = world.place_pose("r1_1")
     det_rng = np.random.default_rng(seed + 1)
     view = cast(world, pose, cam)
+    robot = SimulatedRobot(
+        world, np.random.default_rng(seed + 2), noise, config=RobotConfig(camera=cam)
+    )
 
     def cast_only() -> object:
         return cast(world, pose, cam)
@@ -105,60 +106,68 @@ def _camera_row(
     def observation() -> object:
         return detect(world, cast(world, pose, cam), noise, det_rng, pose)
 
-    robot = SimulatedRobot(
-        world, np.random.default_rng(seed + 2), noise, config=RobotConfig(camera=cam)
-    )
     return {
-        "measure": "camera observation",
-        "objects": n,
-        "resolution": f"{cam.width}x{cam.height}",
-        "detected": len(detect(world, view, SensorNoise.perfect(), det_rng, pose)),
-        "scene_build_ms": round(build_ms, 2),
-        "cast_ms": round(_median_ms(cast_only, repeats), 2),
-        "extract_ms": round(_median_ms(extract_only, repeats), 2),
-        "cast_extract_ms": round(_median_ms(observation, repeats), 2),
-        "look_ms": round(_median_ms(robot.look, repeats), 2),
-    }
-
-
-def _enose_row(
-    world: World, n: int, noise: SensorNoise, repeats: int, seed: int
-) -> dict[str, object]:
-    robot = SimulatedRobot(world, np.random.default_rng(seed + 3), noise)
-    seen = robot.look()
-    target = seen[0].id
-
-    def sniff() -> object:
-        return robot.smell(target)
-
-    return {
-        "measure": "e-nose sample",
-        "objects": n,
-        "resolution": "-",
-        "detected": len(seen),
-        "scene_build_ms": "-",
-        "cast_ms": "-",
-        "extract_ms": "-",
-        "cast_extract_ms": round(_median_ms(sniff, repeats), 3),
-        "look_ms": "-",
+        "cast_ms": cast_only,
+        "extract_ms": extract_only,
+        "cast_extract_ms": observation,
+        "look_ms": robot.look,
     }
 
 
 def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
-    """Measure every row of the table; returns one dict per row."""
+    """Measure every row of the table (all timed round-robin); returns one dict per row."""
     import open3d  # noqa: F401  (import before timing: it costs about 1.4 s)
 
-    rows: list[dict[str, object]] = []
     rng = np.random.default_rng(seed)
     noise = SensorNoise()
+    rows: list[dict[str, object]] = []
+    fns: dict[str, Callable[[], object]] = {}
     for n in (10, 50):
         world = make_world(n, rng)
         t0 = time.perf_counter()
         world.scene()
         build_ms = 1e3 * (time.perf_counter() - t0)
         for w, h in ((160, 120), (320, 240)):
-            rows.append(_camera_row(world, n, CameraModel(w, h), noise, build_ms, repeats, seed))
-        rows.append(_enose_row(world, n, noise, repeats, seed))
+            cam = CameraModel(w, h)
+            key = f"{n}/{w}x{h}"
+            for metric, fn in _camera_fns(world, cam, noise, seed).items():
+                fns[f"{key}/{metric}"] = fn
+            view = cast(world, world.place_pose("r1_1"), cam)
+            detected = len(detect(world, view, SensorNoise.perfect(), np.random.default_rng(0)))
+            rows.append(
+                {
+                    "measure": "camera observation",
+                    "objects": n,
+                    "resolution": f"{w}x{h}",
+                    "detected": detected,
+                    "scene_build_ms": round(build_ms, 2),
+                    "_key": key,
+                }
+            )
+        robot = SimulatedRobot(world, np.random.default_rng(seed + 3), noise)
+        seen = robot.look()
+        fns[f"{n}/enose"] = functools.partial(robot.smell, seen[0].id)
+        rows.append(
+            {
+                "measure": "e-nose sample",
+                "objects": n,
+                "resolution": "-",
+                "detected": len(seen),
+                "scene_build_ms": "-",
+                "cast_ms": "-",
+                "extract_ms": "-",
+                "_key": f"{n}/enose",
+                "look_ms": "-",
+            }
+        )
+    med = _interleaved_medians(fns, repeats)
+    for row in rows:
+        key = str(row.pop("_key"))
+        if row["measure"] == "e-nose sample":
+            row["cast_extract_ms"] = round(med[key], 3)
+            continue
+        for metric in ("cast_ms", "extract_ms", "cast_extract_ms", "look_ms"):
+            row[metric] = round(med[f"{key}/{metric}"], 2)
     return rows
 
 
@@ -181,7 +190,7 @@ def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
     sep = "|" + "---|" * len(COLUMNS)
     body = ["| " + " | ".join(str(r[c]) for c in COLUMNS) + " |" for r in rows]
     note = (
-        f"\nMedians of {repeats} repeats (ms) after one warm-up; "
+        f"\nMedians of {repeats} repeats (ms) after one warm-up, all timed round-robin; "
         f"Python {platform.python_version()}, "
         f"{os.cpu_count()} CPUs, {platform.machine()}. `cast_extract_ms` is one camera "
         "observation (cast + percept extraction) or, for the e-nose, one `smell`. "

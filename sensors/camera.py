@@ -19,6 +19,7 @@ pose, so a self-localization error shifts every percept.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -132,12 +133,7 @@ class CameraModel:
     def rays(self, pose: Pose) -> np.ndarray:
         """One ray per pixel, shape (height, width, 6): origin then direction (z_cam = 1)."""
         ext, eye = self.extrinsic(pose)
-        u, v = np.meshgrid(np.arange(self.width) + 0.5, np.arange(self.height) + 0.5)
-        f = self.focal
-        d_cam = np.stack(
-            [(u - self.width / 2) / f, (v - self.height / 2) / f, np.ones_like(u)], axis=-1
-        )
-        d_world = d_cam @ ext[:3, :3]  # R_wc @ d  ==  d @ R_wc.T  ==  d @ ext[:3, :3]
+        d_world = _camera_directions(self) @ ext[:3, :3]  # R_wc @ d == d @ R_wc.T
         o = np.broadcast_to(eye, d_world.shape)
         return np.concatenate([o, d_world], axis=-1)
 
@@ -149,6 +145,16 @@ class CameraModel:
         if pc[2] <= 1e-9:
             return (math.nan, math.nan, float(pc[2]))
         return (float(uvw[0] / uvw[2]), float(uvw[1] / uvw[2]), float(pc[2]))
+
+
+@functools.lru_cache(maxsize=16)
+def _camera_directions(cam: CameraModel) -> np.ndarray:
+    """Per-pixel ray directions in the camera frame (x right, y down, z = 1), cached."""
+    u, v = np.meshgrid(np.arange(cam.width) + 0.5, np.arange(cam.height) + 0.5)
+    f = cam.focal
+    d = np.stack([(u - cam.width / 2) / f, (v - cam.height / 2) / f, np.ones_like(u)], axis=-1)
+    d.flags.writeable = False
+    return d
 
 
 @dataclass(frozen=True, eq=False)
