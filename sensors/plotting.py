@@ -53,7 +53,7 @@ def plot_map(
     ax: Any = None,
     *,
     fov: bool = True,
-    fov_range: float = 4.0,
+    fov_range: float | None = None,
     camera: CameraModel | None = None,
     title: str | None = None,
 ) -> Any:
@@ -71,8 +71,9 @@ def plot_map(
         Where to draw; a new figure when omitted.
     fov : bool
         Whether to draw the field-of-view wedge.
-    fov_range : float
-        Length of the wedge (m).
+    fov_range : float, optional
+        Length of the wedge (m); by default the camera's reach in the room (the
+        wedge is clipped to the room the robot is in).
     camera : CameraModel, optional
         The camera (default: the robot's, or :class:`CameraModel()`).
     title : str, optional
@@ -181,17 +182,32 @@ def plot_map(
         x, y, th = robot.true_pose()
         if fov:
             half = math.degrees(math.radians(cam.hfov_deg) / 2)
-            ax.add_patch(
-                Wedge(
-                    (x, y),
-                    fov_range,
-                    math.degrees(th) - half,
-                    math.degrees(th) + half,
-                    facecolor=(1.0, 0.85, 0.2, 0.18),
-                    edgecolor=(0.8, 0.6, 0.0, 0.6),
-                    zorder=1,
+            room = world.room_of(np.array([x, y]))
+            reach = fov_range
+            if reach is None:
+                reach = (
+                    8.0
+                    if room is None
+                    else math.hypot(room.xmax - room.xmin, room.ymax - room.ymin)
                 )
+            wedge = Wedge(
+                (x, y),
+                reach,
+                math.degrees(th) - half,
+                math.degrees(th) + half,
+                facecolor=(1.0, 0.85, 0.2, 0.18),
+                edgecolor=(0.8, 0.6, 0.0, 0.6),
+                zorder=1,
             )
+            ax.add_patch(wedge)
+            if room is not None and fov_range is None:
+                clip = Rectangle(
+                    (room.xmin, room.ymin),
+                    room.xmax - room.xmin,
+                    room.ymax - room.ymin,
+                    transform=ax.transData,
+                )
+                wedge.set_clip_path(clip)
         ax.add_patch(
             Circle(
                 (x, y),
