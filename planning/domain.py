@@ -32,6 +32,10 @@ from dataclasses import dataclass, field
 
 from planning.formulas import Const, Formula, NumericTerm
 
+_UNIT_COST = NumericTerm(number=1.0)
+_NEVER = Const(False)
+_ALWAYS = Const(True)
+
 __all__ = [
     "ActionSchema",
     "Alternative",
@@ -127,10 +131,10 @@ class ActionSchema:
     params: tuple[str, ...]
     precond: tuple[Generator, ...]
     results: tuple[ResultClause, ...]
-    cost: NumericTerm = NumericTerm(number=1.0)
+    cost: NumericTerm = _UNIT_COST
     execute: tuple[str, ...] = ()
     decision: bool = False
-    fail_when: Formula = Const(False)
+    fail_when: Formula = _NEVER
     index: int = 0
 
 
@@ -163,7 +167,7 @@ class ControlRule:
     action: str
     args: tuple[str, ...]
     history: tuple[HistoryAtom, ...] = ()
-    formula: Formula = Const(True)
+    formula: Formula = _ALWAYS
 
 
 @dataclass(frozen=True, slots=True)

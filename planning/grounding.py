@@ -201,7 +201,9 @@ class CompiledProblem:
         )
         self.n_worlds = self.table.n_worlds
         self.prior = normalize(np.asarray(self.table.prior, dtype=np.float64), semantics)
-        self.prob_prior = normalize(np.asarray(self.table.prior, dtype=np.float64), Semantics.PROBABILISTIC)
+        self.prob_prior = normalize(
+            np.asarray(self.table.prior, dtype=np.float64), Semantics.PROBABILISTIC
+        )
         known = {f.key: f.value for f in problem.init if f.key not in hidden}
         self.static = {k: v for k, v in known.items() if k[0] not in self.dynamic}
         self._known_index: dict[tuple[tuple[FluentKey, str], ...], int] = {}
@@ -393,14 +395,18 @@ class CompiledProblem:
         key = (c.fluent, tuple(_ground(a, b) for a in c.args))
         text = "(" + " ".join((key[0], *key[1])) + ")"
         if self.table.is_hidden(key):
-            raise InvalidProblemError(f"the cost {text} of action {schema.name} differs between hypotheses")
+            raise InvalidProblemError(
+                f"the cost {text} of action {schema.name} differs between hypotheses"
+            )
         v = self._value(ks, key)
         try:
             x = float(v)
         except ValueError:
             raise InvalidProblemError(
                 f"the cost of action ({schema.name} ...) needs the numeric fluent {text}, "
-                "which the problem does not give" if v == "f" else f"{text} = {v} is not a number"
+                "which the problem does not give"
+                if v == "f"
+                else f"{text} = {v} is not a number"
             ) from None
         if not np.isfinite(x) or x < 0:
             raise InvalidProblemError(f"the cost {text} = {v} must be a finite number >= 0")
@@ -423,7 +429,9 @@ class CompiledProblem:
         prows: list[FloatArray] = []
         order: list[tuple[tuple[str, ...], int]] = []
 
-        def add(obs: tuple[str, ...], nxt: int, worlds: BoolArray, weight: float, poss: float) -> None:
+        def add(
+            obs: tuple[str, ...], nxt: int, worlds: BoolArray, weight: float, poss: float
+        ) -> None:
             k = (obs, nxt)
             if k not in keys:
                 keys[k] = len(rows)
@@ -442,7 +450,11 @@ class CompiledProblem:
             for combo in combos:
                 bc = {**b, **dict(zip(clause.variables, combo, strict=True))}
                 m = self.world_mask(clause.condition, bc, ks)
-                sel = (~assigned) if m is True else (np.zeros(n, dtype=bool) if m is False else m & ~assigned)
+                sel = (
+                    (~assigned)
+                    if m is True
+                    else (np.zeros(n, dtype=bool) if m is False else m & ~assigned)
+                )
                 if not sel.any():
                     continue
                 assigned |= sel
@@ -461,14 +473,14 @@ class CompiledProblem:
         if not assigned.all():
             add((), ks.index, ~assigned, 1.0, 1.0)
         by_obs: dict[tuple[str, ...], int] = {}
-        for obs, nxt in order:
-            if obs in by_obs and by_obs[obs] != nxt:
+        for seen_obs, nxt in order:
+            if seen_obs in by_obs and by_obs[seen_obs] != nxt:
                 raise InvalidProblemError(
                     f"action {text}: outcomes with the same observations lead to different known "
-                    f"states ({self.known_text(by_obs[obs])} / {self.known_text(nxt)}); "
+                    f"states ({self.known_text(by_obs[seen_obs])} / {self.known_text(nxt)}); "
                     "an effect on a known fluent must not depend on hidden fluents unobserved"
                 )
-            by_obs[obs] = nxt
+            by_obs[seen_obs] = nxt
         if len(order) > 1 and any(not obs for obs, _ in order):
             raise InvalidDomainError(
                 f"action {text} has outcomes with and without observations; every outcome of an "
@@ -481,7 +493,9 @@ class CompiledProblem:
         if schema.decision:
             fm = self.world_mask(schema.fail_when, b, ks)
             if not isinstance(fm, bool):
-                raise InvalidDomainError(f":fail-when of {schema.name} must not depend on hidden fluents")
+                raise InvalidDomainError(
+                    f":fail-when of {schema.name} must not depend on hidden fluents"
+                )
             fails = fm
         controls = tuple(self._controls(name, ks))
         return GroundAction(
@@ -581,7 +595,9 @@ def _check_names(domain: Domain, problem: Problem) -> None:
     for lit in iter_literals(problem.goal):
         if lit.fluent not in declared:
             raise UndefinedNameError(
-                f"{problem.source}: undefined fluent '{lit.fluent}' in the goal", "fluent", lit.fluent
+                f"{problem.source}: undefined fluent '{lit.fluent}' in the goal",
+                "fluent",
+                lit.fluent,
             )
 
 

@@ -105,7 +105,8 @@ class _Reader:
                 raise self.fail(key, f"expected a keyword of {what} ({' '.join(allowed)})")
             if key.text not in allowed:
                 raise self.fail(
-                    key, f"unknown keyword {key.text} in {what}; expected one of {' '.join(allowed)}"
+                    key,
+                    f"unknown keyword {key.text} in {what}; expected one of {' '.join(allowed)}",
                 )
             if key.text in out:
                 raise self.fail(key, f"keyword {key.text} is given twice in {what}")
@@ -221,7 +222,9 @@ class _DomainReader(_Reader):
             elif head == "ptl-control":
                 pending_controls.append(it)
             else:
-                raise self.fail(it, "expected (:fluents ...), (ptl-action ...) or (ptl-control ...)")
+                raise self.fail(
+                    it, "expected (:fluents ...), (ptl-action ...) or (ptl-control ...)"
+                )
         names = [a.name for a in actions]
         for a, node in zip(actions, lst.items[2:], strict=False):
             if names.count(a.name) > 1:
@@ -272,7 +275,7 @@ class _DomainReader(_Reader):
         cost = NumericTerm(number=1.0)
         if ":cost" in kw:
             cost = self.cost(kw[":cost"], scope)
-        execute = ()
+        execute: tuple[str, ...] = ()
         if ":execute" in kw:
             execute = tuple(render(x) for x in self.slist(kw[":execute"], ":execute (task ...)"))
         decision = False
@@ -323,8 +326,10 @@ class _DomainReader(_Reader):
             self.check_formula(cond, head, cscope, f"a result condition of {name}")
             body = cl.items[1:]
             weighted = [
-                isinstance(x, SList) and x.items and isinstance(x[0], Atom) and _number(x[0].text)
-                is not None
+                isinstance(x, SList)
+                and x.items
+                and isinstance(x[0], Atom)
+                and _number(x[0].text) is not None
                 for x in body
             ]
             if body and all(weighted):
@@ -338,7 +343,9 @@ class _DomainReader(_Reader):
                     alts.append(Alternative(w, self.effects(x.items[1:], cscope)))
                 total = sum(a.weight for a in alts)
                 if abs(total - 1.0) > 1e-6:
-                    raise self.fail(c, f"expected alternative weights summing to 1, found {total:g}")
+                    raise self.fail(
+                        c, f"expected alternative weights summing to 1, found {total:g}"
+                    )
                 out.append(ResultClause(cond, tuple(alts), cvars))
             elif any(weighted):
                 raise self.fail(c, "expected either effects or weighted alternatives, not both")
@@ -404,8 +411,8 @@ class _DomainReader(_Reader):
                     f = self.formula(cl)
                     self.check_formula(f, cl, scope, f"control rule {name}")
                     forms.append(f)
-        formula: Formula = Const(True) if not forms else forms[0] if len(forms) == 1 else And(
-            tuple(forms)
+        formula: Formula = (
+            Const(True) if not forms else forms[0] if len(forms) == 1 else And(tuple(forms))
         )
         return ControlRule(name, act, args, tuple(hist), formula)
 
@@ -532,7 +539,9 @@ class _ProblemReader(_Reader):
                     raise self.fail(o, f"object '{t}' is declared twice")
                 self.objects.add(t)
                 objects.append(t)
-        init = self.facts(self.slist(kw[":init"], ":init (fact ...)").items) if ":init" in kw else ()
+        init = (
+            self.facts(self.slist(kw[":init"], ":init (fact ...)").items) if ":init" in kw else ()
+        )
         hyps: list[Hypothesis] = []
         if ":hypotheses" in kw:
             for h in self.slist(kw[":hypotheses"], ":hypotheses ((weight fact ...) ...)"):

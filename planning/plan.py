@@ -159,7 +159,9 @@ def evaluate(plan: ConditionalPlan, compiled: CompiledProblem) -> PlanEvaluation
         that does not match the action's possible observations.
     """
     acc = {"cost": 0.0, "worst": 0.0, "success": 0.0, "ok": True}
-    _walk(plan, compiled, compiled.initial_known, compiled.prior, compiled.prob_prior, 1.0, 0.0, acc)
+    _walk(
+        plan, compiled, compiled.initial_known, compiled.prior, compiled.prob_prior, 1.0, 0.0, acc
+    )
     return PlanEvaluation(
         float(acc["cost"]), float(acc["worst"]), float(acc["success"]), bool(acc["ok"])
     )
@@ -243,5 +245,3 @@ def _branch(
         raise InvalidPlanError(
             f"branch {' '.join(sorted(next(iter(extra))))} cannot happen after {ga.text()}"
         )
-
-

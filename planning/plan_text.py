@@ -48,7 +48,9 @@ def _one(plan: ConditionalPlan, head: list[str]) -> str:
     if plan.is_leaf:
         items.append(f":{plan.outcome}")
     else:
-        items.append("(cond " + " ".join(_one(b.plan, list(b.observations)) for b in plan.branches) + ")")
+        items.append(
+            "(cond " + " ".join(_one(b.plan, list(b.observations)) for b in plan.branches) + ")"
+        )
     return "(" + " ".join(items) + ")"
 
 
@@ -66,7 +68,9 @@ def _lines(plan: ConditionalPlan, head: list[str], col: int) -> list[str]:
     return out
 
 
-def parse_plan(text: str, source: str = "<string>", domain: Domain | None = None) -> ConditionalPlan:
+def parse_plan(
+    text: str, source: str = "<string>", domain: Domain | None = None
+) -> ConditionalPlan:
     """Parse a plan printed by :func:`format_plan` (or written by hand).
 
     Parameters
@@ -90,7 +94,9 @@ def parse_plan(text: str, source: str = "<string>", domain: Domain | None = None
         raise PlanningParseError(e.reason, e.source, e.line, e.column) from None
     if len(forms) != 1:
         node = forms[1] if forms else Atom("", 1, 1)
-        raise PlanningParseError("expected exactly one plan ((action ...) ...)", source, node.line, node.column)
+        raise PlanningParseError(
+            "expected exactly one plan ((action ...) ...)", source, node.line, node.column
+        )
     top = forms[0]
     if not isinstance(top, SList):
         raise PlanningParseError("expected a plan: a list of actions", source, top.line, top.column)
@@ -114,7 +120,9 @@ class _Reader:
                     if not last:
                         raise self.fail(items[i + 1], f"expected nothing after {x.text}")
                     return ConditionalPlan(tuple(actions), (), x.text[1:])
-                raise self.fail(x, f"expected an action, (cond ...), :success or :fail, found '{x.text}'")
+                raise self.fail(
+                    x, f"expected an action, (cond ...), :success or :fail, found '{x.text}'"
+                )
             if x.head() == "cond":
                 if not last:
                     raise self.fail(items[i + 1], "expected nothing after (cond ...)")
@@ -150,10 +158,14 @@ class _Reader:
             raise self.fail(c, "expected a clause ((obs ... = v) action ... :success)")
         obs: list[str] = []
         items = list(c.items)
-        while items and isinstance(items[0], SList) and any(
-            isinstance(t, Atom) and t.text == "=" for t in items[0].items
+        while (
+            items
+            and isinstance(items[0], SList)
+            and any(isinstance(t, Atom) and t.text == "=" for t in items[0].items)
         ):
             obs.append(render(items.pop(0)))
         if not obs:
-            raise self.fail(c, "expected a clause starting with its observation (name args = value)")
+            raise self.fail(
+                c, "expected a clause starting with its observation (name args = value)"
+            )
         return Branch(tuple(obs), self.sequence(c, items))

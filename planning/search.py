@@ -66,7 +66,9 @@ class _Node:
         self.action = action
         self.children = children
         self.decisions = decisions
-        self.height = 0 if action is None else 1 + max((c.height for _, c in children), default=0)
+        self.height: int = (
+            0 if action is None else 1 + max((c.height for _, c in children), default=0)
+        )
 
 
 class _Entry(NamedTuple):
@@ -169,9 +171,7 @@ class Planner:
         self.memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.nodes = self.hits = self.pruned = 0
         self._t0 = 0.0
-        self._uses_last = any(
-            h.kind == "last" for r in compiled.domain.controls for h in r.history
-        )
+        self._uses_last = any(h.kind == "last" for r in compiled.domain.controls for h in r.history)
         self._uses_since = any(
             h.kind == "since-obs" for r in compiled.domain.controls for h in r.history
         )
@@ -197,7 +197,9 @@ class Planner:
 
     def _next_hist(self, hist: _Hist, ga: GroundAction, split: bool) -> _Hist:
         since = frozenset() if split else hist.since | {ga.name}
-        return _Hist(ga.name if self._uses_last else None, since if self._uses_since else frozenset())
+        return _Hist(
+            ga.name if self._uses_last else None, since if self._uses_since else frozenset()
+        )
 
     def _leaf(self, k: int, w: FloatArray) -> tuple[float, _Node]:
         ks = self.c.known(k)
@@ -208,9 +210,12 @@ class Planner:
         self.nodes += 1
         if self.node_budget is not None and self.nodes > self.node_budget:
             raise _Stop
-        if self.time_budget is not None and self.nodes % 64 == 0:
-            if time.perf_counter() - self._t0 > self.time_budget:
-                raise _Stop
+        if (
+            self.time_budget is not None
+            and self.nodes % 64 == 0
+            and time.perf_counter() - self._t0 > self.time_budget
+        ):
+            raise _Stop
 
     # ------------------------------------------------------------------- search
     def _solve(
@@ -283,13 +288,13 @@ class Planner:
                     child_alpha = (bound - rest) / p
                 else:
                     child_alpha = bound - ga.cost
-                v, node, cut = self._solve(nk, post, depth - 1, child_alpha, nh)
+                v, sub, cut = self._solve(nk, post, depth - 1, child_alpha, nh)
                 cut_any |= cut
-                if node is None or v >= child_alpha:
+                if sub is None or v >= child_alpha:
                     ok = False
                     break
                 vs[i] = v
-                nodes.append((o, node))
+                nodes.append((o, sub))
             if not ok:
                 continue
             q = self._combine(ga.cost, ps, vs)
@@ -344,7 +349,9 @@ class Planner:
             nodes.append((o, r[1]))
         return self._combine(ga.cost, ps, vs), _Node(ga, tuple(nodes))
 
-    def _score(self, ga: GroundAction, w: FloatArray, outs: list[tuple[int, float, FloatArray]], k: int) -> float:
+    def _score(
+        self, ga: GroundAction, w: FloatArray, outs: list[tuple[int, float, FloatArray]], k: int
+    ) -> float:
         if len(outs) > 1:
             return _info(ga, w) / max(ga.cost, 1e-9)
         # A move: the best information per cost of what it leads to.
@@ -433,7 +440,7 @@ def _info(ga: GroundAction, w: FloatArray) -> float:
     pw = w / w.sum()
     t = ga.prob_table
     po = t @ pw
-    hz = -sum(float(p) * np.log2(p) for p in po if p > 1e-15)
+    hz = -sum(float(p) * float(np.log2(p)) for p in po if p > 1e-15)
     with np.errstate(divide="ignore", invalid="ignore"):
         cond = np.where(t > 1e-15, -t * np.log2(np.where(t > 1e-15, t, 1.0)), 0.0).sum(axis=0)
     return hz - float(np.dot(pw, cond))
@@ -465,7 +472,9 @@ def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
     kids = []
     for o, child in node.children:
         p = float(ga.prob_table[o] @ pw)
-        kids.append((-p, o, Branch(ga.observations[o], _build(c, child, _post(ga.prob_table[o], pw)))))
+        kids.append(
+            (-p, o, Branch(ga.observations[o], _build(c, child, _post(ga.prob_table[o], pw))))
+        )
     kids.sort(key=lambda x: (x[0], x[1]))
     return ConditionalPlan(tuple(actions), tuple(b for _, _, b in kids), None)
 

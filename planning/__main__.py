@@ -1,0 +1,96 @@
+"""Command line: ``python -m planning plan DOMAIN PROBLEM [options]``.
+
+Prints the plan in the paper's form (§4), then ``expected-cost: X``,
+``success-probability: Y`` and ``planning-time-s: Z``. Exit code 0 with a
+plan, 1 when no plan exists (the reason on stderr), 2 for bad input (a
+one-line message naming the file, line and column on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from anchoring.errors import AnchoringError
+from planning.errors import BudgetExceeded, NoPlanError
+
+__all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m planning", description="Recovery planning for perceptual anchoring")
+    sub = p.add_subparsers(dest="command", required=True)
+    q = sub.add_parser("plan", help="plan for a problem and print the plan in the paper's form")
+    q.add_argument("domain", help="a ptl-domain file (e.g. planning/domains/anchoring.ptl)")
+    q.add_argument("problem", help="a ptl-problem file")
+    q.add_argument(
+        "--semantics", choices=["probabilistic", "possibilistic"], default="probabilistic"
+    )
+    q.add_argument("--confidence", type=float, default=1.0, help="threshold of nec (default 1)")
+    q.add_argument("--max-depth", type=int, default=None, help="actions per branch")
+    q.add_argument("--no-control", action="store_true", help="ignore the domain's control rules")
+    q.add_argument("--node-budget", type=int, default=None, help="anytime: belief states to expand")
+    q.add_argument("--time-budget", type=float, default=None, help="anytime: seconds")
+    q.add_argument("--one-line", action="store_true", help="print the plan on one line")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as e:
+        return int(e.code or 0)
+    from planning.parser import load_domain, load_problem
+    from planning.search import plan
+
+    t0 = time.perf_counter()
+    try:
+        if not 0 < args.confidence <= 1:
+            print(f"error: --confidence must be in (0, 1], got {args.confidence}", file=sys.stderr)
+            return 2
+        domain = load_domain(args.domain)
+        problem = load_problem(args.problem, domain)
+        res = plan(
+            domain,
+            problem,
+            semantics=args.semantics,
+            confidence=args.confidence,
+            max_depth=args.max_depth,
+            use_control=not args.no_control,
+            node_budget=args.node_budget,
+            time_budget=args.time_budget,
+        )
+    except (NoPlanError, BudgetExceeded) as e:
+        print(f"no plan: {e}", file=sys.stderr)
+        return 1
+    except AnchoringError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except RecursionError:
+        print(
+            "error: the problem is too deep for the planner (raise --max-depth less)",
+            file=sys.stderr,
+        )
+        return 2
+    elapsed = time.perf_counter() - t0
+    print(res.plan.to_text(pretty=not args.one_line))
+    print(f"expected-cost: {res.expected_cost:.6g}")
+    print(f"success-probability: {res.success_probability:.6g}")
+    print(f"planning-time-s: {elapsed:.4f}")
+    if not res.optimal:
+        print(f"lower-bound: {res.lower_bound:.6g}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,81 @@
+"""The robot the plan executor drives: a protocol that ``sensors`` (or a real robot) implements.
+
+Paper §4, "Plan execution": actions such as ``(look-at pi2)`` are translated
+into executable perceptive and movement tasks (the ``:execute`` field).
+``planning`` never imports ``sensors`` (DESIGN.md); the executor (a later
+issue) talks to any object with this shape.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+from anchoring.percept import Percept
+
+__all__ = ["MoveReport", "Robot"]
+
+
+@runtime_checkable
+class MoveReport(Protocol):
+    """What a move reports: where it was going, where it got, what it cost."""
+
+    @property
+    def target(self) -> str:
+        """The place asked for."""
+        ...
+
+    @property
+    def reached(self) -> str | None:
+        """The place reached (``None`` when lost between places)."""
+        ...
+
+    @property
+    def cost(self) -> float:
+        """The cost paid (distance or time)."""
+        ...
+
+    @property
+    def ok(self) -> bool:
+        """True when ``reached == target``."""
+        ...
+
+    @property
+    def reason(self) -> str:
+        """Why the move failed (empty when ``ok``)."""
+        ...
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """A mobile robot with a camera and an electronic nose, at named places."""
+
+    @property
+    def places(self) -> tuple[str, ...]:
+        """The places the robot can move to (the problem's ``place`` objects)."""
+        ...
+
+    @property
+    def at(self) -> str | None:
+        """The place the robot is at, or ``None`` between places."""
+        ...
+
+    @property
+    def clock(self) -> float:
+        """Time elapsed (seconds, simulated or real)."""
+        ...
+
+    def move_to(self, place: str) -> MoveReport:
+        """Go to ``place``."""
+        ...
+
+    def look(self, target: str | None = None) -> list[Percept]:
+        """Take an image (aimed at the percept ``target`` when given); the percepts seen."""
+        ...
+
+    def smell(self, target: str) -> Percept | None:
+        """Sample the odor of ``target`` with the e-nose (``None`` when too far)."""
+        ...
+
+    def believed_pose(self) -> tuple[float, float, float]:
+        """The robot's self-localization estimate ``(x, y, theta)``."""
+        ...
