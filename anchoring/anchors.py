@@ -444,13 +444,23 @@ class AnchorStore:
             return MatchKind.FULL, float(np.exp(-0.5 * d2))
 
         situation = find_situation(desc, ps, self.vocabulary, cautious=self.cautious, gate=gate)
+        displaced = ""
+        if not situation.candidates and anchor.track is not None:
+            # Nothing inside the gate: if percepts still match the remembered
+            # properties, the object was moved (paper §5, setup b) and its old
+            # position says nothing; the properties alone must decide.
+            loose = find_situation(desc, ps, self.vocabulary, cautious=self.cautious)
+            if loose.candidates:
+                situation = loose
+                displaced = "displaced: no candidate inside the position gate; "
         chosen = situation.selected
         if chosen is None:
-            return Outcome(Functionality.REACQUIRE, symbol, _status_of(situation), situation,
-                           anchor, _reason(situation))  # fmt: skip
+            status = _status_of(situation)
+            reason = displaced + _reason(situation)
+            return Outcome(Functionality.REACQUIRE, symbol, status, situation, anchor, reason)
         updated = self._link(symbol, anchor.description, chosen.percept, t)
-        return Outcome(Functionality.REACQUIRE, symbol, Status.ANCHORED, situation, updated,
-                       str(situation.outcome))  # fmt: skip
+        reason = displaced + str(situation.outcome)
+        return Outcome(Functionality.REACQUIRE, symbol, Status.ANCHORED, situation, updated, reason)
 
     def _repr_markdown_(self) -> str:
         rows = ["| symbol | percept | position | remembered |", "|---|---|---|---|"]

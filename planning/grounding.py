@@ -61,6 +61,7 @@ from planning.formulas import (
     iter_literals,
     literal_text,
 )
+from planning.noise import ObservationNoise, noisy_outcomes
 from planning.problem import BUILTIN_CONSTANTS, Problem
 
 __all__ = ["CompiledProblem", "GroundAction", "KnownState"]
@@ -163,7 +164,9 @@ class CompiledProblem:
         problem: Problem,
         semantics: Semantics = Semantics.PROBABILISTIC,
         confidence: float = 1.0,
+        noise: ObservationNoise | None = None,
     ) -> None:
+        self.noise = noise
         if not 0.0 < confidence <= 1.0:
             raise InvalidProblemError(f"confidence must be in (0, 1], got {confidence}")
         self.domain = domain
@@ -472,6 +475,8 @@ class CompiledProblem:
                     add(tuple(obs), self._intern(vals), sel, alt.weight, alt.weight / top)
         if not assigned.all():
             add((), ks.index, ~assigned, 1.0, 1.0)
+        if self.noise is not None and any(obs for obs, _ in order):
+            order, rows, prows = self._with_noise(order, rows, prows)
         by_obs: dict[tuple[str, ...], int] = {}
         for seen_obs, nxt in order:
             if seen_obs in by_obs and by_obs[seen_obs] != nxt:
@@ -513,6 +518,43 @@ class CompiledProblem:
             fails,
             controls,
         )
+
+    def _with_noise(
+        self,
+        order: list[tuple[tuple[str, ...], int]],
+        rows: list[FloatArray],
+        prows: list[FloatArray],
+    ) -> tuple[list[tuple[tuple[str, ...], int]], list[FloatArray], list[FloatArray]]:
+        """Spread each outcome over what a noisy sensor reports (:mod:`planning.noise`)."""
+        assert self.noise is not None
+        values: dict[str, list[str]] = {}
+        for obs, _ in order:
+            for lit in obs:
+                key, _, value = lit[1:-1].partition(" = ")
+                values.setdefault(key, [])
+                if value not in values[key]:
+                    values[key].append(value)
+        n_order: list[tuple[tuple[str, ...], int]] = []
+        index: dict[tuple[tuple[str, ...], int], int] = {}
+        n_rows: list[FloatArray] = []
+        n_prows: list[FloatArray] = []
+        for (obs, nxt), row, prow in zip(order, rows, prows, strict=True):
+            reports = noisy_outcomes(obs, values, self.noise)
+            top = max(q for _, q in reports)
+            for lits, q in reports:
+                k = (lits, nxt)
+                if k not in index:
+                    index[k] = len(n_rows)
+                    n_order.append(k)
+                    n_rows.append(np.zeros_like(row))
+                    n_prows.append(np.zeros_like(prow))
+                i = index[k]
+                n_prows[i] += q * prow
+                if self.semantics is Semantics.PROBABILISTIC:
+                    n_rows[i] += q * row
+                else:
+                    n_rows[i] = np.maximum(n_rows[i], np.minimum(row, q / top))
+        return n_order, n_rows, n_prows
 
     def _controls(self, name: tuple[str, ...], ks: KnownState) -> list[ControlCheck]:
         out = []

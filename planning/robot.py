@@ -76,6 +76,14 @@ class Robot(Protocol):
         """Sample the odor of ``target`` with the e-nose (``None`` when too far)."""
         ...
 
+    def distance(self, a: str, b: str) -> float:
+        """The cost of moving between two places on the robot's map (metres)."""
+        ...
+
+    def place_position(self, name: str) -> tuple[float, float]:
+        """Where a place is on the map ``(x, y)``."""
+        ...
+
     def believed_pose(self) -> tuple[float, float, float]:
         """The robot's self-localization estimate ``(x, y, theta)``."""
         ...

@@ -146,6 +146,7 @@ class SimulatedRobot:
         self._ids: dict[str, str] = {}  # object name -> percept id
         self._names: dict[str, str] = {}  # percept id -> object name
         self._last: dict[str, np.ndarray] = {}  # percept id -> last believed position
+        self._distances: dict[tuple[str, str], float] = {}
         self.path: list[Pose] = [self._true]
         self.last_view: View | None = None
         self.last_detections: list[Detection] = []
@@ -203,6 +204,34 @@ class SimulatedRobot:
         dt = abs(dth) / self.config.turn_rate
         self._clock += dt
         return dt
+
+    def idle(self, seconds: float) -> None:
+        """Let time pass while the robot does other tasks (setup b: the bottles are moved)."""
+        if not np.isfinite(seconds) or seconds < 0:
+            raise ValueError(f"idle time must be finite and >= 0, got {seconds}")
+        self._clock += float(seconds)
+
+    def distance(self, a: str, b: str) -> float:
+        """Length of the collision-free path between two places, in metres (cached).
+
+        This is the robot's map knowledge: the planner's move costs.
+        """
+        key = (a, b) if a <= b else (b, a)
+        d = self._distances.get(key)
+        if d is None:
+            pa, pb = self.world.place(a).xy, self.world.place(b).xy
+            path = self.world.path(pa, pb) or self.world.path(pa, pb, radius=0.0)
+            if path is None:
+                d = float(np.linalg.norm(pb - pa))
+            else:
+                d = float(sum(np.linalg.norm(q - p) for p, q in itertools.pairwise(path)))
+            self._distances[key] = d
+        return d
+
+    def place_position(self, name: str) -> tuple[float, float]:
+        """``(x, y)`` of a place."""
+        p = self.world.place(name)
+        return (float(p.x), float(p.y))
 
     def move_to(self, place: str) -> MoveReport:
         """Drive to a place (paper action ``(move r1_2)``).

@@ -149,3 +149,20 @@ def test_static_track_satisfies_the_protocol_and_grows_uncertain() -> None:
     assert 0.9 < x[0] < 1.0 and np.all(np.linalg.eigvalsh(p) > 0)
     with pytest.raises(ValueError, match="disagree"):
         StaticTrack(np.zeros(2), np.eye(3))
+
+
+def test_reacquire_of_a_displaced_object_falls_back_to_its_properties() -> None:
+    store = AnchorStore()
+    marked = Percept("pi1", properties={"shape": "gas-bottle", "mark": "t"}, position=[1.0, 1.0])
+    store.find("gb-b", "(and (shape gb-b = gas-bottle) (mark gb-b = t))", [marked])
+    moved = [
+        Percept("pi1", properties={"shape": "gas-bottle"}, position=[4.0, 3.0], time=5.0),
+        Percept("pi2", properties={"shape": "gas-bottle"}, position=[4.5, 1.0], time=5.0),
+    ]
+    out = store.reacquire("gb-b", moved)
+    assert out.status is Status.AMBIGUOUS
+    assert out.reason.startswith("displaced")
+    assert out.situation is not None and out.situation.case == 2
+    boxes = [Percept("pi3", properties={"shape": "box"}, position=[1.0, 1.0], time=5.0)]
+    gone = store.reacquire("gb-b", boxes)
+    assert gone.status is Status.NOT_FOUND and not gone.reason.startswith("displaced")

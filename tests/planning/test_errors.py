@@ -43,11 +43,20 @@ def test_errors_are_anchoring_errors():
         ("(ptl-domain d (:fluents (a))\n (ptl-action :name (x) :cost -1))", 2, 30, "cost >= 0"),
         ("(ptl-domain d (:fluents (a))\n (ptl-action :name (x ?y)))", 2, 20, "not bound"),
         ("(ptl-domain d (:fluents (a)) (frob))", 1, 30, "expected (:fluents"),
-        ("(ptl-domain d (:fluents (thing ?y) (seen ?y))\n (ptl-action :name (l ?y) "
-         ":precond (((?y) (thing ?y))) :results (cond ((seen ?y = t) (0.5 (obs (s! ?y = t))) "
-         "(0.2 (obs (s! ?y = f)))))))", 2, 71, "summing to 1"),
-        ("(ptl-domain d (:fluents (a)) (ptl-action :name (x) :precond (((?z) (a = )))))", 1, 68,
-         "one value after '='"),
+        (
+            "(ptl-domain d (:fluents (thing ?y) (seen ?y))\n (ptl-action :name (l ?y) "
+            ":precond (((?y) (thing ?y))) :results (cond ((seen ?y = t) (0.5 (obs (s! ?y = t))) "
+            "(0.2 (obs (s! ?y = f)))))))",
+            2,
+            71,
+            "summing to 1",
+        ),
+        (
+            "(ptl-domain d (:fluents (a)) (ptl-action :name (x) :precond (((?z) (a = )))))",
+            1,
+            68,
+            "one value after '='",
+        ),
         ("", 1, 1, "exactly one (ptl-domain"),
     ],
 )
@@ -85,7 +94,11 @@ def problem(body: str) -> str:
         (":init ((thing c)) :goal (nec (seen a = t))", UndefinedNameError, "undefined object 'c'"),
         (":init ((colour a = red)) :goal true", UndefinedNameError, "undefined fluent 'colour'"),
         (":hypotheses ((0 (seen a = t))) :goal true", InvalidProblemError, "weight 0"),
-        (":hypotheses ((h -2 (seen a = t))) :goal true", InvalidProblemError, "weights must be > 0"),
+        (
+            ":hypotheses ((h -2 (seen a = t))) :goal true",
+            InvalidProblemError,
+            "weights must be > 0",
+        ),
         (":hypotheses ((x (seen a = t))) :goal true", PlanningParseError, "a weight"),
         (":init ((seen a = t) (seen a = f)) :goal true", InvalidProblemError, "contradicts"),
         (":goal (exists (?x) (nec (seen ?y = t)))", PlanningParseError, "not bound"),
@@ -128,7 +141,9 @@ def test_undefined_action_in_plan(domain):
 
 def test_unreachable_goal_is_a_clear_error(domain):
     # The mark is visible from r9, which is not a place: h1 and h3 cannot be told apart.
-    text = MARK.read_text().replace("(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)")
+    text = MARK.read_text().replace(
+        "(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)"
+    )
     text = text.replace(":objects (", ":objects (r9 ")
     p = parse_problem(text, "p.ptl", domain)
     with pytest.raises(NoPlanError) as ei:
@@ -164,18 +179,20 @@ def _write(tmp_path, name, text):
 
 
 def test_cli_exit_codes(tmp_path, capsys):
-    bad = _write(tmp_path, "bad.ptl", "(ptl-problem p :domain anchoring\n  :goal (nec (anchor g1 = ))")
+    bad = _write(
+        tmp_path, "bad.ptl", "(ptl-problem p :domain anchoring\n  :goal (nec (anchor g1 = ))"
+    )
     assert main(["plan", str(DOMAIN), bad]) == 2
     err = capsys.readouterr().err
     assert f"{bad}:" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert main(["plan", str(DOMAIN), str(tmp_path / "missing.ptl")]) == 2
     assert "cannot read" in capsys.readouterr().err
-    weight = _write(
-        tmp_path, "w.ptl", MARK.read_text().replace("(h3 1 (mark", "(h3 0 (mark")
-    )
+    weight = _write(tmp_path, "w.ptl", MARK.read_text().replace("(h3 1 (mark", "(h3 0 (mark"))
     assert main(["plan", str(DOMAIN), weight]) == 2
     assert "weight 0" in capsys.readouterr().err
-    text = MARK.read_text().replace("(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)")
+    text = MARK.read_text().replace(
+        "(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)"
+    )
     unreachable = _write(tmp_path, "u.ptl", text.replace(":objects (", ":objects (r9 "))
     assert main(["plan", str(DOMAIN), unreachable]) == 1
     err = capsys.readouterr().err

@@ -1,0 +1,474 @@
+"""Executing a conditional plan on a robot (paper §4, "Plan execution").
+
+Each plan action is translated through its ``:execute`` forms into robot and
+perception tasks: ``(look-at pi2)`` has ``:execute ((aiming-at me ?y)
+(anchor-find ?y))``, so the executor aims the camera at ``pi2`` and runs the
+perceptual find on it, which yields the observation ``(mark! pi2 = t)`` or
+``(mark! pi2 = f)``. The forms are looked up in a :class:`TaskRegistry` that a
+user extends for other robots and sensors.
+
+After each action the executor
+
+* conditions the compiled belief (worlds and weights) on the real
+  observation, with the same outcome tables the planner used, so the belief
+  that replanning starts from is exact;
+* follows the branch of the plan that the observation selects;
+* stops with an :class:`Unforeseen` event when the world does something the
+  plan did not foresee (an observation no world explains, a move that ended
+  elsewhere, an object that can no longer be seen): the recovery loop then
+  replans from the current belief (the paper's recursive recovery).
+
+The ``anchor`` action is the decision: the executor reports the chosen
+percept (or ``f``) and the recovery loop informs the anchoring module.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from anchoring.anchors import AnchorStore
+from anchoring.description import ObjectDescription
+from anchoring.percept import Percept
+from anchoring.relational import merge_percepts
+from anchoring.sexpr import SList, parse_one
+from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.worlds import Semantics, condition
+from planning.errors import PlanningError
+from planning.grounding import CompiledProblem
+from planning.plan import ConditionalPlan
+from planning.robot import Robot
+
+__all__ = [
+    "ExecutionContext",
+    "ExecutionResult",
+    "Executor",
+    "TaskRegistry",
+    "Unforeseen",
+    "default_registry",
+]
+
+Observation = dict[str, str]
+"""Observed literals by fluent instance text: ``{"mark! pi2": "t"}``."""
+
+
+class ExecutionError(PlanningError):
+    """A plan action that the executor cannot carry out (no task for a form)."""
+
+
+@dataclass
+class ExecutionContext:
+    """What the tasks share while a recovery runs.
+
+    Attributes
+    ----------
+    robot : Robot
+        The robot being driven.
+    store : AnchorStore
+        The anchoring module (the ``anchor`` decision informs it).
+    descriptions : dict of str to ObjectDescription
+        The description of every symbol involved (primary and secondary).
+    percepts : dict of str to Percept
+        The latest percept of every perceived object (all modalities merged).
+    vocabulary : Vocabulary
+        For matching percepts against descriptions.
+    near_threshold : float
+        Degree at or above which a found object counts as near a candidate.
+    log : list of str
+        One line per task, for reports.
+    cost : float
+        Cost paid so far (the robot's move costs plus the actions' own costs).
+    decision : tuple of str or None
+        The ``(anchor s x)`` decision, once taken.
+    """
+
+    robot: Robot
+    store: AnchorStore
+    descriptions: dict[str, ObjectDescription]
+    percepts: dict[str, Percept] = field(default_factory=dict)
+    vocabulary: Vocabulary = DEFAULT_VOCABULARY
+    near_threshold: float = 0.5
+    log: list[str] = field(default_factory=list)
+    cost: float = 0.0
+    decision: tuple[str, str] | None = None
+    aim: str | None = None
+    last_view: list[Percept] = field(default_factory=list)
+    watch: dict[str, ObjectDescription] = field(default_factory=dict)
+    """Descriptions whose new matching percepts interrupt the plan (a candidate it
+    did not know of came into view)."""
+    candidates: set[str] = field(default_factory=set)
+    """The perceived objects the current plan knows of."""
+    fresh: set[str] = field(default_factory=set)
+    """Ids first seen in the latest look."""
+    searched: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
+    """For a secondary object not seen yet: its relation to the primary and the
+    primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``)."""
+
+    def see(self, percepts: list[Percept]) -> None:
+        """Record what the camera (or e-nose) reported."""
+        self.fresh = {p.id for p in percepts if p.id not in self.percepts}
+        for p in merge_percepts(percepts):
+            old = self.percepts.get(p.id)
+            self.percepts[p.id] = p if old is None else _refresh(old, p)
+
+    def check_new_candidates(self, view: list[Percept]) -> None:
+        """Raise :class:`Unforeseen` when an unknown percept matches a watched description."""
+        from anchoring.matching import MatchKind, match
+
+        for p in view:
+            if p.id in self.candidates or p.id not in self.fresh:
+                continue
+            for desc in self.watch.values():
+                if match(desc.own(), p, self.vocabulary).kind is not MatchKind.NONE:
+                    self.candidates.add(p.id)
+                    raise Unforeseen(
+                        f"a new candidate for {desc.symbol} came into view: {p.id}", "new-candidate"
+                    )
+
+
+def _refresh(old: Percept, new: Percept) -> Percept:
+    """The newest percept of an object, keeping what earlier ones observed.
+
+    The newest position and observed values win; a property the new percept
+    does not observe keeps its earlier value (a mark seen from one side stays
+    seen when a look from another side does not show it; a smell stays valid
+    after a look).
+    """
+    if new.modality != old.modality:
+        return old.merged(new)
+    props = {**old.properties, **new.properties}
+    return Percept(
+        new.id,
+        new.modality,
+        props,
+        new.position if new.position is not None else old.position,
+        new.covariance if new.position is not None else old.covariance,
+        new.unobserved - set(props),
+        new.viewpoint,
+        max(old.time, new.time),
+        {**old.relations, **new.relations},
+    )
+
+
+Task = Callable[[ExecutionContext, tuple[str, ...]], Observation]
+"""A task: runs one ``:execute`` form with its ground arguments, returns observations."""
+
+
+class TaskRegistry:
+    """Maps ``:execute`` form names (``goto``, ``anchor-find``, ...) to tasks."""
+
+    def __init__(self, tasks: Mapping[str, Task] | None = None) -> None:
+        self._tasks: dict[str, Task] = dict(tasks or {})
+
+    def register(self, name: str, task: Task) -> None:
+        """Add or replace the task for form ``name``."""
+        self._tasks[name] = task
+
+    def copy(self) -> TaskRegistry:
+        """An independent registry with the same tasks."""
+        return TaskRegistry(self._tasks)
+
+    def run(self, ctx: ExecutionContext, form: str) -> Observation:
+        """Run one ground form such as ``(goto r1_2)``."""
+        node = parse_one(form, "<execute>", "an :execute form")
+        if not isinstance(node, SList) or node.head() is None:
+            raise ExecutionError(f"malformed :execute form {form!r}")
+        name = node.head()
+        assert name is not None
+        task = self._tasks.get(name)
+        if task is None:
+            known = ", ".join(sorted(self._tasks))
+            raise ExecutionError(f"no task for :execute form ({name} ...); known tasks: {known}")
+        args = tuple(str(x) for x in node.items[1:])
+        return task(ctx, args)
+
+
+class Unforeseen(Exception):
+    """The world did something the plan did not foresee."""
+
+    def __init__(self, reason: str, kind: str = "observation") -> None:
+        super().__init__(reason)
+        self.reason = reason
+        self.kind = kind
+        """``move`` (ended elsewhere), ``sensor`` (could not sense), ``observation``
+        (not foreseen), or ``new-candidate`` (an unknown candidate came into view)."""
+
+
+# ------------------------------------------------------------------ the tasks
+def _goto(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    (place,) = args
+    report = ctx.robot.move_to(place)
+    ctx.cost += float(report.cost)
+    ctx.log.append(f"move to {place}: {report.reason or ('ok' if report.ok else 'failed')}")
+    if not report.ok or report.reached != place:
+        raise Unforeseen(f"move to {place} ended at {report.reached}: {report.reason}", "move")
+    return {}
+
+
+def _aim(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    ctx.aim = args[-1]
+    return {}
+
+
+def _nothing(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    return {}
+
+
+def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    (what,) = args
+    if what in ctx.descriptions:  # a symbol whose object was not seen yet: scan for it
+        return _find_missing(ctx, what)
+    view = ctx.robot.look(target=what if ctx.aim == what else None)
+    ctx.see(view)
+    ctx.last_view = view
+    ctx.aim = None
+    ctx.check_new_candidates(view)
+    seen = next((p for p in view if p.id == what), None)
+    mark = "t" if seen is not None and seen.most_likely("mark") == "t" else "f"
+    ctx.log.append(
+        f"look at {what} from {ctx.robot.at}: "
+        + ("not in view" if seen is None else f"mark {'seen' if mark == 't' else 'not seen'}")
+    )
+    return {f"mark! {what}": mark}
+
+
+def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    view = ctx.robot.look()
+    ctx.see(view)
+    ctx.last_view = view
+    ctx.check_new_candidates(view)
+    return {}
+
+
+def _find_missing(ctx: ExecutionContext, symbol: str) -> Observation:
+    """Run ``(anchor-find s)`` for a searched object: is it in view, near which candidate."""
+    from anchoring.matching import MatchKind, match, relation_degree
+
+    desc = ctx.descriptions[symbol].own()
+    parent_rel = ctx.searched.get(symbol)
+    found = [p for p in ctx.last_view if match(desc, p, ctx.vocabulary).kind is MatchKind.FULL]
+    if not found:
+        ctx.log.append(f"search {symbol} from {ctx.robot.at}: not seen")
+        return {f"seen! {symbol}": "f"}
+    near = "f"
+    if parent_rel is not None:
+        name, candidates = parent_rel
+        spec = ctx.vocabulary.relation(name)
+        best = 0.0
+        for obj in found:
+            for cid in candidates:
+                cand = ctx.percepts.get(cid)
+                if cand is None:
+                    continue
+                d = relation_degree(spec, cand, obj)
+                if d is not None and d >= max(best, ctx.near_threshold):
+                    best, near = d, cid
+    ctx.log.append(f"search {symbol} from {ctx.robot.at}: seen ({found[0].id}), near {near}")
+    return {f"seen! {symbol}": "t", f"near! {symbol}": near}
+
+
+def _smell(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    (what,) = args
+    p = ctx.robot.smell(what)
+    if p is None or not p.observes("odor"):
+        ctx.log.append(f"smell {what} from {ctx.robot.at}: out of range")
+        raise Unforeseen(f"the e-nose could not sample {what} from {ctx.robot.at}", "sensor")
+    ctx.see([p])
+    odor = p.most_likely("odor")
+    assert odor is not None
+    ctx.log.append(f"smell {what} from {ctx.robot.at}: {odor}")
+    return {f"odor! {what}": odor}
+
+
+def _anchor_symbol(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+    symbol, x = args
+    ctx.decision = (symbol, x)
+    ctx.log.append(f"anchor {symbol} -> {x}")
+    return {}
+
+
+def default_registry() -> TaskRegistry:
+    """The tasks of the shipped anchoring domain's ``:execute`` forms."""
+    return TaskRegistry(
+        {
+            "goto": _goto,
+            "aiming-at": _aim,
+            "approach": _nothing,
+            "anchor-find": _anchor_find,
+            "scan-around": _scan,
+            "e-nose-sample": _smell,
+            "anchor-symbol": _anchor_symbol,
+        }
+    )
+
+
+# -------------------------------------------------------------- the executor
+@dataclass
+class ExecutionResult:
+    """Where execution stopped and what the belief is then."""
+
+    decision: tuple[str, str] | None
+    known: int
+    weights: np.ndarray
+    actions: int
+    unforeseen: str = ""
+    kind: str = ""
+    observations: list[tuple[tuple[str, ...], Observation]] = field(default_factory=list)
+
+
+def _substitute(form: str, binding: Mapping[str, str]) -> str:
+    node = parse_one(form, "<execute>")
+    if not isinstance(node, SList):
+        return form
+    items = [binding.get(str(x), str(x)) for x in node.items]
+    return "(" + " ".join(items) + ")"
+
+
+class Executor:
+    """Runs conditional plans on a robot, keeping the compiled belief up to date.
+
+    Parameters
+    ----------
+    compiled : CompiledProblem
+        The problem the plan was made for (its outcome tables update the belief).
+    ctx : ExecutionContext
+        Robot, anchor store, descriptions and percepts.
+    registry : TaskRegistry, optional
+        Tasks for the ``:execute`` forms (default :func:`default_registry`).
+    observation_map : callable, optional
+        Maps a raw observation value to the problem's value set (an e-nose
+        class the hypotheses lump into ``other``); default: identity, with
+        values unknown to the outcome tables mapped to ``other`` when that exists.
+    """
+
+    def __init__(
+        self,
+        compiled: CompiledProblem,
+        ctx: ExecutionContext,
+        registry: TaskRegistry | None = None,
+    ) -> None:
+        self.compiled = compiled
+        self.ctx = ctx
+        self.registry = registry or default_registry()
+        self._schemas = {a.name: a for a in compiled.domain.actions}
+
+    def _forms(self, action: tuple[str, ...]) -> list[str]:
+        schema = self._schemas.get(action[0])
+        if schema is None:
+            raise ExecutionError(f"plan action ({' '.join(action)}) is not in the domain")
+        binding = dict(zip(schema.params, action[1:], strict=True))
+        binding["me"] = "me"
+        return [_substitute(f, binding) for f in schema.execute]
+
+    @staticmethod
+    def _outcome(ga: Any, observed: Observation) -> int | None:
+        """The outcome of ``ga`` that the observed literals select (``None``: unforeseen).
+
+        A value the outcomes do not list is read as ``other`` when an outcome
+        lists ``other`` (the hypotheses lump the odors that are not the
+        described one). With several matching outcomes the most specific wins.
+        """
+        options = [dict(_literal(lit) for lit in lits) for lits in ga.observations]
+        norm: Observation = {}
+        for key, value in observed.items():
+            vals = {o[key] for o in options if key in o}
+            norm[key] = value if value in vals or "other" not in vals else "other"
+        best, best_len = None, -1
+        for i, o in enumerate(options):
+            if all(norm.get(k) == v for k, v in o.items()) and len(o) > best_len:
+                best, best_len = i, len(o)
+        return best
+
+    def run(
+        self, plan: ConditionalPlan, known: int | None = None, weights: np.ndarray | None = None
+    ) -> ExecutionResult:
+        """Execute ``plan`` from the compiled problem's initial belief (or the given one)."""
+        c = self.compiled
+        k = c.initial_known if known is None else known
+        w = (
+            (c.prob_prior if c.semantics is Semantics.PROBABILISTIC else c.prior)
+            if weights is None
+            else weights
+        )
+        w = np.array(w, dtype=np.float64)
+        node: ConditionalPlan | None = plan
+        done = 0
+        history: list[tuple[tuple[str, ...], Observation]] = []
+        last_obs: tuple[str, ...] = ()
+        while node is not None:
+            for action in node.actions:
+                ga = c.known(k).by_name.get(action)
+                if ga is None:
+                    return ExecutionResult(
+                        None,
+                        k,
+                        w,
+                        done,
+                        f"({' '.join(action)}) is not applicable now",
+                        observations=history,
+                    )
+                observed: Observation = {}
+                try:
+                    for form in self._forms(action):
+                        observed.update(self.registry.run(self.ctx, form))
+                except Unforeseen as u:
+                    return ExecutionResult(
+                        None, k, w, done + 1, u.reason, u.kind, observations=history
+                    )
+                done += 1
+                self.ctx.cost += float(ga.cost) if action[0] != "move" else 0.0
+                history.append((action, observed))
+                o = self._outcome(ga, observed) if any(ga.observations) else 0
+                if o is None:
+                    return ExecutionResult(
+                        None,
+                        k,
+                        w,
+                        done,
+                        f"observation {observed} was not foreseen",
+                        observations=history,
+                    )
+                p, post = condition(w, ga.prob_table[o], Semantics.PROBABILISTIC)
+                if p <= 0.0:
+                    return ExecutionResult(
+                        None,
+                        k,
+                        w,
+                        done,
+                        f"observation {observed} contradicts every hypothesis",
+                        observations=history,
+                    )
+                w, k = post, ga.next_known[o]
+                last_obs = ga.observations[o]
+                if ga.decision:
+                    return ExecutionResult(self.ctx.decision, k, w, done, observations=history)
+            if node.is_leaf:
+                return ExecutionResult(
+                    self.ctx.decision,
+                    k,
+                    w,
+                    done,
+                    "the plan ended without a decision",
+                    observations=history,
+                )
+            nxt = next(
+                (b.plan for b in node.branches if tuple(b.observations) == tuple(last_obs)), None
+            )
+            if nxt is None:
+                return ExecutionResult(
+                    None, k, w, done, f"no branch for {last_obs}", observations=history
+                )
+            node = nxt
+        return ExecutionResult(self.ctx.decision, k, w, done, observations=history)
+
+
+def _literal(text: str) -> tuple[str, str]:
+    """``"(mark! pi2 = t)"`` -> ``("mark! pi2", "t")``."""
+    node = parse_one(text, "<observation>")
+    assert isinstance(node, SList)
+    texts = [str(x) for x in node.items]
+    eq = texts.index("=")
+    return " ".join(texts[:eq]), " ".join(texts[eq + 1 :])

@@ -1,0 +1,420 @@
+"""The recovery loop: detect, formulate, plan, execute, anchor (paper §4, the five steps).
+
+A recovery situation occurs when the robot, executing a top-level plan, meets
+an ambiguous but recoverable anchoring case (§3):
+
+1. the situation is detected and classified (``AnchorStore.find`` or
+   ``reacquire``), and the top-level plan is halted;
+2. the initial belief state and the goal are formulated from the situation
+   (``belief.formulate``, then :mod:`planning.formulation`);
+3. the planner is called (:func:`planning.search.solve`);
+4. the plan is executed (:class:`planning.executor.Executor`) until the
+   object is identified and anchored, or it is established that it cannot be;
+5. on success the top-level plan resumes.
+
+Two modes (:class:`Mode`):
+
+``paper``
+    As the paper: every observation is trusted. The noise-free plan is
+    followed; an observation the plan did not foresee, or one that
+    contradicts every hypothesis, starts a new recovery from a fresh look
+    (the paper's recursive recovery), up to ``max_replans`` times.
+``probabilistic``
+    This library's answer to the paper's main failure cause, wrong
+    perceptual data. The belief is kept with the noisy sensor model
+    (:class:`planning.noise.ObservationNoise`): each observation multiplies
+    it by its likelihood, so no single look is final. The planner's
+    noise-free optimal plan is followed as the information-gathering policy;
+    before every ``anchor`` decision the anchor's probability must reach the
+    confidence threshold (default 0.95), otherwise the loop replans from the
+    current posterior and keeps observing, up to ``max_replans`` rounds.
+    (Planning with the noisy model directly is exact but needs long branches
+    to certify "no object matches" at 95%; see ``docs/recovery.md``.)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+import numpy as np
+
+from anchoring.anchors import AnchorStore, Outcome, Status
+from anchoring.description import ObjectDescription
+from anchoring.percept import Percept
+from anchoring.relational import Situation
+from anchoring.syntax import parse_description
+from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.hypotheses import formulate
+from belief.worlds import Semantics
+from planning.domain import Domain
+from planning.errors import PlanningError
+from planning.executor import ExecutionContext, ExecutionResult, Executor, TaskRegistry
+from planning.formulation import MapInfo, problem_text, worlds_problem_text
+from planning.grounding import CompiledProblem
+from planning.noise import ObservationNoise
+from planning.parser import parse_domain, parse_problem
+from planning.robot import Robot
+from planning.search import solve
+
+__all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport", "load_domain"]
+
+DOMAIN_FILE = Path(__file__).with_name("domains") / "anchoring.ptl"
+
+
+def load_domain(path: Path = DOMAIN_FILE) -> Domain:
+    """The shipped generic anchoring domain (or another domain file)."""
+    return parse_domain(path.read_text(), str(path))
+
+
+class Mode(Enum):
+    """How observations are trusted (see the module docstring)."""
+
+    PAPER = "paper"
+    PROBABILISTIC = "probabilistic"
+
+
+@dataclass(frozen=True, slots=True)
+class RecoveryConfig:
+    """Parameters of the recovery loop.
+
+    Attributes
+    ----------
+    mode : Mode
+        ``paper`` (trust every observation) or ``probabilistic``.
+    confidence : float
+        Probabilistic mode: the anchor's probability needed to anchor.
+    noise : ObservationNoise
+        Probabilistic mode: the sensor model of the belief updates.
+    max_replans : int
+        Bound on the recursive recoveries / planning rounds of one anchoring.
+    smell_reach : float
+        How close (metres, to the object's estimated centre) a place must be
+        for the e-nose to sample the object from there.
+    p_none : float
+        Prior mass of "no perceived object is the symbol's".
+    time_budget : float
+        Planner time per call (seconds); the anytime planner returns its best
+        plan when it runs out.
+    cautious : bool
+        Case 4 (one complete, some partial candidates) is recovered from too.
+    """
+
+    mode: Mode = Mode.PAPER
+    confidence: float = 0.95
+    noise: ObservationNoise = field(default_factory=ObservationNoise)
+    max_replans: int = 6
+    smell_reach: float = 0.45
+    p_none: float = 0.1
+    time_budget: float = 2.0
+    cautious: bool = False
+
+
+@dataclass
+class RecoveryReport:
+    """What one anchoring operation did."""
+
+    symbol: str
+    functionality: str
+    status: str
+    """``anchored``, ``not-found`` (decided that no object matches), ``failed`` or ``conflict``."""
+    percept: str | None = None
+    case: int = 0
+    actions: int = 0
+    cost: float = 0.0
+    replans: int = 0
+    planning_times: list[float] = field(default_factory=list)
+    plans: list[str] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
+    log: list[str] = field(default_factory=list)
+    reason: str = ""
+    probability: float | None = None
+
+    @property
+    def recovered(self) -> bool:
+        """True when a recovery plan was needed."""
+        return bool(self.plans)
+
+
+class Recovery:
+    """Anchoring with recovery on one robot.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (``sensors.SimulatedRobot`` or a real one).
+    store : AnchorStore, optional
+        The anchoring module (a new one by default).
+    domain : Domain, optional
+        The planning domain (default: the shipped ``anchoring.ptl``).
+    config : RecoveryConfig
+        Mode and parameters.
+    registry : TaskRegistry, optional
+        Tasks for the domain's ``:execute`` forms.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        store: AnchorStore | None = None,
+        *,
+        domain: Domain | None = None,
+        config: RecoveryConfig | None = None,
+        registry: TaskRegistry | None = None,
+        vocabulary: Vocabulary = DEFAULT_VOCABULARY,
+    ) -> None:
+        self.robot = robot
+        self.config = config or RecoveryConfig()
+        self.store = store or AnchorStore(vocabulary, cautious=self.config.cautious)
+        self.domain = domain or load_domain()
+        self.registry = registry
+        self.vocabulary = vocabulary
+        self.ctx = ExecutionContext(robot, self.store, {}, vocabulary=vocabulary)
+
+    # ------------------------------------------------------------ public API
+    def look(self) -> list[Percept]:
+        """Take an image from where the robot is and remember what was seen."""
+        view = self.robot.look()
+        self.ctx.see(view)
+        self.ctx.last_view = view
+        return view
+
+    def find(self, symbol: str, description: ObjectDescription | str) -> RecoveryReport:
+        """Find ``symbol``: anchor it now, or recover from the ambiguity first."""
+        desc = (
+            parse_description(description, self.vocabulary, primary=symbol)
+            if isinstance(description, str)
+            else description
+        )
+        self._describe(desc)
+        self.look()
+        outcome = self.store.find(symbol, desc, list(self.ctx.percepts.values()))
+        return self._resolve(symbol, desc, outcome, "find")
+
+    def reacquire(self, symbol: str) -> RecoveryReport:
+        """Reacquire an anchored symbol after it was out of view."""
+        anchor = self.store[symbol]
+        desc = anchor.reacquire_description(self.vocabulary)
+        self._describe(desc)
+        # what was seen before the object went out of view may no longer hold
+        self.ctx.percepts.clear()
+        self.ctx.searched.clear()
+        view = self.look()
+        outcome = self.store.reacquire(symbol, view)
+        return self._resolve(symbol, desc, outcome, "reacquire", view)
+
+    # -------------------------------------------------------------- helpers
+    def _describe(self, desc: ObjectDescription) -> None:
+        for obj in desc.iter_objects():
+            self.ctx.descriptions[obj.symbol] = obj
+
+    def _map(self) -> MapInfo:
+        places = self.robot.places
+        smell: dict[str, str] = {}
+        for pid, p in self.ctx.percepts.items():
+            if p.position is None:
+                continue
+            best, best_d = None, self.config.smell_reach
+            for name in places:
+                d = float(
+                    np.linalg.norm(np.asarray(self.robot.place_position(name)) - p.position[:2])
+                )
+                if d <= best_d:
+                    best, best_d = name, d
+            if best is not None:
+                smell[pid] = best
+        return MapInfo(places, self.robot.distance, smell)
+
+    def _searched(self, situation: Situation) -> None:
+        for cand in situation.candidates:
+            for sec in cand.secondaries:
+                if not sec.candidates:
+                    rel = sec.relations[0].name
+                    prev = self.ctx.searched.get(sec.symbol, (rel, ()))[1]
+                    ids = tuple(dict.fromkeys([*prev, cand.percept.id]))
+                    self.ctx.searched[sec.symbol] = (rel, ids)
+
+    def _resolve(
+        self,
+        symbol: str,
+        desc: ObjectDescription,
+        outcome: Outcome,
+        functionality: str,
+        view: list[Percept] | None = None,
+    ) -> RecoveryReport:
+        report = RecoveryReport(symbol, functionality, "failed")
+        report.case = outcome.situation.case if outcome.situation is not None else 0
+        cost0, log0 = self.ctx.cost, len(self.ctx.log)
+        try:
+            self._run(symbol, desc, outcome, functionality, report)
+        except PlanningError as e:
+            report.status, report.reason = "failed", f"{type(e).__name__}: {e}"
+        report.cost = self.ctx.cost - cost0
+        report.log = self.ctx.log[log0:]
+        return report
+
+    def _run(
+        self,
+        symbol: str,
+        desc: ObjectDescription,
+        outcome: Outcome,
+        functionality: str,
+        report: RecoveryReport,
+    ) -> None:
+        cfg = self.config
+        visited: set[str] = set()
+        for round_ in range(cfg.max_replans + 1):
+            if outcome.ok:
+                assert outcome.anchor is not None
+                report.status, report.percept = "anchored", outcome.anchor.percept.id
+                report.reason = report.reason or str(outcome.reason)
+                return
+            if outcome.status is Status.CONFLICT:
+                report.status, report.reason = "conflict", outcome.reason
+                return
+            situation = outcome.situation
+            assert situation is not None
+            report.replans = round_
+            if self.robot.at is None:  # a move stopped between places: go on to the nearest one
+                self._recover_position(report)
+            here = self.robot.at
+            assert here is not None
+            visited.add(here)
+            self._searched(situation)
+            self.ctx.watch = {symbol: desc}
+            self.ctx.candidates = {p for c in situation.candidates for p in c.percepts()}
+            views = list(self.robot.places)
+            if cfg.mode is Mode.PAPER:
+                views = [p for p in views if p not in visited] or views
+            hset = formulate(
+                situation,
+                self.vocabulary,
+                viewpoints=views,
+                p_none=cfg.p_none,
+                cautious=cfg.cautious,
+            )
+            text = problem_text(
+                hset, robot_at=here, world_map=self._map(), name=f"recover-{symbol}"
+            )
+            decided = self._plan_and_execute(text, report)
+            if decided is not None:
+                sym, x = decided
+                if x == "f":
+                    report.status, report.percept = "not-found", None
+                    report.reason = "the recovery established that no perceived object matches"
+                    self.store.anchor(sym, None)
+                    return
+                percept = self.ctx.percepts[x]
+                self.store.anchor(sym, percept, description=desc, time=self.robot.clock)
+                report.status, report.percept = "anchored", x
+                return
+            # nothing decided: look again and classify the new situation
+            self.look()
+            outcome = (
+                self.store.reacquire(symbol, list(self.ctx.percepts.values()))
+                if functionality == "reacquire"
+                else self.store.find(symbol, desc, list(self.ctx.percepts.values()))
+            )
+        report.status = "failed"
+        report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"
+
+    def _recover_position(self, report: RecoveryReport) -> None:
+        """After a move that stopped part-way: drive to the nearest place."""
+        x, y, _ = self.robot.believed_pose()
+        nearest = min(
+            self.robot.places,
+            key=lambda n: float(np.hypot(*(np.asarray(self.robot.place_position(n)) - (x, y)))),
+        )
+        for _ in range(3):
+            rep = self.robot.move_to(nearest)
+            report.actions += 1
+            self.ctx.cost += float(rep.cost)
+            if rep.ok:
+                return
+        raise PlanningError(f"the robot could not reach a place (last: {rep.reason})")
+
+    def _plan_and_execute(self, text: str, report: RecoveryReport) -> tuple[str, str] | None:
+        """Plan for a problem text and execute; return the decision, if one was taken."""
+        cfg = self.config
+        problem = parse_problem(text, "<recovery>", self.domain)
+        report.problems.append(text)
+        plan_model = CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+        if cfg.mode is Mode.PAPER:
+            belief_model = plan_model
+        else:
+            belief_model = CompiledProblem(
+                self.domain, problem, Semantics.PROBABILISTIC, 1.0, noise=cfg.noise
+            )
+        known, weights = belief_model.initial_known, belief_model.prob_prior
+        for _ in range(cfg.max_replans + 1):
+            t0 = time.perf_counter()
+            result = solve(plan_model, time_budget=cfg.time_budget)
+            report.planning_times.append(time.perf_counter() - t0)
+            report.plans.append(result.plan.to_text(pretty=False))
+            execution = Executor(belief_model, self.ctx, self.registry).run(
+                result.plan, known, weights
+            )
+            report.actions += execution.actions
+            if execution.decision is not None:
+                sym, x = execution.decision
+                p = _anchor_probability(belief_model, execution.weights, sym, x)
+                report.probability = p
+                if cfg.mode is Mode.PAPER or p >= cfg.confidence - 1e-12:
+                    return execution.decision
+                report.reason = f"P(anchor {sym} = {x}) = {p:.3f} < {cfg.confidence}: observe more"
+                self.ctx.decision = None
+            elif execution.unforeseen:
+                report.reason = execution.unforeseen
+                if (
+                    cfg.mode is Mode.PAPER
+                    or execution.kind in ("new-candidate", "move")
+                    or self.robot.at is None
+                ):
+                    # a fresh look and a new recovery from it (the paper's recursive recovery);
+                    # the probabilistic mode replans from its posterior unless the situation changed
+                    return None
+            # replan from the current (noisy) posterior
+            known, weights = execution.known, execution.weights
+            replan = self._posterior_problem(belief_model, known, weights)
+            if replan is None:
+                return None
+            plan_model = replan
+        return None
+
+    def _posterior_problem(
+        self, model: CompiledProblem, known: int, weights: np.ndarray
+    ) -> CompiledProblem | None:
+        """The noise-free planning model of the current posterior (worlds of weight > 1e-6)."""
+        at = dict(model.known(known).values).get(("robot-at", ()))
+        if at is None or self.robot.at is None:
+            return None
+        worlds = [(float(w), model.table.situation(i)) for i, w in enumerate(weights) if w > 1e-6]
+        if not worlds:
+            return None
+        prob = model.problem
+        text = worlds_problem_text(
+            worlds,
+            symbols=[a[0] for f, a, _ in _facts(prob.init) if f == "symbol"],
+            percepts=[a[0] for f, a, _ in _facts(prob.init) if f == "perceived-object"],
+            searched=[a[0] for f, a, _ in _facts(prob.init) if f == "searched-object"],
+            goal=str(prob.goal),
+            robot_at=self.robot.at,
+            world_map=self._map(),
+            name=prob.name,
+        )
+        problem = parse_problem(text, "<replan>", self.domain)
+        return CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+
+
+def _facts(facts: tuple[object, ...]) -> list[tuple[str, tuple[str, ...], str]]:
+    return [(f.fluent, f.args, f.value) for f in facts]  # type: ignore[attr-defined]
+
+
+def _anchor_probability(model: CompiledProblem, weights: np.ndarray, symbol: str, x: str) -> float:
+    mask = model.table.mask(("anchor", (symbol,)), x)
+    return float(np.asarray(weights)[mask].sum())
+
+
+__all__ += ["ExecutionResult"]
