@@ -236,7 +236,10 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
 
 
 def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
-    view = ctx.robot.look()
+    """Look around: toward every candidate a searched object should be near, or straight ahead."""
+    targets = list(dict.fromkeys(c for _, cands in ctx.searched.values() for c in cands))
+    views = [ctx.robot.look(target=t) for t in targets] if targets else [ctx.robot.look()]
+    view = merge_percepts([p for v in views for p in v])
     ctx.see(view)
     ctx.last_view = view
     ctx.check_new_candidates(view)

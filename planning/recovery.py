@@ -100,6 +100,10 @@ class RecoveryConfig:
         plan when it runs out.
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
+    view_radius : float
+        A recovery moves among the robot's place and the places within this
+        distance (metres) of its candidates: a mark is looked for from nearby,
+        not from across the building. This also keeps plans small.
     """
 
     mode: Mode = Mode.PAPER
@@ -110,6 +114,7 @@ class RecoveryConfig:
     p_none: float = 0.1
     time_budget: float = 2.0
     cautious: bool = False
+    view_radius: float = 3.0
 
 
 @dataclass
@@ -210,8 +215,24 @@ class Recovery:
         for obj in desc.iter_objects():
             self.ctx.descriptions[obj.symbol] = obj
 
-    def _map(self) -> MapInfo:
-        places = self.robot.places
+    def _nearby(self, situation: Situation) -> tuple[str, ...]:
+        """The robot's place and the places within ``view_radius`` of a candidate."""
+        pts = []
+        for c in situation.candidates:
+            for pid in c.percepts():
+                p = self.ctx.percepts.get(pid)
+                if p is not None and p.position is not None:
+                    pts.append(p.position[:2])
+        out = []
+        for name in self.robot.places:
+            xy = np.asarray(self.robot.place_position(name))
+            near = any(float(np.linalg.norm(xy - q)) <= self.config.view_radius for q in pts)
+            if name == self.robot.at or near or not pts:
+                out.append(name)
+        return tuple(out)
+
+    def _map(self, places: tuple[str, ...] | None = None) -> MapInfo:
+        places = self.robot.places if places is None else places
         smell: dict[str, str] = {}
         for pid, p in self.ctx.percepts.items():
             if p.position is None:
@@ -285,7 +306,8 @@ class Recovery:
             self._searched(situation)
             self.ctx.watch = {symbol: desc}
             self.ctx.candidates = {p for c in situation.candidates for p in c.percepts()}
-            views = list(self.robot.places)
+            nearby = self._nearby(situation)
+            views = list(nearby)
             if cfg.mode is Mode.PAPER:
                 views = [p for p in views if p not in visited] or views
             hset = formulate(
@@ -296,7 +318,7 @@ class Recovery:
                 cautious=cfg.cautious,
             )
             text = problem_text(
-                hset, robot_at=here, world_map=self._map(), name=f"recover-{symbol}"
+                hset, robot_at=here, world_map=self._map(nearby), name=f"recover-{symbol}"
             )
             decided = self._plan_and_execute(text, report)
             if decided is not None:
@@ -394,6 +416,9 @@ class Recovery:
         if not worlds:
             return None
         prob = model.problem
+        places = tuple(a[0] for f, a, _ in _facts(prob.init) if f == "place")
+        if self.robot.at not in places:
+            places = (*places, self.robot.at)
         text = worlds_problem_text(
             worlds,
             symbols=[a[0] for f, a, _ in _facts(prob.init) if f == "symbol"],
@@ -401,7 +426,7 @@ class Recovery:
             searched=[a[0] for f, a, _ in _facts(prob.init) if f == "searched-object"],
             goal=str(prob.goal),
             robot_at=self.robot.at,
-            world_map=self._map(),
+            world_map=self._map(places),
             name=prob.name,
         )
         problem = parse_problem(text, "<replan>", self.domain)
