@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 COMMANDS = {
+    "reproduce": ("experiments.reproduce", "reproduce the paper's Table 1 in simulation"),
     "demo": ("experiments.demo", "walk through the paper's anchoring situations"),
 }
 

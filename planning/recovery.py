@@ -95,9 +95,12 @@ class RecoveryConfig:
         for the e-nose to sample the object from there.
     p_none : float
         Prior mass of "no perceived object is the symbol's".
-    time_budget : float
-        Planner time per call (seconds); the anytime planner returns its best
-        plan when it runs out.
+    node_budget : int, optional
+        Planner search nodes per call: the anytime planner returns its best
+        plan when it runs out. A node budget keeps results identical from run
+        to run (a time budget would make them depend on the machine's load).
+    time_budget : float, optional
+        Planner time per call (seconds), off by default for that reason.
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
     view_radius : float
@@ -112,7 +115,8 @@ class RecoveryConfig:
     max_replans: int = 6
     smell_reach: float = 0.45
     p_none: float = 0.1
-    time_budget: float = 2.0
+    node_budget: int | None = 20_000
+    time_budget: float | None = None
     cautious: bool = False
     view_radius: float = 3.0
 
@@ -372,7 +376,7 @@ class Recovery:
         known, weights = belief_model.initial_known, belief_model.prob_prior
         for _ in range(cfg.max_replans + 1):
             t0 = time.perf_counter()
-            result = solve(plan_model, time_budget=cfg.time_budget)
+            result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))
             execution = Executor(belief_model, self.ctx, self.registry).run(

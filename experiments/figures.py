@@ -1,0 +1,85 @@
+"""Figures of the Table 1 reproduction: success per row, and a map of one trial per setup."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from experiments.table1 import MODES, ROWS, TableRow, play, trial_specs
+
+__all__ = ["map_figures", "plot_success", "success_figure"]
+
+COLORS = {"paper (2005)": "0.6", "paper": "tab:orange", "probabilistic": "tab:blue"}
+
+
+def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
+    """Grouped bars: the paper's success, and ours per mode with 95% intervals. Returns ``ax``."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(11, 4.2))
+    keys = [r.key for r in ROWS if any(s["row"] == r.key for s in summary)]
+    x = np.arange(len(keys))
+    width = 0.27
+    paper = [next(s["paper_success"] for s in summary if s["row"] == k) for k in keys]
+    ax.bar(x - width, paper, width, color=COLORS["paper (2005)"], label="paper (Pippi, 2005)")
+    for j, mode in enumerate(MODES):
+        vals, lo, hi = [], [], []
+        for k in keys:
+            s = next((s for s in summary if s["row"] == k and s["mode"] == mode), None)
+            vals.append(np.nan if s is None else s["success"])
+            lo.append(0 if s is None else s["success"] - s["ci_low"])
+            hi.append(0 if s is None else s["ci_high"] - s["success"])
+        ax.bar(x + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[mode],
+               label=f"simulation, {mode} mode (95% CI)")  # fmt: skip
+    labels = [next(r.label for r in ROWS if r.key == k) for k in keys]
+    ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("correct anchorings")
+    ax.set_title("Table 1: success per experiment, paper vs simulation")
+    ax.legend(fontsize=8, loc="lower left")
+    ax.grid(axis="y", alpha=0.3)
+    return ax
+
+
+def success_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
+    """Save :func:`plot_success` to ``path``."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(11, 4.2))
+    plot_success(summary, ax)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def map_figures(seed: int, row_keys: Sequence[str], out: Path, mode: str = "probabilistic") -> list[Path]:
+    """Replay the first trial of one row per setup and save its map with the robot's path."""
+    import matplotlib.pyplot as plt
+
+    from sensors.plotting import plot_map
+
+    seen: dict[str, TableRow] = {}
+    for r in ROWS:
+        if r.key in row_keys and r.family not in seen:
+            seen[r.family] = r
+    paths = []
+    for family, row in seen.items():
+        spec = next(s for s in trial_specs(seed, 1, [row], [mode]))
+        result, scenario = play(spec)
+        fig, ax = plt.subplots(figsize=(6.5, 5.5))
+        title = (
+            f"{row.label} ({mode}): {result['statuses']}, anchored {result['anchored']} "
+            f"(truth {result['truth']}), {result['actions']} actions"
+        )
+        plot_map(scenario.world, scenario.robot, ax, title=title)
+        ax.title.set_fontsize(8)
+        fig.tight_layout()
+        path = out / f"map_{family}.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        paths.append(path)
+    return paths

@@ -1,0 +1,106 @@
+"""Reproduce the paper's Table 1 in simulation: ``python -m experiments reproduce``.
+
+Runs the ten rows in both recovery modes on randomized layouts and prints the
+paper's numbers beside ours. Writes into ``--out`` (default
+``results/table1/``):
+
+* ``config.json``: arguments, seed, versions, git commit;
+* ``trials.csv``: one row per trial and mode (ground truth and what happened);
+* ``summary.csv`` and ``summary.md``: the table (deterministic: same seed,
+  same bytes, whatever the backend or interruptions);
+* ``timings.csv`` and ``timing.md``: planning and wall times (machine-dependent);
+* ``success.png``: success per row, paper vs both modes; ``map_<setup>.png``:
+  one trial per setup with the robot's path.
+
+Every finished trial is persisted as it completes (``trials.jsonl``); run the
+same command again after an interruption and it resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from experiments.provenance import write_config
+from experiments.runner import TrialStore, atomic_write_text, make_executor, run_trials, write_csv
+from experiments.table1 import MODES, ROWS, markdown, run_trial, summarize, timing_summary, trial_specs
+
+__all__ = ["main"]
+
+DEFAULT_TRIALS = 20
+QUICK_TRIALS = 1
+
+TRIAL_COLUMNS = [
+    "trial_id", "row", "rep", "mode", "n", "setup", "anchors", "correct", "truth", "anchored",
+    "statuses", "cases", "recoveries", "replans", "actions", "reason",
+]  # fmt: skip
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m experiments reproduce", description=__doc__.split("\n")[0])
+    p.add_argument("--trials", type=int, default=None, help=f"trials per row and mode (default {DEFAULT_TRIALS})")
+    p.add_argument("--seed", type=int, default=2005, help="root seed (default 2005)")
+    p.add_argument("--out", type=Path, default=Path("results/table1"), help="output directory")
+    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
+    p.add_argument("--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows")
+    return p
+
+
+def _running(rows: list[dict[str, Any]]) -> str:
+    parts = []
+    for mode in MODES:
+        sel = [r for r in rows if r["mode"] == mode]
+        a = sum(int(r["anchors"]) for r in sel)
+        if a:
+            parts.append(f"{mode} {sum(int(r['correct']) for r in sel) / a:.0%}")
+    return ", ".join(parts)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the reproduction; returns the exit code."""
+    args = _parser().parse_args(argv)
+    trials = args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
+    if trials < 1:
+        print("python -m experiments reproduce: --trials must be at least 1", file=sys.stderr)
+        return 2
+    rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
+    specs = trial_specs(args.seed, trials, rows)
+    out: Path = args.out
+    fingerprint = {"seed": args.seed, "trials": trials, "rows": [r.key for r in rows], "version": 1}
+    store = TrialStore(out, fingerprint)
+    write_config(out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs))
+    with make_executor(args.workers, args.dask) as executor:
+        results = run_trials(
+            run_trial, specs, store, executor=executor, progress=not args.no_progress, describe=_running
+        )
+    timings = [
+        {"trial_id": r["trial_id"], "row": r["row"], "mode": r["mode"], **r["timing"]} for r in results
+    ]
+    write_csv(out / "trials.csv", results, TRIAL_COLUMNS)
+    summary = summarize(results)
+    write_csv(out / "summary.csv", summary)
+    atomic_write_text(out / "summary.md", markdown(summary))
+    write_csv(
+        out / "timings.csv",
+        [{"trial_id": t["trial_id"], "planning_s": t["planning_s"], "wall_s": t["wall_s"]} for t in timings],
+    )
+    timing = timing_summary(timings)
+    table = markdown(summary, timing)
+    atomic_write_text(out / "timing.md", table)
+    if not args.quick:
+        from experiments.figures import map_figures, success_figure
+
+        success_figure(summary, out / "success.png")
+        map_figures(args.seed, [r.key for r in rows], out)
+    print(f"\nTable 1 in simulation ({trials} trials per row and mode, seed {args.seed}):\n")
+    print(table)
+    print(f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, config.json)")
+    print(json.dumps({"trials": len(results)}))
+    return 0

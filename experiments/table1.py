@@ -1,0 +1,252 @@
+"""The paper's Table 1 in simulation: rows, one trial, summaries and figures.
+
+Each of the ten rows (§5: a Find 2-5 odors; b Reacquire 2-4 gas bottles; c can
+near an occluded ball, can near a ball with a mark; d multiple recoveries) is
+run on randomized layouts from ``sensors.scenarios``, in both recovery modes
+(``paper`` and ``probabilistic``), with the same sensor noise for every row
+(``sensors.noise.SensorNoise`` defaults, chosen from physical reasoning and
+documented there, never tuned per row).
+
+As in the paper, the measure is the share of *anchoring operations* that
+anchored the right object: one per trial in rows a-c (for b, only the
+Reacquire counts, as the paper counts it), three per trial in row d, where an
+anchoring that is not reached because an earlier one failed counts as a
+failure. A trial's deterministic record goes to ``trials.csv``; its planning
+and wall times, which depend on the machine, go to ``timings.csv``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from experiments.runner import Row, TrialSpec
+from experiments.stats import median, wilson_interval
+
+__all__ = [
+    "AWAY_TIME",
+    "MODES",
+    "ROWS",
+    "TOP_LEVEL_D",
+    "TableRow",
+    "run_trial",
+    "summarize",
+    "trial_specs",
+]
+
+MODES = ("paper", "probabilistic")
+
+AWAY_TIME = 300.0
+"""Seconds the robot spends on other tasks in setup (b) while the bottles are moved."""
+
+TOP_LEVEL_D = (
+    "((move r1_2) (find g1) (go-near g1) (inspect g1)"
+    " (move r1_3) (find g2) (go-near g2) (inspect g2)"
+    " (move r1_4) (find g3) (go-near g3) (inspect g3)"
+    " (move r1_1))"
+)
+"""Setup (d): inspect the three garbage cans and return home (13 steps, 3 anchorings)."""
+
+
+@dataclass(frozen=True, slots=True)
+class TableRow:
+    """One row of the paper's Table 1."""
+
+    key: str
+    family: str
+    n: int | None
+    label: str
+    paper_anchors: int
+    paper_success: float
+
+
+ROWS: tuple[TableRow, ...] = (
+    TableRow("a2", "a", 2, "Find 2 odors", 11, 0.82),
+    TableRow("a3", "a", 3, "Find 3 odors", 15, 0.80),
+    TableRow("a4", "a", 4, "Find 4 odors", 21, 0.763),
+    TableRow("a5", "a", 5, "Find 5 odors", 25, 0.76),
+    TableRow("b2", "b", 2, "Reacquire 2 gas bottles", 15, 0.87),
+    TableRow("b3", "b", 3, "Reacquire 3 gas bottles", 10, 0.80),
+    TableRow("b4", "b", 4, "Reacquire 4 gas bottles", 10, 0.90),
+    TableRow("c1", "c1", None, "Find can near (occluded) ball", 10, 0.80),
+    TableRow("c2", "c2", None, "Find can near ball with mark", 15, 0.93),
+    TableRow("d", "d", None, "Multiple recoveries", 24, 0.79),
+)
+ROW_BY_KEY = {r.key: r for r in ROWS}
+
+
+def trial_specs(
+    seed: int, trials: int, rows: Sequence[TableRow] = ROWS, modes: Sequence[str] = MODES
+) -> list[TrialSpec]:
+    """Every (row, repetition, mode) trial, in the order of the result files.
+
+    The seed's spawn key is ``(row index, repetition)``: both modes of a
+    repetition see the same layout and the same robot noise stream.
+    """
+    specs = []
+    for ri, row in enumerate(ROWS):
+        if row not in rows:
+            continue
+        for rep in range(trials):
+            for mode in modes:
+                specs.append(
+                    TrialSpec(
+                        f"{row.key}/{rep:04d}/{mode}",
+                        (ri, rep),
+                        seed,
+                        {"row": row.key, "rep": rep, "mode": mode},
+                    )
+                )
+    return specs
+
+
+def build(spec: TrialSpec) -> tuple[Any, Any]:
+    """The scenario and the recovery module of a trial (also used for the figures)."""
+    from planning.recovery import Mode, Recovery, RecoveryConfig
+    from sensors.scenarios import make_scenario
+
+    row = ROW_BY_KEY[spec.params["row"]]
+    rng = spec.rng()
+    scenario = make_scenario(row.family, row.n, rng)
+    recovery = Recovery(scenario.robot, config=RecoveryConfig(mode=Mode(spec.params["mode"])))
+    return scenario, recovery
+
+
+def run_trial(spec: TrialSpec) -> Row:
+    """Run one trial; the row has a ``timing`` entry that the caller moves to ``timings.csv``."""
+    return play(spec)[0]
+
+
+def play(spec: TrialSpec) -> tuple[Row, Any]:
+    """Run one trial and return its row with the scenario it ran in (for pictures)."""
+    from planning.toplevel import TopLevelPlan, execute_top_level
+
+    t0 = time.perf_counter()
+    row = ROW_BY_KEY[spec.params["row"]]
+    scenario, recovery = build(spec)
+    reports = []
+    actions = 0
+    if row.family == "d":
+        plan = TopLevelPlan.parse(TOP_LEVEL_D)
+        descs = {t.symbol: t.description for t in scenario.targets}
+        top = execute_top_level(plan, recovery, descs)
+        reports = top.anchorings
+        actions = top.actions
+    elif row.family == "b":
+        first = recovery.find(scenario.symbol, scenario.description)  # the trivial Find: not counted
+        if first.status == "anchored":
+            scenario.robot.idle(AWAY_TIME)
+            moves = np.random.SeedSequence(spec.seed, spawn_key=(*spec.key, 1))
+            scenario.rearrange(np.random.default_rng(moves))
+            reports = [recovery.reacquire(scenario.symbol)]
+        else:
+            reports = [first]
+        actions = sum(r.actions for r in reports)
+    else:
+        reports = [recovery.find(scenario.symbol, scenario.description)]
+        actions = reports[0].actions
+    symbols = [t.symbol for t in scenario.targets]
+    correct = []
+    for sym in symbols:
+        rep = next((r for r in reports if r.symbol == sym), None)
+        correct.append(
+            rep is not None
+            and rep.status in ("anchored", "not-found")
+            and scenario.is_correct(rep.percept, sym)
+        )
+    truth = [scenario.targets[i].answer or "f" for i in range(len(symbols))]
+    got = []
+    for r in reports:
+        if r.percept:
+            got.append(scenario.truth(r.percept).name)
+        else:
+            got.append("f" if r.status == "not-found" else "-")
+    plan_times = [t for r in reports for t in r.planning_times]
+    return {
+        "row": row.key,
+        "rep": spec.params["rep"],
+        "mode": spec.params["mode"],
+        "n": row.n if row.n is not None else "",
+        "setup": json.dumps(
+            {k: v for k, v in scenario.info.items() if isinstance(v, bool | int | str)},
+            sort_keys=True,
+        ),
+        "anchors": len(symbols),
+        "correct": sum(correct),
+        "truth": "|".join(truth),
+        "anchored": "|".join(got),
+        "statuses": "|".join(r.status for r in reports),
+        "cases": "|".join(str(r.case) for r in reports),
+        "recoveries": sum(r.recovered for r in reports),
+        "replans": sum(r.replans for r in reports),
+        "actions": actions,
+        "reason": next((r.reason for r in reports if r.status not in ("anchored",)), "")[:160],
+        "timing": {
+            "planning_s": plan_times,
+            "wall_s": time.perf_counter() - t0,
+        },
+    }, scenario
+
+
+def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per row and mode: trials, anchors, successes, rate with a 95% interval, mean actions."""
+    out = []
+    for row in ROWS:
+        for mode in MODES:
+            sel = [r for r in rows if r["row"] == row.key and r["mode"] == mode]
+            if not sel:
+                continue
+            anchors = sum(int(r["anchors"]) for r in sel)
+            ok = sum(int(r["correct"]) for r in sel)
+            lo, hi = wilson_interval(ok, anchors)
+            out.append(
+                {
+                    "row": row.key,
+                    "experiment": row.label,
+                    "mode": mode,
+                    "paper_anchors": row.paper_anchors,
+                    "paper_success": row.paper_success,
+                    "trials": len(sel),
+                    "anchors": anchors,
+                    "success": ok / anchors if anchors else float("nan"),
+                    "ci_low": lo,
+                    "ci_high": hi,
+                    "mean_actions": float(np.mean([int(r["actions"]) for r in sel])),
+                    "recoveries": sum(int(r["recoveries"]) for r in sel),
+                }
+            )
+    return out
+
+
+def timing_summary(timings: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], tuple[float, float]]:
+    """Planning time median and max (seconds) per (row, mode)."""
+    by: dict[tuple[str, str], list[float]] = {}
+    for t in timings:
+        by.setdefault((t["row"], t["mode"]), []).extend(t["planning_s"])
+    return {k: (median(v), max(v) if v else float("nan")) for k, v in by.items()}
+
+
+def markdown(summary: Sequence[Mapping[str, Any]], timing: Mapping[tuple[str, str], tuple[float, float]] | None = None) -> str:
+    """The table in Markdown: the paper's numbers beside ours, per mode."""
+    head = "| row | experiment | paper #anchors | paper success | mode | trials | #anchors | success [95% CI] | mean actions |"
+    sep = "|---|---|---|---|---|---|---|---|---|"
+    if timing is not None:
+        head += " planning median / max (ms) |"
+        sep += "---|"
+    lines = [head, sep]
+    for s in summary:
+        line = (
+            f"| {s['row']} | {s['experiment']} | {s['paper_anchors']} | {s['paper_success']:.1%} | "
+            f"{s['mode']} | {s['trials']} | {s['anchors']} | {s['success']:.1%} "
+            f"[{s['ci_low']:.0%}, {s['ci_high']:.0%}] | {s['mean_actions']:.1f} |"
+        )
+        if timing is not None:
+            med, mx = timing.get((s["row"], s["mode"]), (float("nan"), float("nan")))
+            line += " - |" if np.isnan(med) else f" {med * 1e3:.0f} / {mx * 1e3:.0f} |"
+        lines.append(line)
+    return "\n".join(lines) + "\n"
