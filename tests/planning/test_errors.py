@@ -1,4 +1,4 @@
-"""Every bad-input path: positioned parse errors, undefined names, bad weights, no plan, exit codes."""
+"""Every bad-input path: parse errors with positions, undefined names, weights, no plan, exit codes."""
 
 from __future__ import annotations
 
@@ -43,11 +43,20 @@ def test_errors_are_anchoring_errors():
         ("(ptl-domain d (:fluents (a))\n (ptl-action :name (x) :cost -1))", 2, 30, "cost >= 0"),
         ("(ptl-domain d (:fluents (a))\n (ptl-action :name (x ?y)))", 2, 20, "not bound"),
         ("(ptl-domain d (:fluents (a)) (frob))", 1, 30, "expected (:fluents"),
-        ("(ptl-domain d (:fluents (thing ?y) (seen ?y))\n (ptl-action :name (l ?y) "
-         ":precond (((?y) (thing ?y))) :results (cond ((seen ?y = t) (0.5 (obs (s! ?y = t))) "
-         "(0.2 (obs (s! ?y = f)))))))", 2, 71, "summing to 1"),
-        ("(ptl-domain d (:fluents (a)) (ptl-action :name (x) :precond (((?z) (a = )))))", 1, 68,
-         "one value after '='"),
+        (
+            "(ptl-domain d (:fluents (thing ?y) (seen ?y))\n (ptl-action :name (l ?y) "
+            ":precond (((?y) (thing ?y))) :results (cond ((seen ?y = t) (0.5 (obs (s! ?y = t))) "
+            "(0.2 (obs (s! ?y = f)))))))",
+            2,
+            71,
+            "summing to 1",
+        ),
+        (
+            "(ptl-domain d (:fluents (a)) (ptl-action :name (x) :precond (((?z) (a = )))))",
+            1,
+            68,
+            "one value after '='",
+        ),
         ("", 1, 1, "exactly one (ptl-domain"),
     ],
 )
@@ -64,7 +73,8 @@ def test_domain_parse_errors(text, line, column, words):
 def test_undefined_fluent_in_domain():
     with pytest.raises(UndefinedNameError) as ei:
         parse_domain(dom(fluents="(thing ?y)"), "d.ptl")
-    assert ei.value.kind == "fluent" and ei.value.name == "seen"
+    assert ei.value.kind == "fluent"
+    assert ei.value.name == "seen"
     assert str(ei.value).startswith("d.ptl:5:21:")
 
 
@@ -72,7 +82,8 @@ def test_undefined_action_in_control_rule():
     text = dom(GOOD_ACTION + "\n  (ptl-control :forbid (jump ?y))")
     with pytest.raises(UndefinedNameError) as ei:
         parse_domain(text, "d.ptl")
-    assert ei.value.kind == "action" and "jump" in str(ei.value)
+    assert ei.value.kind == "action"
+    assert "jump" in str(ei.value)
 
 
 def problem(body: str) -> str:
@@ -85,7 +96,11 @@ def problem(body: str) -> str:
         (":init ((thing c)) :goal (nec (seen a = t))", UndefinedNameError, "undefined object 'c'"),
         (":init ((colour a = red)) :goal true", UndefinedNameError, "undefined fluent 'colour'"),
         (":hypotheses ((0 (seen a = t))) :goal true", InvalidProblemError, "weight 0"),
-        (":hypotheses ((h -2 (seen a = t))) :goal true", InvalidProblemError, "weights must be > 0"),
+        (
+            ":hypotheses ((h -2 (seen a = t))) :goal true",
+            InvalidProblemError,
+            "weights must be > 0",
+        ),
         (":hypotheses ((x (seen a = t))) :goal true", PlanningParseError, "a weight"),
         (":init ((seen a = t) (seen a = f)) :goal true", InvalidProblemError, "contradicts"),
         (":goal (exists (?x) (nec (seen ?y = t)))", PlanningParseError, "not bound"),
@@ -123,12 +138,15 @@ def test_plan_parse_errors():
 def test_undefined_action_in_plan(domain):
     with pytest.raises(UndefinedNameError) as ei:
         parse_plan("((fly r1_2) :success)", "plan.txt", domain)
-    assert ei.value.kind == "action" and str(ei.value).startswith("plan.txt:1:2:")
+    assert ei.value.kind == "action"
+    assert str(ei.value).startswith("plan.txt:1:2:")
 
 
 def test_unreachable_goal_is_a_clear_error(domain):
     # The mark is visible from r9, which is not a place: h1 and h3 cannot be told apart.
-    text = MARK.read_text().replace("(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)")
+    text = MARK.read_text().replace(
+        "(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)"
+    )
     text = text.replace(":objects (", ":objects (r9 ")
     p = parse_problem(text, "p.ptl", domain)
     with pytest.raises(NoPlanError) as ei:
@@ -164,22 +182,27 @@ def _write(tmp_path, name, text):
 
 
 def test_cli_exit_codes(tmp_path, capsys):
-    bad = _write(tmp_path, "bad.ptl", "(ptl-problem p :domain anchoring\n  :goal (nec (anchor g1 = ))")
+    bad = _write(
+        tmp_path, "bad.ptl", "(ptl-problem p :domain anchoring\n  :goal (nec (anchor g1 = ))"
+    )
     assert main(["plan", str(DOMAIN), bad]) == 2
     err = capsys.readouterr().err
-    assert f"{bad}:" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert f"{bad}:" in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
     assert main(["plan", str(DOMAIN), str(tmp_path / "missing.ptl")]) == 2
     assert "cannot read" in capsys.readouterr().err
-    weight = _write(
-        tmp_path, "w.ptl", MARK.read_text().replace("(h3 1 (mark", "(h3 0 (mark")
-    )
+    weight = _write(tmp_path, "w.ptl", MARK.read_text().replace("(h3 1 (mark", "(h3 0 (mark"))
     assert main(["plan", str(DOMAIN), weight]) == 2
     assert "weight 0" in capsys.readouterr().err
-    text = MARK.read_text().replace("(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)")
+    text = MARK.read_text().replace(
+        "(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)"
+    )
     unreachable = _write(tmp_path, "u.ptl", text.replace(":objects (", ":objects (r9 "))
     assert main(["plan", str(DOMAIN), unreachable]) == 1
     err = capsys.readouterr().err
-    assert err.startswith("no plan:") and "Traceback" not in err
+    assert err.startswith("no plan:")
+    assert "Traceback" not in err
     assert main(["plan", str(DOMAIN), str(MARK), "--confidence", "2"]) == 2
     assert main(["plan", str(DOMAIN)]) == 2
     assert main(["frobnicate"]) == 2

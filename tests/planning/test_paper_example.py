@@ -26,8 +26,10 @@ def test_plan_is_the_papers(domain, mark_problem):
     assert res.plan.to_text() == PAPER_PLAN
     assert res.expected_cost == pytest.approx(4.5)
     assert res.success_probability == pytest.approx(1.0)
-    assert res.optimal and res.lower_bound == pytest.approx(4.5)
-    assert res.plan.depth == 7 and res.plan.count_leaves() == 4
+    assert res.optimal
+    assert res.lower_bound == pytest.approx(4.5)
+    assert res.plan.depth == 7
+    assert res.plan.count_leaves() == 4
 
 
 def test_reference_agrees(domain, mark_problem):
