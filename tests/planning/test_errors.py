@@ -1,4 +1,4 @@
-"""Every bad-input path: parse errors with positions, undefined names, weights, no plan, exit codes."""
+"""Every bad-input path: parse errors with positions, undefined names, no plan, exit codes."""
 
 from __future__ import annotations
 
