@@ -20,7 +20,16 @@ import numpy as np
 
 from belief.worlds import BoolArray, FloatArray, Semantics
 
-__all__ = ["AndTest", "BeliefTest", "ConstTest", "NecTest", "NotTest", "OrTest", "PossTest"]
+__all__ = [
+    "AndTest",
+    "AnyNecTest",
+    "BeliefTest",
+    "ConstTest",
+    "NecTest",
+    "NotTest",
+    "OrTest",
+    "PossTest",
+]
 
 _TOL = 1e-9
 
@@ -116,6 +125,45 @@ class OrTest:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class AnyNecTest:
+    """A disjunction of ``nec`` tests (an expanded ``(exists (?x) (nec F))``), vectorized.
+
+    ``matrix[i]`` is the float mask of the ``i``-th item: one matrix-vector
+    product tests every witness at once.
+    """
+
+    matrix: FloatArray
+    masks: tuple[BoolArray, ...]
+    semantics: Semantics
+    confidence: float
+
+    def _values(self, w: FloatArray) -> FloatArray:
+        if self.semantics is Semantics.PROBABILISTIC:
+            out: FloatArray = self.matrix @ w
+            return out
+        pi_not = ((1.0 - self.matrix) * w).max(axis=1)
+        res: FloatArray = 1.0 - pi_not
+        return res
+
+    def holds(self, w: FloatArray) -> bool:
+        """Some item is necessary under ``w``."""
+        return bool((self._values(w) >= self.confidence - _TOL).any())
+
+    def content(self, w: FloatArray) -> BoolArray | None:
+        """The content of the first item that holds (the witness)."""
+        ok = np.flatnonzero(self._values(w) >= self.confidence - _TOL)
+        if ok.size == 0:
+            return np.zeros(w.shape[0], dtype=bool)
+        return self.masks[int(ok[0])]
+
+
+def any_nec(items: tuple[NecTest, ...]) -> AnyNecTest:
+    """Stack ``nec`` tests of one semantics and confidence into an :class:`AnyNecTest`."""
+    m = np.array([t.mask for t in items], dtype=np.float64)
+    return AnyNecTest(m, tuple(t.mask for t in items), items[0].semantics, items[0].confidence)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class NotTest:
     """Negation of a test."""
 
@@ -130,7 +178,7 @@ class NotTest:
         return None
 
 
-BeliefTest = ConstTest | NecTest | PossTest | AndTest | OrTest | NotTest
+BeliefTest = ConstTest | NecTest | PossTest | AndTest | OrTest | AnyNecTest | NotTest
 
 TRUE = ConstTest(True)
 FALSE = ConstTest(False)
@@ -144,7 +192,7 @@ def monotone(t: BeliefTest) -> bool:
     """
     if isinstance(t, ConstTest):
         return True
-    if isinstance(t, NecTest):
+    if isinstance(t, NecTest | AnyNecTest):
         return t.confidence >= 1.0 - _TOL
     if isinstance(t, AndTest | OrTest):
         return all(monotone(x) for x in t.items)

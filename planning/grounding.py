@@ -41,6 +41,7 @@ from planning.conditions import (
     NotTest,
     OrTest,
     PossTest,
+    any_nec,
 )
 from planning.domain import ActionSchema, Assign, ControlRule, Domain, HistoryAtom, Observe
 from planning.errors import InvalidDomainError, InvalidProblemError, UndefinedNameError
@@ -329,7 +330,12 @@ class CompiledProblem:
             return TRUE if is_and else FALSE
         if len(items) == 1:
             return items[0]
-        return AndTest(tuple(items)) if is_and else OrTest(tuple(items))
+        if is_and:
+            return AndTest(tuple(items))
+        necs = tuple(t for t in items if isinstance(t, NecTest))
+        if len(necs) == len(items):
+            return any_nec(necs)
+        return OrTest(tuple(items))
 
     # ----------------------------------------------------------------- grounding
     def _compile(self, ks: KnownState) -> None:

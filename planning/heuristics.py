@@ -49,6 +49,7 @@ class Bounds:
             and compiled.confidence >= 1.0 - 1e-9
             and monotone(ks0.goal)
         )
+        self._setup_detectors()
         self._pc: dict[int, np.ndarray] = {}
         self._conflict: np.ndarray | None = None
         self.cache: dict[tuple[int, bytes], float] = {}
@@ -80,6 +81,7 @@ class Bounds:
             d = np.minimum(d, d[:, m : m + 1] + d[m : m + 1, :])
         self.dist = d
         sense = [ga for k in order[:i] for ga in c.known(k).actions if ga.sensing]
+        self._sense = sense
         self.sense_known = np.array([ga.known for ga in sense], dtype=np.int64)
         self.sense_cost = np.array([ga.cost for ga in sense], dtype=np.float64)
         self.sense_class = (
@@ -87,6 +89,103 @@ class Bounds:
             if sense
             else np.zeros((0, c.n_worlds), dtype=np.int64)
         )
+
+    def _setup_detectors(self) -> None:
+        """Check the *detector* structure and precompute the search-theory bound's data.
+
+        Detector structure: every sensing action splits the worlds into
+        singletons and at most one other class, deterministically, and the
+        goal holds in every single world. Then every plan is a path of
+        detections with isolated worlds hanging off it, and the expected cost
+        is a weighted sum of completion times: Smith's rule on relaxed
+        processing times (action cost shared by the worlds it detects,
+        travel into a place shared by the detections made there) bounds it.
+        """
+        c = self.c
+        self.detector = False
+        if not self.strict or self.sense_class.shape[0] == 0:
+            return
+        n = c.n_worlds
+        det = np.zeros((self.sense_class.shape[0], n), dtype=bool)
+        for i, cls in enumerate(self.sense_class):
+            counts = np.bincount(cls)
+            if int((counts > 1).sum()) > 1:
+                return
+            det[i] = counts[cls] == 1
+        for ga in self._sense:
+            if not ga.outcomes.deterministic():
+                return
+        goal = c.known(c.initial_known).goal
+        for w in range(n):
+            e = np.zeros(n)
+            e[w] = 1.0
+            if not goal.holds(e):
+                return
+        m = det.sum(axis=1).astype(np.float64)
+        n_known = self.dist.shape[0]
+        per_place = np.zeros(n_known)
+        np.add.at(per_place, self.sense_known, m)
+        d = self.dist.copy()
+        np.fill_diagonal(d, _INF)
+        tau = d.min(axis=0)
+        tau[~np.isfinite(tau)] = 0.0
+        self.det = det
+        self.det_cost = self.sense_cost / np.maximum(m, 1.0)
+        self.det_travel = np.where(
+            per_place[self.sense_known] > 0,
+            tau[self.sense_known] / np.maximum(per_place[self.sense_known], 1.0),
+            0.0,
+        )
+        self.detector = self.complete
+
+    def _smith(self, k: int, w: FloatArray, supp: np.ndarray) -> float:
+        det = self.det[:, supp]
+        rest = supp.size - det.sum(axis=1)
+        single = rest == 1
+        if single.any():  # the other class is a single world too: it is detected as well
+            det = det | (~det & single[:, None])
+        detected = det.any(axis=0)
+        undetectable = supp[~detected]
+        if undetectable.size == 0:
+            return 0.0
+        conflict = self.conflict()
+        if conflict[np.ix_(undetectable, undetectable)].any():
+            return _INF
+        must = conflict[np.ix_(supp, undetectable)].any(axis=1)
+        if not must.any():
+            return 0.0
+        # Relaxed processing time of each detection: the action's cost shared by the
+        # worlds it detects here, plus the cheapest way into its place (from another
+        # place where something can be detected, or from here) shared by the
+        # detections that place offers. D is a shortest-path closure, so detours
+        # through other places never cost less.
+        m = det.sum(axis=1).astype(np.float64)
+        used = m > 0
+        places = self.sense_known
+        per_place = np.bincount(places, weights=m, minlength=self.dist.shape[0])
+        sources = np.unique(np.append(places[used], k))
+        targets = np.unique(places[used])
+        sub = self.dist[np.ix_(sources, targets)]
+        sub = np.where(sources[:, None] == targets[None, :], _INF, sub)
+        tau_t = sub.min(axis=0)
+        tau_t[targets == k] = 0.0
+        tau_t[~np.isfinite(tau_t)] = 0.0
+        tau = np.zeros(self.dist.shape[0])
+        tau[targets] = tau_t / np.maximum(per_place[targets], 1.0)
+        share = np.where(used, self.sense_cost / np.maximum(m, 1.0) + tau[places], _INF)
+        unit = np.where(det, share[:, None], _INF).min(axis=0)
+        idx = np.flatnonzero(must)
+        cost = unit[idx]
+        if not np.all(np.isfinite(cost)):
+            return _INF
+        p = w[supp] / w[supp].sum()
+        pj = p[idx]
+        order = np.lexsort((idx, -pj / np.maximum(cost, 1e-12)))
+        done = np.cumsum(cost[order])
+        p_rest = float(p[~detected].sum())
+        if self.c.semantics is Semantics.POSSIBILISTIC:
+            return float(done[-1])
+        return float(np.dot(pj[order], done)) + p_rest * float(done[-1])
 
     def distance(self, a: int, b: int) -> float:
         """Cheapest cost from known state ``a`` to ``b`` (0 when unknown: still a lower bound)."""
@@ -152,6 +251,10 @@ class Bounds:
         h1 = float(self._costs(k)[informative].min())
         if not self.strict:
             return h1
+        if self.detector:
+            h3 = self._smith(k, w, supp)
+            if h3 == _INF or h3 > 0:
+                return max(h1, h3)
         pc = self._pair_costs(k)[np.ix_(supp, supp)]
         conf = self.conflict()[np.ix_(supp, supp)]
         per = np.where(conf, pc, 0.0).max(axis=1)

@@ -170,6 +170,7 @@ class Planner:
         self.bounds = Bounds(compiled, clairvoyant=use_bounds)
         self.memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.nodes = self.hits = self.pruned = 0
+        self._hcache: dict[tuple[int, bytes], float] = {}
         self._t0 = 0.0
         self._uses_last = any(h.kind == "last" for r in compiled.domain.controls for h in r.history)
         self._uses_since = any(
@@ -183,11 +184,17 @@ class Planner:
         return cost + max(vs)
 
     def _h(self, k: int, w: FloatArray, key: bytes) -> float:
-        if self.c.known(k).goal.holds(w):
-            return 0.0
-        if not self.use_bounds:
-            return 0.0
-        return self.bounds.lower(k, w, key)
+        ck = (k, key)
+        v = self._hcache.get(ck)
+        if v is None:
+            if self.c.known(k).goal.holds(w):
+                v = 0.0
+            elif not self.use_bounds:
+                v = 0.0
+            else:
+                v = self.bounds.lower(k, w, key)
+            self._hcache[ck] = v
+        return v
 
     def _forbidden(self, ga: GroundAction, hist: _Hist, w: FloatArray) -> bool:
         for chk in ga.controls:
