@@ -130,6 +130,12 @@ class Bounds:
         tau = d.min(axis=0)
         tau[~np.isfinite(tau)] = 0.0
         self.det = det
+        self.det_f = det.astype(np.float64)
+        self.places, self.place_of = np.unique(self.sense_known, return_inverse=True)
+        self.place_of = self.place_of.reshape(-1)
+        pd = self.dist[np.ix_(self.places, self.places)].copy()
+        np.fill_diagonal(pd, _INF)
+        self.place_dist = pd
         self.det_cost = self.sense_cost / np.maximum(m, 1.0)
         self.det_travel = np.where(
             per_place[self.sense_known] > 0,
@@ -140,16 +146,17 @@ class Bounds:
 
     def _smith(self, k: int, w: FloatArray, supp: np.ndarray) -> float:
         det = self.det[:, supp]
-        rest = supp.size - det.sum(axis=1)
-        single = rest == 1
+        m = det.sum(axis=1)
+        single = (supp.size - m) == 1
         if single.any():  # the other class is a single world too: it is detected as well
             det = det | (~det & single[:, None])
+            m = det.sum(axis=1)
         detected = det.any(axis=0)
-        undetectable = supp[~detected]
-        if undetectable.size == 0:
+        if detected.all():
             return 0.0
+        undetectable = supp[~detected]
         conflict = self.conflict()
-        if conflict[np.ix_(undetectable, undetectable)].any():
+        if undetectable.size > 1 and conflict[np.ix_(undetectable, undetectable)].any():
             return _INF
         must = conflict[np.ix_(supp, undetectable)].any(axis=1)
         if not must.any():
@@ -159,20 +166,19 @@ class Bounds:
         # place where something can be detected, or from here) shared by the
         # detections that place offers. D is a shortest-path closure, so detours
         # through other places never cost less.
-        m = det.sum(axis=1).astype(np.float64)
         used = m > 0
-        places = self.sense_known
-        per_place = np.bincount(places, weights=m, minlength=self.dist.shape[0])
-        sources = np.unique(np.append(places[used], k))
-        targets = np.unique(places[used])
-        sub = self.dist[np.ix_(sources, targets)]
-        sub = np.where(sources[:, None] == targets[None, :], _INF, sub)
-        tau_t = sub.min(axis=0)
-        tau_t[targets == k] = 0.0
-        tau_t[~np.isfinite(tau_t)] = 0.0
-        tau = np.zeros(self.dist.shape[0])
-        tau[targets] = tau_t / np.maximum(per_place[targets], 1.0)
-        share = np.where(used, self.sense_cost / np.maximum(m, 1.0) + tau[places], _INF)
+        mf = m.astype(np.float64)
+        n_places = self.places.shape[0]
+        per_place = np.bincount(self.place_of, weights=mf, minlength=n_places)
+        active = per_place > 0
+        into = np.where(active[:, None], self.place_dist, _INF).min(axis=0)
+        here = self.places == k
+        from_here = self.dist[k, self.places] if k < self.dist.shape[0] else np.zeros(n_places)
+        into = np.minimum(into, from_here)
+        into[here] = 0.0
+        into[~np.isfinite(into)] = 0.0
+        tau = into / np.maximum(per_place, 1.0)
+        share = np.where(used, self.sense_cost / np.maximum(mf, 1.0) + tau[self.place_of], _INF)
         unit = np.where(det, share[:, None], _INF).min(axis=0)
         idx = np.flatnonzero(must)
         cost = unit[idx]
