@@ -1,4 +1,4 @@
-"""Every bad-input path: positioned parse errors, undefined names, bad weights, no plan, exit codes."""
+"""Every bad-input path: parse errors with positions, undefined names, no plan, exit codes."""
 
 from __future__ import annotations
 
@@ -73,7 +73,8 @@ def test_domain_parse_errors(text, line, column, words):
 def test_undefined_fluent_in_domain():
     with pytest.raises(UndefinedNameError) as ei:
         parse_domain(dom(fluents="(thing ?y)"), "d.ptl")
-    assert ei.value.kind == "fluent" and ei.value.name == "seen"
+    assert ei.value.kind == "fluent"
+    assert ei.value.name == "seen"
     assert str(ei.value).startswith("d.ptl:5:21:")
 
 
@@ -81,7 +82,8 @@ def test_undefined_action_in_control_rule():
     text = dom(GOOD_ACTION + "\n  (ptl-control :forbid (jump ?y))")
     with pytest.raises(UndefinedNameError) as ei:
         parse_domain(text, "d.ptl")
-    assert ei.value.kind == "action" and "jump" in str(ei.value)
+    assert ei.value.kind == "action"
+    assert "jump" in str(ei.value)
 
 
 def problem(body: str) -> str:
@@ -136,7 +138,8 @@ def test_plan_parse_errors():
 def test_undefined_action_in_plan(domain):
     with pytest.raises(UndefinedNameError) as ei:
         parse_plan("((fly r1_2) :success)", "plan.txt", domain)
-    assert ei.value.kind == "action" and str(ei.value).startswith("plan.txt:1:2:")
+    assert ei.value.kind == "action"
+    assert str(ei.value).startswith("plan.txt:1:2:")
 
 
 def test_unreachable_goal_is_a_clear_error(domain):
@@ -184,7 +187,9 @@ def test_cli_exit_codes(tmp_path, capsys):
     )
     assert main(["plan", str(DOMAIN), bad]) == 2
     err = capsys.readouterr().err
-    assert f"{bad}:" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert f"{bad}:" in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
     assert main(["plan", str(DOMAIN), str(tmp_path / "missing.ptl")]) == 2
     assert "cannot read" in capsys.readouterr().err
     weight = _write(tmp_path, "w.ptl", MARK.read_text().replace("(h3 1 (mark", "(h3 0 (mark"))
@@ -196,7 +201,8 @@ def test_cli_exit_codes(tmp_path, capsys):
     unreachable = _write(tmp_path, "u.ptl", text.replace(":objects (", ":objects (r9 "))
     assert main(["plan", str(DOMAIN), unreachable]) == 1
     err = capsys.readouterr().err
-    assert err.startswith("no plan:") and "Traceback" not in err
+    assert err.startswith("no plan:")
+    assert "Traceback" not in err
     assert main(["plan", str(DOMAIN), str(MARK), "--confidence", "2"]) == 2
     assert main(["plan", str(DOMAIN)]) == 2
     assert main(["frobnicate"]) == 2
