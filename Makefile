@@ -14,10 +14,9 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 .PHONY: reproduce test test-all lint typecheck pytest install clean
 
-# Until the reproduction of Table 1 lands (issue 6), the main job is the demo of the
-# paper's anchoring situations, the most complete run there is.
+# The main job: the paper's Table 1 in simulation (both recovery modes, every row).
 reproduce: $(STAMP)
-	$(PY) -m experiments demo
+	$(PY) -m experiments reproduce
 
 test: lint typecheck pytest
 

@@ -203,6 +203,12 @@ class AnchorStore:
         cautiously: fail and observe instead of anchoring the complete one.
     gate : dict of int to float, optional
         Squared-Mahalanobis gates by dimension (default: chi-square 99%).
+    relocation_rate : float
+        How often (per second) someone moves an object while it is out of
+        view; default once an hour. Reacquire keeps a percept outside the
+        position gate as a *partial* candidate, weighted by the probability
+        that the object was moved meanwhile (paper §5, setup b); 0 makes the
+        gate a hard filter.
 
     Examples
     --------
@@ -219,7 +225,11 @@ class AnchorStore:
         track_factory: TrackFactory | None = None,
         cautious: bool = False,
         gate: Mapping[int, float] | None = None,
+        relocation_rate: float = 1.0 / 3600.0,
     ) -> None:
+        if not np.isfinite(relocation_rate) or relocation_rate < 0:
+            raise ValueError(f"relocation_rate must be finite and >= 0, got {relocation_rate}")
+        self.relocation_rate = float(relocation_rate)
         self.vocabulary = vocabulary
         self.track_factory: TrackFactory = track_factory or StaticTrack.from_percept
         self.cautious = cautious
@@ -439,9 +449,13 @@ class AnchorStore:
                 return MatchKind.PARTIAL, 1.0
             d2 = anchor.track.mahalanobis2(p.position, p.covariance, t)
             dim = min(p.position.size, anchor.track.predict(t)[0].size)
-            if d2 > gate_threshold(dim, self.gate):
+            if d2 <= gate_threshold(dim, self.gate):
+                return MatchKind.FULL, float(np.exp(-0.5 * d2))
+            # outside the gate: not where the object was left, but it may have been moved
+            moved = 1.0 - float(np.exp(-self.relocation_rate * max(0.0, t - anchor.time)))
+            if moved <= 1e-6:
                 return MatchKind.NONE, 0.0
-            return MatchKind.FULL, float(np.exp(-0.5 * d2))
+            return MatchKind.PARTIAL, moved
 
         situation = find_situation(desc, ps, self.vocabulary, cautious=self.cautious, gate=gate)
         displaced = ""

@@ -56,7 +56,9 @@ def success_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def map_figures(seed: int, row_keys: Sequence[str], out: Path, mode: str = "probabilistic") -> list[Path]:
+def map_figures(
+    seed: int, row_keys: Sequence[str], out: Path, mode: str = "probabilistic"
+) -> list[Path]:
     """Replay the first trial of one row per setup and save its map with the robot's path."""
     import matplotlib.pyplot as plt
 

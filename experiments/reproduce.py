@@ -27,11 +27,19 @@ from typing import Any
 
 from experiments.provenance import write_config
 from experiments.runner import TrialStore, atomic_write_text, make_executor, run_trials, write_csv
-from experiments.table1 import MODES, ROWS, markdown, run_trial, summarize, timing_summary, trial_specs
+from experiments.table1 import (
+    MODES,
+    ROWS,
+    markdown,
+    run_trial,
+    summarize,
+    timing_summary,
+    trial_specs,
+)
 
 __all__ = ["main"]
 
-DEFAULT_TRIALS = 20
+DEFAULT_TRIALS = 50
 QUICK_TRIALS = 1
 
 TRIAL_COLUMNS = [
@@ -41,15 +49,26 @@ TRIAL_COLUMNS = [
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m experiments reproduce", description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=None, help=f"trials per row and mode (default {DEFAULT_TRIALS})")
+    p = argparse.ArgumentParser(
+        prog="python -m experiments reproduce", description=__doc__.split("\n")[0]
+    )
+    p.add_argument(
+        "--trials",
+        type=int,
+        default=None,
+        help=f"trials per row and mode (default {DEFAULT_TRIALS})",
+    )
     p.add_argument("--seed", type=int, default=2005, help="root seed (default 2005)")
     p.add_argument("--out", type=Path, default=Path("results/table1"), help="output directory")
     p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
-    p.add_argument("--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures")
+    p.add_argument(
+        "--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows")
+    p.add_argument(
+        "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
+    )
     return p
 
 
@@ -66,7 +85,9 @@ def _running(rows: list[dict[str, Any]]) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the reproduction; returns the exit code."""
     args = _parser().parse_args(argv)
-    trials = args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
+    trials = (
+        args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
+    )
     if trials < 1:
         print("python -m experiments reproduce: --trials must be at least 1", file=sys.stderr)
         return 2
@@ -78,10 +99,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     write_config(out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs))
     with make_executor(args.workers, args.dask) as executor:
         results = run_trials(
-            run_trial, specs, store, executor=executor, progress=not args.no_progress, describe=_running
+            run_trial,
+            specs,
+            store,
+            executor=executor,
+            progress=not args.no_progress,
+            describe=_running,
         )
     timings = [
-        {"trial_id": r["trial_id"], "row": r["row"], "mode": r["mode"], **r["timing"]} for r in results
+        {"trial_id": r["trial_id"], "row": r["row"], "mode": r["mode"], **r["timing"]}
+        for r in results
     ]
     write_csv(out / "trials.csv", results, TRIAL_COLUMNS)
     summary = summarize(results)
@@ -89,7 +116,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     atomic_write_text(out / "summary.md", markdown(summary))
     write_csv(
         out / "timings.csv",
-        [{"trial_id": t["trial_id"], "planning_s": t["planning_s"], "wall_s": t["wall_s"]} for t in timings],
+        [
+            {"trial_id": t["trial_id"], "planning_s": t["planning_s"], "wall_s": t["wall_s"]}
+            for t in timings
+        ],
     )
     timing = timing_summary(timings)
     table = markdown(summary, timing)

@@ -109,8 +109,10 @@ def write_csv(
     """Write rows as CSV atomically; columns default to the union in first-seen order."""
     cols = list(columns) if columns is not None else list(dict.fromkeys(k for r in rows for k in r))
     buf = io.StringIO()
-    extra = "ignore" if columns is not None else "raise"  # named columns select from the rows
-    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n", extrasaction=extra)
+    # named columns select from the rows; without them every key must be written
+    w = csv.DictWriter(
+        buf, fieldnames=cols, lineterminator="\n", extrasaction="ignore" if columns else "raise"
+    )
     w.writeheader()
     for r in rows:
         w.writerow({c: _cell(r.get(c, "")) for c in cols})

@@ -138,7 +138,9 @@ def play(spec: TrialSpec) -> tuple[Row, Any]:
         reports = top.anchorings
         actions = top.actions
     elif row.family == "b":
-        first = recovery.find(scenario.symbol, scenario.description)  # the trivial Find: not counted
+        first = recovery.find(
+            scenario.symbol, scenario.description
+        )  # the trivial Find: not counted
         if first.status == "anchored":
             scenario.robot.idle(AWAY_TIME)
             moves = np.random.SeedSequence(spec.seed, spawn_key=(*spec.key, 1))
@@ -223,7 +225,9 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def timing_summary(timings: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], tuple[float, float]]:
+def timing_summary(
+    timings: Sequence[Mapping[str, Any]],
+) -> dict[tuple[str, str], tuple[float, float]]:
     """Planning time median and max (seconds) per (row, mode)."""
     by: dict[tuple[str, str], list[float]] = {}
     for t in timings:
@@ -231,9 +235,15 @@ def timing_summary(timings: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str]
     return {k: (median(v), max(v) if v else float("nan")) for k, v in by.items()}
 
 
-def markdown(summary: Sequence[Mapping[str, Any]], timing: Mapping[tuple[str, str], tuple[float, float]] | None = None) -> str:
+def markdown(
+    summary: Sequence[Mapping[str, Any]],
+    timing: Mapping[tuple[str, str], tuple[float, float]] | None = None,
+) -> str:
     """The table in Markdown: the paper's numbers beside ours, per mode."""
-    head = "| row | experiment | paper #anchors | paper success | mode | trials | #anchors | success [95% CI] | mean actions |"
+    head = (
+        "| row | experiment | paper #anchors | paper success | mode | trials | #anchors "
+        "| success [95% CI] | mean actions |"
+    )
     sep = "|---|---|---|---|---|---|---|---|---|"
     if timing is not None:
         head += " planning median / max (ms) |"

@@ -91,8 +91,11 @@ class RecoveryConfig:
     max_replans : int
         Bound on the recursive recoveries / planning rounds of one anchoring.
     smell_reach : float
-        How close (metres, to the object's estimated centre) a place must be
-        for the e-nose to sample the object from there.
+        The place nearest to an object's *estimated* centre, if within this
+        distance (metres), is where the plan goes to smell it. Generous on
+        purpose: a camera's position estimate of a small cup a few metres
+        away is off by tens of centimetres, and the e-nose itself reports
+        when it is out of range (an unforeseen event: the loop replans).
     p_none : float
         Prior mass of "no perceived object is the symbol's".
     node_budget : int, optional
@@ -113,7 +116,7 @@ class RecoveryConfig:
     confidence: float = 0.95
     noise: ObservationNoise = field(default_factory=ObservationNoise)
     max_replans: int = 6
-    smell_reach: float = 0.45
+    smell_reach: float = 0.8
     p_none: float = 0.1
     node_budget: int | None = 20_000
     time_budget: float | None = None

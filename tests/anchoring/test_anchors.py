@@ -115,10 +115,20 @@ def test_reacquire_uses_remembered_mark_and_predicted_position() -> None:
     out = store.reacquire("gb-b", [a, b, far])
     assert out.status is Status.AMBIGUOUS and out.situation is not None
     assert out.situation.case == 2
-    assert sorted(c.percept.id for c in out.situation.candidates) == [
-        "q1",
-        "q2",
-    ]  # far one gated out
+    degrees = {c.percept.id: c.degree for c in out.situation.candidates}
+    # the far bottle is outside the gate: kept (it may have been moved), with a small weight
+    assert sorted(degrees) == ["q1", "q2", "q3"]
+    moved = 1 - np.exp(-60.0 / 3600.0)
+    assert degrees["q3"] == pytest.approx(moved) and degrees["q3"] < min(
+        degrees["q1"], degrees["q2"]
+    )
+    strict = AnchorStore(
+        track_factory=lambda p: StaticTrack.from_percept(p, process_noise=0.05), relocation_rate=0.0
+    )
+    strict.find("gb-b", "(and (shape gb-b = gas-bottle) (mark gb-b = t))", [marked, plain])
+    gated = strict.reacquire("gb-b", [a, b, far])
+    assert gated.situation is not None
+    assert sorted(c.percept.id for c in gated.situation.candidates) == ["q1", "q2"]
     # a look from the other side shows the mark on q2
     seen = b.with_properties(mark="t")
     again = store.reacquire("gb-b", [a, seen])
@@ -152,7 +162,7 @@ def test_static_track_satisfies_the_protocol_and_grows_uncertain() -> None:
 
 
 def test_reacquire_of_a_displaced_object_falls_back_to_its_properties() -> None:
-    store = AnchorStore()
+    store = AnchorStore(relocation_rate=0.0)
     marked = Percept("pi1", properties={"shape": "gas-bottle", "mark": "t"}, position=[1.0, 1.0])
     store.find("gb-b", "(and (shape gb-b = gas-bottle) (mark gb-b = t))", [marked])
     moved = [

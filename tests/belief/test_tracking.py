@@ -85,7 +85,7 @@ def test_find_track_reacquire_with_kalman_tracks() -> None:
 
 def test_displaced_object_detected_by_gate() -> None:
     """Experiment b: gb-b was moved away while the robot did other tasks."""
-    store = AnchorStore(track_factory=kalman_track_factory("static", q=1e-3))
+    store = AnchorStore(track_factory=kalman_track_factory("static", q=1e-3), relocation_rate=0.0)
     store.find("gb-b", BOTTLE, [bottle("pi1", [2.0, 0.0], 0.0, "t")])
     track = store["gb-b"].track
     assert isinstance(track, KalmanTrack)
@@ -103,10 +103,17 @@ def test_displaced_object_detected_by_gate() -> None:
         "(and (mark pi6 = t) (anchor gb-b = pi6))",
         "(and (mark pi6 = f) (anchor gb-b = f))",
     ]
+    # objects that people may move: the displaced bottle stays a candidate, with a low weight
+    movable = AnchorStore(track_factory=kalman_track_factory("static", q=1e-3))
+    movable.find("gb-b", BOTTLE, [bottle("pi1", [2.0, 0.0], 0.0, "t")])
+    loose = movable.reacquire("gb-b", [moved, other])
+    assert loose.situation is not None
+    degrees = {c.percept.id: c.degree for c in loose.situation.candidates}
+    assert sorted(degrees) == ["pi5", "pi6"] and degrees["pi5"] < degrees["pi6"]
 
 
 def test_reacquire_two_bottles_in_gate_feeds_discrete_belief() -> None:
-    store = AnchorStore(track_factory=kalman_track_factory("static", q=2e-3))
+    store = AnchorStore(track_factory=kalman_track_factory("static", q=2e-3), relocation_rate=0.0)
     store.find("gb-b", BOTTLE, [bottle("pi1", [2.0, 0.0], 0.0, "t")])
     ps = [bottle("pi5", [2.15, 0.1], 100.0), bottle("pi6", [1.8, -0.2], 100.0),
           bottle("pi9", [6.0, 4.0], 100.0)]  # fmt: skip
