@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(11, 4.2))
+        _, ax = plt.subplots(figsize=(11, 4.8))
     keys = [r.key for r in ROWS if any(s["row"] == r.key for s in summary)]
     x = np.arange(len(keys))
     width = 0.27
@@ -35,12 +36,12 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
             hi.append(0 if s is None else s["ci_high"] - s["success"])
         ax.bar(x + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[mode],
                label=f"simulation, {mode} mode (95% CI)")  # fmt: skip
-    labels = [next(r.label for r in ROWS if r.key == k) for k in keys]
+    labels = [textwrap.fill(next(r.label for r in ROWS if r.key == k), 13) for k in keys]
     ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("correct anchorings")
-    ax.set_title("Table 1: success per experiment, paper vs simulation")
-    ax.legend(fontsize=8, loc="lower left")
+    ax.set_title("Table 1: success per experiment, paper vs simulation", pad=24)
+    ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, frameon=False)
     ax.grid(axis="y", alpha=0.3)
     return ax
 
@@ -49,7 +50,7 @@ def success_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     """Save :func:`plot_success` to ``path``."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(11, 4.2))
+    fig, ax = plt.subplots(figsize=(11, 4.8))
     plot_success(summary, ax)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -132,5 +132,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"\nTable 1 in simulation ({trials} trials per row and mode, seed {args.seed}):\n")
     print(table)
     print(f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, config.json)")
-    print(json.dumps({"trials": len(results)}))
-    return 0
+    crashes = [r for r in results if r["statuses"] == "crash"]
+    print(json.dumps({"trials": len(results), "crashes": len(crashes)}))
+    for r in crashes:
+        print(f"CRASH {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    return 1 if crashes else 0

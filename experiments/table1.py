@@ -118,8 +118,24 @@ def build(spec: TrialSpec) -> tuple[Any, Any]:
 
 
 def run_trial(spec: TrialSpec) -> Row:
-    """Run one trial; the row has a ``timing`` entry that the caller moves to ``timings.csv``."""
-    return play(spec)[0]
+    """Run one trial; the row has a ``timing`` entry that the caller moves to ``timings.csv``.
+
+    A trial that raises is recorded as a ``crash`` with the error (its anchorings count as
+    failures) instead of stopping the experiment; the command reports crashes and exits 1.
+    """
+    try:
+        return play(spec)[0]
+    except Exception as e:
+        row = ROW_BY_KEY[spec.params["row"]]
+        anchors = 3 if row.family == "d" else 1
+        return {
+            "row": row.key, "rep": spec.params["rep"], "mode": spec.params["mode"],
+            "n": row.n if row.n is not None else "", "setup": "", "anchors": anchors,
+            "correct": 0, "truth": "", "anchored": "", "statuses": "crash", "cases": "",
+            "recoveries": 0, "replans": 0, "actions": 0,
+            "reason": f"crash: {type(e).__name__}: {e}"[:160],
+            "timing": {"planning_s": [], "wall_s": 0.0},
+        }  # fmt: skip
 
 
 def play(spec: TrialSpec) -> tuple[Row, Any]:

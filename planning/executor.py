@@ -167,6 +167,13 @@ class TaskRegistry:
         """Add or replace the task for form ``name``."""
         self._tasks[name] = task
 
+    def get(self, name: str) -> Task:
+        """The task for form ``name`` (to wrap it, e.g. to record every look)."""
+        try:
+            return self._tasks[name]
+        except KeyError:
+            raise ExecutionError(f"no task for :execute form ({name} ...)") from None
+
     def copy(self) -> TaskRegistry:
         """An independent registry with the same tasks."""
         return TaskRegistry(self._tasks)

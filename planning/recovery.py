@@ -445,8 +445,12 @@ def _facts(facts: tuple[object, ...]) -> list[tuple[str, tuple[str, ...], str]]:
 
 
 def _anchor_probability(model: CompiledProblem, weights: np.ndarray, symbol: str, x: str) -> float:
-    mask = model.table.mask(("anchor", (symbol,)), x)
-    return float(np.asarray(weights)[mask].sum())
+    """The posterior probability of ``(anchor symbol = x)``."""
+    key = ("anchor", (symbol,))
+    w = np.asarray(weights, dtype=np.float64)
+    if not model.table.is_hidden(key):  # every world has the default value (f)
+        return float(w.sum()) if model.table.value(0, key) == x else 0.0
+    return float(w[model.table.mask(key, x)].sum())
 
 
 __all__ += ["ExecutionResult"]
