@@ -379,22 +379,29 @@ class Planner:
         incumbent: tuple[float, _Node] | None = None
         if self.use_bounds:
             incumbent = self.greedy()
-        alpha = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
+        hi = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
         hist = _Hist(None, frozenset())
         optimal = True
-        lower = 0.0
+        _, wkey = belief_key(k0, w0)
+        lo = self._h(k0, w0, wkey) if self.use_bounds else 0.0
         try:
-            v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
-            if node is not None:
-                incumbent = (v, node)
+            # Iterative bounding: search below alpha between the proved lower bound
+            # and the greedy upper bound; a failed pass proves opt >= alpha (and
+            # leaves its bounds in the memo), a successful one is the optimum.
+            while True:
+                final = not np.isfinite(hi) or hi - lo <= 0.02 * max(1.0, abs(hi))
+                alpha = hi if final else lo + 0.6 * (hi - lo)
+                v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
+                if node is not None and v < alpha:
+                    incumbent = (v, node)
+                    break
+                if final:
+                    break
+                lo = max(lo, v, alpha)
             lower = incumbent[0] if incumbent is not None else _INF
         except _Stop:
             optimal = False
-            _, wkey = belief_key(k0, w0)
-            lower = self._h(k0, w0, wkey)
-            e = self.memo.get((k0, wkey, hist if self.use_control else None))
-            if e is not None and e.node is None:
-                lower = max(lower, e.value)
+            lower = lo
             if incumbent is not None:
                 lower = min(lower, incumbent[0])
         elapsed = time.perf_counter() - self._t0
