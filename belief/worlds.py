@@ -280,6 +280,14 @@ class OutcomeTable:
 
     table: FloatArray
     labels: tuple[object, ...]
+    outcome_of: IntArray | None = field(default=None, repr=False)
+    """For deterministic tables, each world's outcome (derived; a fast path for :meth:`split`)."""
+
+    def __post_init__(self) -> None:
+        if self.outcome_of is None and self.table.size and self.deterministic():
+            if bool(np.all(np.isclose(self.table.max(axis=0), 1.0))):
+                idx = np.asarray(self.table.argmax(axis=0), dtype=np.int32)
+                object.__setattr__(self, "outcome_of", idx)
 
     @property
     def n_outcomes(self) -> int:
@@ -293,6 +301,24 @@ class OutcomeTable:
 
         One vectorized product (or minimum) and a normalization per outcome.
         """
+        oo = self.outcome_of
+        if oo is not None:
+            n = self.table.shape[0]
+            if semantics is Semantics.PROBABILISTIC:
+                ps = np.bincount(oo, weights=weights, minlength=n)
+            else:
+                ps = np.zeros(n)
+                np.maximum.at(ps, oo, weights)
+            hit = np.flatnonzero(ps > _EPS)
+            if hit.size == 1:
+                o = int(hit[0])
+                p1 = float(ps[o])
+                return [(o, p1, weights / p1 if abs(p1 - 1.0) > 1e-15 else weights)]
+            res = []
+            for i in hit:
+                p = float(ps[i])
+                res.append((int(i), p, np.where(oo == i, weights, 0.0) / p))
+            return res
         if semantics is Semantics.PROBABILISTIC:
             joint = self.table * weights
             ps = joint.sum(axis=1)

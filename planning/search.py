@@ -187,9 +187,7 @@ class Planner:
         ck = (k, key)
         v = self._hcache.get(ck)
         if v is None:
-            if self.c.known(k).goal.holds(w):
-                v = 0.0
-            elif not self.use_bounds:
+            if self.c.known(k).goal.holds(w) or not self.use_bounds:
                 v = 0.0
             else:
                 v = self.bounds.lower(k, w, key)

@@ -27,7 +27,8 @@ def test_every_shipped_problem_plans_optimally(domain, path):
     res = plan(domain, p)
     c = CompiledProblem(domain, p)
     ev = evaluate(res.plan, c)
-    assert ev.goal_reached and res.success_probability == pytest.approx(1.0)
+    assert ev.goal_reached
+    assert res.success_probability == pytest.approx(1.0)
     ref = reference_plan(c)
     assert res.plan == ref.plan
     assert res.expected_cost == pytest.approx(ref.expected_cost)
@@ -36,7 +37,9 @@ def test_every_shipped_problem_plans_optimally(domain, path):
 def test_families(domain):
     text = {p.stem: str(plan(domain, load_problem(p, domain)).plan) for p in PROBLEMS}
     assert "(smell cup1)" in text["odor_cups"]
-    assert "(search b1)" in text["occluded_ball"] and "(near! b1 = pi3)" in text["occluded_ball"]
+    assert "(search b1)" in text["occluded_ball"]
+    assert "(near! b1 = pi3)" in text["occluded_ball"]
     multi = text["multiple_recoveries"]
     assert "(anchor g1 pi1) (anchor g2 cup2) :success" in multi
-    assert "(look-at pi2)" in multi and "(smell cup2)" in multi
+    assert "(look-at pi2)" in multi
+    assert "(smell cup2)" in multi

@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from belief.worlds import Semantics
+from planning.errors import NoPlanError
 from planning.grounding import CompiledProblem
 from planning.parser import parse_domain, parse_problem
 from planning.reference import reference_plan
@@ -85,10 +86,7 @@ def _compare(text: str, domain_text: str, sem: Semantics, confidence: float, dep
     p = parse_problem(text, "<random>", d)
     try:
         ref = reference_plan(CompiledProblem(d, p, sem, confidence), max_depth=depth)
-    except Exception as e:  # no plan: the planner must agree
-        from planning.errors import NoPlanError
-
-        assert isinstance(e, NoPlanError)
+    except NoPlanError:  # no plan: the planner must agree
         with pytest.raises(NoPlanError):
             Planner(CompiledProblem(d, p, sem, confidence), max_depth=depth).run()
         return
