@@ -284,10 +284,14 @@ class OutcomeTable:
     """For deterministic tables, each world's outcome (derived; a fast path for :meth:`split`)."""
 
     def __post_init__(self) -> None:
-        if self.outcome_of is None and self.table.size and self.deterministic():
-            if bool(np.all(np.isclose(self.table.max(axis=0), 1.0))):
-                idx = np.asarray(self.table.argmax(axis=0), dtype=np.int32)
-                object.__setattr__(self, "outcome_of", idx)
+        if (
+            self.outcome_of is None
+            and self.table.size
+            and self.deterministic()
+            and bool(np.all(np.isclose(self.table.max(axis=0), 1.0)))
+        ):
+            idx = np.asarray(self.table.argmax(axis=0), dtype=np.int32)
+            object.__setattr__(self, "outcome_of", idx)
 
     @property
     def n_outcomes(self) -> int:
@@ -304,8 +308,9 @@ class OutcomeTable:
         oo = self.outcome_of
         if oo is not None:
             n = self.table.shape[0]
+            ps: FloatArray
             if semantics is Semantics.PROBABILISTIC:
-                ps = np.bincount(oo, weights=weights, minlength=n)
+                ps = np.bincount(oo, weights=weights, minlength=n).astype(np.float64)
             else:
                 ps = np.zeros(n)
                 np.maximum.at(ps, oo, weights)

@@ -37,6 +37,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     q.add_argument("--confidence", type=float, default=1.0, help="threshold of nec (default 1)")
     q.add_argument("--max-depth", type=int, default=None, help="actions per branch")
+    q.add_argument(
+        "--success-threshold",
+        type=float,
+        default=None,
+        help="chance-constrained: cheapest plan with P(success) >= this; branches may give up",
+    )
     q.add_argument("--no-control", action="store_true", help="ignore the domain's control rules")
     q.add_argument("--node-budget", type=int, default=None, help="anytime: belief states to expand")
     q.add_argument("--time-budget", type=float, default=None, help="anytime: seconds")
@@ -60,16 +66,27 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
         domain = load_domain(args.domain)
         problem = load_problem(args.problem, domain)
-        res = plan(
-            domain,
-            problem,
-            semantics=args.semantics,
-            confidence=args.confidence,
-            max_depth=args.max_depth,
-            use_control=not args.no_control,
-            node_budget=args.node_budget,
-            time_budget=args.time_budget,
-        )
+        if args.success_threshold is not None:
+            from belief.worlds import Semantics
+            from planning.chance import chance_constrained_plan
+            from planning.grounding import CompiledProblem
+
+            if args.semantics != "probabilistic":
+                print("error: --success-threshold needs --semantics probabilistic", file=sys.stderr)
+                return 2
+            compiled = CompiledProblem(domain, problem, Semantics.PROBABILISTIC, args.confidence)
+            res = chance_constrained_plan(compiled, args.success_threshold, args.max_depth)
+        else:
+            res = plan(
+                domain,
+                problem,
+                semantics=args.semantics,
+                confidence=args.confidence,
+                max_depth=args.max_depth,
+                use_control=not args.no_control,
+                node_budget=args.node_budget,
+                time_budget=args.time_budget,
+            )
     except (NoPlanError, BudgetExceeded) as e:
         print(f"no plan: {e}", file=sys.stderr)
         return 1

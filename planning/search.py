@@ -55,17 +55,19 @@ _INF = float("inf")
 class _Node:
     """A solved belief: the chosen action and its children, or a leaf with decisions."""
 
-    __slots__ = ("action", "children", "decisions", "height")
+    __slots__ = ("action", "children", "decisions", "give_up", "height")
 
     def __init__(
         self,
         action: GroundAction | None,
         children: tuple[tuple[int, _Node], ...] = (),
         decisions: tuple[GroundAction, ...] = (),
+        give_up: bool = False,
     ) -> None:
         self.action = action
         self.children = children
         self.decisions = decisions
+        self.give_up = give_up
         self.height: int = (
             0 if action is None else 1 + max((c.height for _, c in children), default=0)
         )
@@ -477,7 +479,7 @@ def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
         node = child
     if node.action is None:
         actions += [d.name for d in node.decisions]
-        fails = any(d.fails for d in node.decisions)
+        fails = node.give_up or any(d.fails for d in node.decisions)
         return ConditionalPlan(tuple(actions), (), "fail" if fails else "success")
     ga = node.action
     actions.append(ga.name)

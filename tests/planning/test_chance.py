@@ -1,0 +1,106 @@
+"""Chance-constrained plans (give up on unlikely branches) against a brute-force enumeration."""
+
+from __future__ import annotations
+
+import pytest
+
+from planning import instances as inst
+from planning.__main__ import main
+from planning.chance import chance_constrained_plan, pareto_front
+from planning.errors import InvalidProblemError, NoPlanError
+from planning.grounding import CompiledProblem
+from planning.parser import parse_problem
+from planning.plan import evaluate
+from planning.search import Planner
+
+from .conftest import DOMAIN, MARK
+
+
+def all_points(c: CompiledProblem, k, w, d):
+    """Every (cost, success) of every plan: no pruning, no memo (tiny problems only)."""
+    ks = c.known(k)
+    if ks.goal.holds(w):
+        decs = [x for x in ks.decisions if all(t.holds(w) for t in x.tests)]
+        m = ks.goal.content(w)
+        s = 1.0 if m is None else float(w[m].sum() / w.sum())
+        return [(sum(x.cost for x in decs), s), (0.0, 0.0)]
+    pts = [(0.0, 0.0)]
+    if d == 0:
+        return pts
+    for ga in ks.actions:
+        if not all(t.holds(w) for t in ga.tests):
+            continue
+        outs = ga.outcomes.split(w, c.semantics)
+        if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+            continue
+        acc = [(ga.cost, 0.0)]
+        for o, p, post in outs:
+            sub = all_points(c, ga.next_known[o], post, d - 1)
+            acc = [(a + p * b, s + p * t) for a, s in acc for b, t in sub]
+        pts += acc
+    return pts
+
+
+def noisy_mark(fn=0.1, fp=0.02):
+    d = inst.noisy_domain(fn, fp)
+    return d, parse_problem(MARK.read_text(), "mark.ptl", d)
+
+
+@pytest.mark.parametrize("theta", [0.3, 0.5, 0.6, 0.7])
+def test_matches_brute_force(theta):
+    d, p = noisy_mark(0.15, 0.05)
+    c = CompiledProblem(d, p, confidence=0.7)
+    pts = all_points(c, c.initial_known, c.prior, 4)
+    feasible = [cost for cost, s in pts if s >= theta - 1e-9]
+    if not feasible:
+        with pytest.raises(NoPlanError):
+            chance_constrained_plan(c, theta, max_depth=4)
+        return
+    res = chance_constrained_plan(c, theta, max_depth=4)
+    assert res.expected_cost == pytest.approx(min(feasible))
+    assert res.success_probability >= theta - 1e-9
+    ev = evaluate(res.plan, c)
+    assert ev.success_probability == pytest.approx(res.success_probability)
+
+
+def test_front_is_monotone():
+    d, p = noisy_mark()
+    pts, _ = pareto_front(CompiledProblem(d, p, confidence=0.8), max_depth=6)
+    costs = [x[0] for x in pts]
+    succ = [x[1] for x in pts]
+    assert costs == sorted(costs)
+    assert succ == sorted(succ)
+    assert pts[0][:2] == (0.0, 0.0)  # giving up at once
+
+
+def test_threshold_one_is_the_strict_plan(domain, mark_problem):
+    c = CompiledProblem(domain, mark_problem)
+    res = chance_constrained_plan(c, 1.0)
+    assert res.plan == Planner(c).run().plan
+
+
+def test_giving_up_is_cheaper_than_reaching_the_goal_everywhere():
+    d, p = noisy_mark()
+    c = CompiledProblem(d, p, confidence=0.8)
+    strict = Planner(c, max_depth=8).run()
+    loose = chance_constrained_plan(c, 0.6, max_depth=8)
+    assert loose.expected_cost < strict.expected_cost
+    assert 0.6 <= loose.success_probability < strict.success_probability
+    assert ":fail" in str(loose.plan)
+
+
+def test_errors(domain, mark_problem):
+    from belief.worlds import Semantics
+
+    with pytest.raises(InvalidProblemError):
+        chance_constrained_plan(CompiledProblem(domain, mark_problem), 1.5)
+    with pytest.raises(InvalidProblemError):
+        chance_constrained_plan(CompiledProblem(domain, mark_problem, Semantics.POSSIBILISTIC), 0.5)
+
+
+def test_cli(capsys):
+    assert main(["plan", str(DOMAIN), str(MARK), "--success-threshold", "0.7"]) == 0
+    assert "expected-cost: 4.5" in capsys.readouterr().out
+    assert main(["plan", str(DOMAIN), str(MARK), "--success-threshold", "0.5",
+                 "--semantics", "possibilistic"]) == 2  # fmt: skip
+    capsys.readouterr()
