@@ -430,6 +430,19 @@ class Planner:
 
     def _why(self) -> str:
         goal = self.c.problem.goal
+        b = self.bounds
+        names = self.c.table.names
+        if b.strict and b.complete:
+            pc = b._pair_costs(self.c.initial_known)
+            bad = np.argwhere(b.conflict() & ~np.isfinite(pc))
+            if bad.size:
+                i, j = (int(x) for x in bad[0])
+                return (
+                    f"the goal {goal} cannot be reached: no action tells hypothesis {names[i]} "
+                    f"from {names[j]}, and they need different conclusions"
+                )
+        if b.enabled and not any(ga.sensing for ga in self.bounds._sense):
+            return f"the goal {goal} cannot be reached: no action observes anything that differs"
         return (
             f"no plan reaches the goal {goal} within {self.max_depth} actions per branch "
             f"(searched {self.nodes} belief states): no sequence of observations can make it "
