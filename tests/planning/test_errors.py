@@ -151,7 +151,7 @@ def test_unreachable_goal_is_a_clear_error(domain):
     p = parse_problem(text, "p.ptl", domain)
     with pytest.raises(NoPlanError) as ei:
         plan(domain, p)
-    assert "no plan reaches the goal" in ei.value.reason
+    assert "no action tells hypothesis h1-r1_4 from h3" in ei.value.reason
     with pytest.raises(NoPlanError):
         plan(domain, p, use_bounds=False, max_depth=5)
 
