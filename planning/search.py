@@ -89,6 +89,10 @@ class _Stop(Exception):
     pass
 
 
+_Kid = tuple[float, int, int, FloatArray, float]  # probability, outcome, known, posterior, bound
+_Cand = tuple[float, int, GroundAction, list[_Kid]]  # bound on Q, rank, action, children
+
+
 @dataclass(frozen=True, slots=True)
 class SearchStats:
     """Search effort: belief nodes expanded, memo hits, bound prunings, wall time."""
@@ -173,6 +177,7 @@ class Planner:
         self.memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.nodes = self.hits = self.pruned = 0
         self._hcache: dict[tuple[int, bytes], float] = {}
+        self._cands: dict[tuple[int, bytes], list[_Cand]] = {}
         self._t0 = 0.0
         self._uses_last = any(h.kind == "last" for r in compiled.domain.controls for h in r.history)
         self._uses_since = any(
@@ -255,24 +260,11 @@ class Planner:
         if h >= alpha:
             self.pruned += 1
             return h, None, False
-        cands = []
-        for ga in ks.actions:
-            if ga.tests and not all(t.holds(w) for t in ga.tests):
-                continue
-            if self.use_control and ga.controls and self._forbidden(ga, hist, w):
-                continue
-            outs = ga.outcomes.split(w, self.sem)
-            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
-                continue  # cannot change the belief
-            kids = []
-            for o, p, post in outs:
-                nk = ga.next_known[o]
-                _, ck = belief_key(nk, post)
-                kids.append((p, o, nk, post, self._h(nk, post, ck)))
-            kids.sort(key=lambda x: -x[0])
-            qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
-            cands.append((qlb, ga.rank, ga, kids))
-        cands.sort(key=lambda x: (x[0], x[1]))
+        cands = self._candidates(k, w, wkey)
+        if self.use_control:
+            cands = [
+                x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))
+            ]
         best, best_node, best_rank, cut_any = _INF, None, -1, False
         for qlb, rank, ga, kids in cands:
             if best_node is None:
@@ -314,6 +306,34 @@ class Planner:
             return lb, None, cut_any
         self.memo[mkey] = _Entry(best, best_node, depth, cut_any)
         return best, best_node, cut_any
+
+    def _candidates(self, k: int, w: FloatArray, wkey: bytes) -> list[_Cand]:
+        """Applicable actions that can change the belief, with their children, best bound first.
+
+        Cached per belief: iterative passes and other histories re-expand the same beliefs.
+        """
+        ck = (k, wkey)
+        hit = self._cands.get(ck)
+        if hit is not None:
+            return hit
+        cands: list[_Cand] = []
+        for ga in self.c.known(k).actions:
+            if ga.tests and not all(t.holds(w) for t in ga.tests):
+                continue
+            outs = ga.outcomes.split(w, self.sem)
+            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+                continue  # cannot change the belief
+            kids = []
+            for o, p, post in outs:
+                nk = ga.next_known[o]
+                _, key = belief_key(nk, post)
+                kids.append((p, o, nk, post, self._h(nk, post, key)))
+            kids.sort(key=lambda x: -x[0])
+            qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
+            cands.append((qlb, ga.rank, ga, kids))
+        cands.sort(key=lambda x: (x[0], x[1]))
+        self._cands[ck] = cands
+        return cands
 
     # ------------------------------------------------------------------- greedy
     def greedy(self) -> tuple[float, _Node] | None:
