@@ -262,9 +262,7 @@ class Planner:
             return h, None, False
         cands = self._candidates(k, w, wkey)
         if self.use_control:
-            cands = [
-                x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))
-            ]
+            cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
         best, best_node, best_rank, cut_any = _INF, None, -1, False
         for qlb, rank, ga, kids in cands:
             if best_node is None:
