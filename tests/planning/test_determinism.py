@@ -1,0 +1,61 @@
+"""Ties go to the first declared action and object; the Robot protocol."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from planning.parser import parse_problem
+from planning.robot import MoveReport, Robot
+from planning.search import plan
+
+from .conftest import MARK
+
+
+def test_ties_follow_object_declaration_order(domain):
+    text = MARK.read_text().replace(
+        ":objects (r1_1 r1_2 r1_3 r1_4", ":objects (r1_1 r1_4 r1_3 r1_2"
+    )
+    res = plan(domain, parse_problem(text, "reordered.ptl", domain))
+    moves = [a for a in res.plan if a[0] == "move"]
+    assert moves == [("move", "r1_4"), ("move", "r1_3"), ("move", "r1_2")]
+    assert res.expected_cost == 4.5
+
+
+def test_same_input_same_plan(domain, mark_problem):
+    texts = {plan(domain, mark_problem).plan.to_text() for _ in range(3)}
+    assert len(texts) == 1
+
+
+@dataclass(frozen=True)
+class _Report:
+    target: str
+    reached: str | None
+    cost: float
+    ok: bool
+    reason: str = ""
+
+
+class _FakeRobot:
+    places = ("r1_1", "r1_2")
+    at: str | None = "r1_1"
+    clock = 0.0
+
+    def move_to(self, place: str) -> _Report:
+        self.at = place
+        return _Report(place, place, 1.0, True)
+
+    def look(self, target: str | None = None) -> list:
+        return []
+
+    def smell(self, target: str) -> None:
+        return None
+
+    def believed_pose(self) -> tuple[float, float, float]:
+        return (0.0, 0.0, 0.0)
+
+
+def test_robot_protocol():
+    r = _FakeRobot()
+    assert isinstance(r, Robot)
+    assert isinstance(r.move_to("r1_2"), MoveReport)
+    assert not isinstance(object(), Robot)
