@@ -24,7 +24,7 @@ from planning.grounding import CompiledProblem
 from planning.parser import load_domain, load_problem, parse_domain, parse_formula, parse_problem
 from planning.plan import Branch, ConditionalPlan, InvalidPlanError, PlanEvaluation, evaluate
 from planning.plan_text import format_plan, parse_plan
-from planning.problem import Fact, Hypothesis, Problem
+from planning.problem import Fact, Hypothesis, Problem, problem_from_worlds
 from planning.reference import reference_plan
 from planning.robot import MoveReport, Robot
 from planning.search import Planner, PlanResult, SearchStats, plan, solve
@@ -63,6 +63,7 @@ __all__ = [
     "parse_plan",
     "parse_problem",
     "plan",
+    "problem_from_worlds",
     "reference_plan",
     "solve",
 ]

@@ -18,11 +18,13 @@ ambiguous anchoring situation).
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from belief.worlds import FluentKey, WorldTable
 from planning.formulas import Formula, literal_text
 
-__all__ = ["BUILTIN_CONSTANTS", "Fact", "Hypothesis", "Problem"]
+__all__ = ["BUILTIN_CONSTANTS", "Fact", "Hypothesis", "Problem", "problem_from_worlds"]
 
 BUILTIN_CONSTANTS = ("t", "f")
 """Constants every problem knows: the truth values (``f`` also means "no object")."""
@@ -84,3 +86,44 @@ class Problem:
     def constants(self) -> tuple[str, ...]:
         """Objects then the built-in constants, in order: the range of quantified variables."""
         return tuple(dict.fromkeys((*self.objects, *BUILTIN_CONSTANTS)))
+
+
+def problem_from_worlds(
+    name: str,
+    table: WorldTable,
+    known: Mapping[FluentKey, str],
+    objects: Sequence[str],
+    goal: Formula,
+    domain: str = "anchoring",
+) -> Problem:
+    """Wrap weighted worlds (as the belief package formulates them) into a :class:`Problem`.
+
+    Paper §4, "Formulating the initial situations and goals": ``belief/``
+    builds the hypotheses of an ambiguous situation as a
+    :class:`belief.worlds.WorldTable` (it never imports ``planning``); this
+    gives the same problem a ``ptl-problem`` file would.
+
+    Parameters
+    ----------
+    name : str
+    table : WorldTable
+        The hypotheses: hidden-fluent values and weights.
+    known : mapping FluentKey -> str
+        Facts true in every hypothesis (robot place, places, distances, percepts, symbols).
+    objects : sequence of str
+        Declared objects (their order breaks ties).
+    goal : Formula
+        E.g. ``parse_formula("(exists (?x) (nec (anchor g1 = ?x)))")``.
+    domain : str
+        The domain's name.
+    """
+    init = tuple(Fact(k[0], k[1], v) for k, v in known.items())
+    hyps = tuple(
+        Hypothesis(
+            float(table.prior[w]),
+            tuple(Fact(k[0], k[1], v) for k, v in table.situation(w).items()),
+            table.names[w],
+        )
+        for w in range(table.n_worlds)
+    )
+    return Problem(name, domain, tuple(objects), init, hyps, goal, "<worlds>")

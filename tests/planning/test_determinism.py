@@ -59,3 +59,18 @@ def test_robot_protocol():
     assert isinstance(r, Robot)
     assert isinstance(r.move_to("r1_2"), MoveReport)
     assert not isinstance(object(), Robot)
+
+
+def test_problem_from_worlds_equals_the_file(domain, mark_problem):
+    from belief.worlds import WorldTable
+    from planning.problem import problem_from_worlds
+
+    sits = [{f.key: f.value for f in h.facts} for h in mark_problem.hypotheses]
+    table = WorldTable.from_situations(
+        sits, [h.weight for h in mark_problem.hypotheses], [h.name for h in mark_problem.hypotheses]
+    )
+    known = {f.key: f.value for f in mark_problem.init}
+    p = problem_from_worlds("w", table, known, mark_problem.objects, mark_problem.goal)
+    a, b = plan(domain, p), plan(domain, mark_problem)
+    assert a.plan == b.plan
+    assert a.expected_cost == b.expected_cost
