@@ -83,14 +83,18 @@ __all__ = [
     "Not",
     "ObservationModel",
     "Or",
+    "OutcomeTable",
     "PossibilisticBelief",
+    "Semantics",
     "UnknownFluentError",
     "Variable",
     "Viewpoints",
     "WeightedWorld",
+    "WorldTable",
     "anchor_weights",
     "association_likelihoods",
     "belief_from_hypotheses",
+    "belief_key",
     "color_confusion",
     "conj",
     "disj",
@@ -112,4 +116,11 @@ __all__ = [
     "view_evidence",
     "worlds_table",
 ]
-# (belief/worlds.py, the planner's compiled belief state, appends its exports below.)
+
+# --- The planner's compiled belief state (belief/worlds.py, from the planning work). ---
+# Explicit re-exports (``X as X``), so this block merges with other exports unchanged.
+from belief.worlds import OutcomeTable as OutcomeTable
+from belief.worlds import Semantics as Semantics
+from belief.worlds import WorldTable as WorldTable
+from belief.worlds import belief_key as belief_key
+# --- end of the planning block ---

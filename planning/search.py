@@ -55,17 +55,19 @@ _INF = float("inf")
 class _Node:
     """A solved belief: the chosen action and its children, or a leaf with decisions."""
 
-    __slots__ = ("action", "children", "decisions", "height")
+    __slots__ = ("action", "children", "decisions", "give_up", "height")
 
     def __init__(
         self,
         action: GroundAction | None,
         children: tuple[tuple[int, _Node], ...] = (),
         decisions: tuple[GroundAction, ...] = (),
+        give_up: bool = False,
     ) -> None:
         self.action = action
         self.children = children
         self.decisions = decisions
+        self.give_up = give_up
         self.height: int = (
             0 if action is None else 1 + max((c.height for _, c in children), default=0)
         )
@@ -85,6 +87,10 @@ class _Hist(NamedTuple):
 
 class _Stop(Exception):
     pass
+
+
+_Kid = tuple[float, int, int, FloatArray, float]  # probability, outcome, known, posterior, bound
+_Cand = tuple[float, int, GroundAction, list[_Kid]]  # bound on Q, rank, action, children
 
 
 @dataclass(frozen=True, slots=True)
@@ -171,6 +177,7 @@ class Planner:
         self.memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.nodes = self.hits = self.pruned = 0
         self._hcache: dict[tuple[int, bytes], float] = {}
+        self._cands: dict[tuple[int, bytes], list[_Cand]] = {}
         self._t0 = 0.0
         self._uses_last = any(h.kind == "last" for r in compiled.domain.controls for h in r.history)
         self._uses_since = any(
@@ -253,24 +260,9 @@ class Planner:
         if h >= alpha:
             self.pruned += 1
             return h, None, False
-        cands = []
-        for ga in ks.actions:
-            if ga.tests and not all(t.holds(w) for t in ga.tests):
-                continue
-            if self.use_control and ga.controls and self._forbidden(ga, hist, w):
-                continue
-            outs = ga.outcomes.split(w, self.sem)
-            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
-                continue  # cannot change the belief
-            kids = []
-            for o, p, post in outs:
-                nk = ga.next_known[o]
-                _, ck = belief_key(nk, post)
-                kids.append((p, o, nk, post, self._h(nk, post, ck)))
-            kids.sort(key=lambda x: -x[0])
-            qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
-            cands.append((qlb, ga.rank, ga, kids))
-        cands.sort(key=lambda x: (x[0], x[1]))
+        cands = self._candidates(k, w, wkey)
+        if self.use_control:
+            cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
         best, best_node, best_rank, cut_any = _INF, None, -1, False
         for qlb, rank, ga, kids in cands:
             if best_node is None:
@@ -312,6 +304,34 @@ class Planner:
             return lb, None, cut_any
         self.memo[mkey] = _Entry(best, best_node, depth, cut_any)
         return best, best_node, cut_any
+
+    def _candidates(self, k: int, w: FloatArray, wkey: bytes) -> list[_Cand]:
+        """Applicable actions that can change the belief, with their children, best bound first.
+
+        Cached per belief: iterative passes and other histories re-expand the same beliefs.
+        """
+        ck = (k, wkey)
+        hit = self._cands.get(ck)
+        if hit is not None:
+            return hit
+        cands: list[_Cand] = []
+        for ga in self.c.known(k).actions:
+            if ga.tests and not all(t.holds(w) for t in ga.tests):
+                continue
+            outs = ga.outcomes.split(w, self.sem)
+            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+                continue  # cannot change the belief
+            kids = []
+            for o, p, post in outs:
+                nk = ga.next_known[o]
+                _, key = belief_key(nk, post)
+                kids.append((p, o, nk, post, self._h(nk, post, key)))
+            kids.sort(key=lambda x: -x[0])
+            qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
+            cands.append((qlb, ga.rank, ga, kids))
+        cands.sort(key=lambda x: (x[0], x[1]))
+        self._cands[ck] = cands
+        return cands
 
     # ------------------------------------------------------------------- greedy
     def greedy(self) -> tuple[float, _Node] | None:
@@ -377,22 +397,29 @@ class Planner:
         incumbent: tuple[float, _Node] | None = None
         if self.use_bounds:
             incumbent = self.greedy()
-        alpha = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
+        hi = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
         hist = _Hist(None, frozenset())
         optimal = True
-        lower = 0.0
+        _, wkey = belief_key(k0, w0)
+        lo = self._h(k0, w0, wkey) if self.use_bounds else 0.0
         try:
-            v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
-            if node is not None:
-                incumbent = (v, node)
+            # Iterative bounding: search below alpha between the proved lower bound
+            # and the greedy upper bound; a failed pass proves opt >= alpha (and
+            # leaves its bounds in the memo), a successful one is the optimum.
+            while True:
+                final = not np.isfinite(hi) or hi - lo <= 0.02 * max(1.0, abs(hi))
+                alpha = hi if final else lo + 0.6 * (hi - lo)
+                v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
+                if node is not None and v < alpha:
+                    incumbent = (v, node)
+                    break
+                if final:
+                    break
+                lo = max(lo, v, alpha)
             lower = incumbent[0] if incumbent is not None else _INF
         except _Stop:
             optimal = False
-            _, wkey = belief_key(k0, w0)
-            lower = self._h(k0, w0, wkey)
-            e = self.memo.get((k0, wkey, hist if self.use_control else None))
-            if e is not None and e.node is None:
-                lower = max(lower, e.value)
+            lower = lo
             if incumbent is not None:
                 lower = min(lower, incumbent[0])
         elapsed = time.perf_counter() - self._t0
@@ -421,6 +448,19 @@ class Planner:
 
     def _why(self) -> str:
         goal = self.c.problem.goal
+        b = self.bounds
+        names = self.c.table.names
+        if b.strict and b.complete:
+            pc = b._pair_costs(self.c.initial_known)
+            bad = np.argwhere(b.conflict() & ~np.isfinite(pc))
+            if bad.size:
+                i, j = (int(x) for x in bad[0])
+                return (
+                    f"the goal {goal} cannot be reached: no action tells hypothesis {names[i]} "
+                    f"from {names[j]}, and they need different conclusions"
+                )
+        if b.enabled and not any(ga.sensing for ga in self.bounds._sense):
+            return f"the goal {goal} cannot be reached: no action observes anything that differs"
         return (
             f"no plan reaches the goal {goal} within {self.max_depth} actions per branch "
             f"(searched {self.nodes} belief states): no sequence of observations can make it "
@@ -470,7 +510,7 @@ def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
         node = child
     if node.action is None:
         actions += [d.name for d in node.decisions]
-        fails = any(d.fails for d in node.decisions)
+        fails = node.give_up or any(d.fails for d in node.decisions)
         return ConditionalPlan(tuple(actions), (), "fail" if fails else "success")
     ga = node.action
     actions.append(ga.name)

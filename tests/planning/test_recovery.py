@@ -77,3 +77,11 @@ def test_top_level_plan_syntax_errors_name_the_position() -> None:
 
     with pytest.raises(PlanningParseError, match="1:12: expected a task"):
         TopLevelPlan.parse("((move r1) (fly away))")
+
+
+def test_simulated_robot_implements_the_robot_protocol() -> None:
+    from planning.robot import Robot
+
+    sc = make_scenario("c2", None, np.random.default_rng(0))
+    assert isinstance(sc.robot, Robot)
+    assert sc.robot.distance("r1_1", "r1_1") == 0.0 < sc.robot.distance("r1_1", "r1_2")
