@@ -40,6 +40,7 @@ from belief.worlds import Semantics, condition
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem
 from planning.plan import ConditionalPlan
+from planning.record import BeliefRecord
 from planning.robot import Robot
 
 __all__ = [
@@ -348,6 +349,8 @@ class Executor:
         Robot, anchor store, descriptions and percepts.
     registry : TaskRegistry, optional
         Tasks for the ``:execute`` forms (default :func:`default_registry`).
+    record : BeliefRecord, optional
+        The gtsam record that each real observation is also entered into.
     observation_map : callable, optional
         Maps a raw observation value to the problem's value set (an e-nose
         class the hypotheses lump into ``other``); default: identity, with
@@ -359,10 +362,12 @@ class Executor:
         compiled: CompiledProblem,
         ctx: ExecutionContext,
         registry: TaskRegistry | None = None,
+        record: BeliefRecord | None = None,
     ) -> None:
         self.compiled = compiled
         self.ctx = ctx
         self.registry = registry or default_registry()
+        self.record = record
         self._schemas = {a.name: a for a in compiled.domain.actions}
 
     def _forms(self, action: tuple[str, ...]) -> list[str]:
@@ -452,6 +457,8 @@ class Executor:
                         observations=history,
                     )
                 w, k = post, ga.next_known[o]
+                if self.record is not None and observed:
+                    self.record.observe(observed, self.ctx.robot.at)
                 last_obs = ga.observations[o]
                 if ga.decision:
                     return ExecutionResult(self.ctx.decision, k, w, done, observations=history)

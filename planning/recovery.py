@@ -56,6 +56,7 @@ from planning.formulation import MapInfo, problem_text, worlds_problem_text
 from planning.grounding import CompiledProblem
 from planning.noise import ObservationNoise
 from planning.parser import parse_domain, parse_problem
+from planning.record import BeliefRecord
 from planning.robot import Robot
 from planning.search import solve
 
@@ -143,6 +144,9 @@ class RecoveryReport:
     log: list[str] = field(default_factory=list)
     reason: str = ""
     probability: float | None = None
+    """The anchor's posterior probability in the executor's compiled belief."""
+    record_probability: float | None = None
+    """The same probability in the gtsam record of the observations."""
 
     @property
     def recovered(self) -> bool:
@@ -327,7 +331,9 @@ class Recovery:
             text = problem_text(
                 hset, robot_at=here, world_map=self._map(nearby), name=f"recover-{symbol}"
             )
-            decided = self._plan_and_execute(text, report)
+            noise = cfg.noise if cfg.mode is Mode.PROBABILISTIC else ObservationNoise.perfect()
+            record = BeliefRecord(hset, views, noise)
+            decided = self._plan_and_execute(text, report, record)
             if decided is not None:
                 sym, x = decided
                 if x == "f":
@@ -364,7 +370,9 @@ class Recovery:
                 return
         raise PlanningError(f"the robot could not reach a place (last: {rep.reason})")
 
-    def _plan_and_execute(self, text: str, report: RecoveryReport) -> tuple[str, str] | None:
+    def _plan_and_execute(
+        self, text: str, report: RecoveryReport, record: BeliefRecord | None = None
+    ) -> tuple[str, str] | None:
         """Plan for a problem text and execute; return the decision, if one was taken."""
         cfg = self.config
         problem = parse_problem(text, "<recovery>", self.domain)
@@ -382,7 +390,7 @@ class Recovery:
             result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))
-            execution = Executor(belief_model, self.ctx, self.registry).run(
+            execution = Executor(belief_model, self.ctx, self.registry, record).run(
                 result.plan, known, weights
             )
             report.actions += execution.actions
@@ -390,6 +398,8 @@ class Recovery:
                 sym, x = execution.decision
                 p = _anchor_probability(belief_model, execution.weights, sym, x)
                 report.probability = p
+                if record is not None:
+                    report.record_probability = record.anchor_probability(sym, x)
                 if cfg.mode is Mode.PAPER or p >= cfg.confidence - 1e-12:
                     return execution.decision
                 report.reason = f"P(anchor {sym} = {x}) = {p:.3f} < {cfg.confidence}: observe more"

@@ -85,3 +85,15 @@ def test_simulated_robot_implements_the_robot_protocol() -> None:
     sc = make_scenario("c2", None, np.random.default_rng(0))
     assert isinstance(sc.robot, Robot)
     assert sc.robot.distance("r1_1", "r1_1") == 0.0 < sc.robot.distance("r1_1", "r1_2")
+
+
+@pytest.mark.parametrize(("family", "n", "seed"), [("a", 4, 7), ("c1", None, 3), ("c2", None, 4)])
+def test_gtsam_record_agrees_with_the_executors_belief(
+    family: str, n: int | None, seed: int
+) -> None:
+    """Each real observation also enters the gtsam record; both give the same anchor posterior."""
+    sc = make_scenario(family, n, np.random.default_rng(seed))
+    rep = recovery(sc, Mode.PROBABILISTIC).find(sc.symbol, sc.description)
+    assert rep.status == "anchored"
+    assert rep.probability is not None and rep.record_probability is not None
+    assert rep.record_probability == pytest.approx(rep.probability, abs=1e-9)
