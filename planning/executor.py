@@ -104,54 +104,73 @@ class ExecutionContext:
     """The perceived objects the current plan knows of."""
     fresh: set[str] = field(default_factory=set)
     """Ids first seen in the latest look."""
+    mismatched: set[str] = field(default_factory=set)
+    """Perceived objects that did not match when the recovery was formulated: if
+    more looks make one match, it interrupts the plan like a new candidate."""
+    counts: dict[tuple[str, str], int] = field(default_factory=dict)
+    """How many observations of (percept, property) are fused so far."""
     searched: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
     """For a secondary object not seen yet: its relation to the primary and the
     primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``)."""
 
     def see(self, percepts: list[Percept]) -> None:
-        """Record what the camera (or e-nose) reported."""
+        """Record what the camera (or e-nose) reported, fused with earlier looks."""
         self.fresh = {p.id for p in percepts if p.id not in self.percepts}
         for p in merge_percepts(percepts):
             old = self.percepts.get(p.id)
-            self.percepts[p.id] = p if old is None else _refresh(old, p)
+            self.percepts[p.id] = p if old is None else self._fuse(old, p)
+            for name in p.properties:
+                key = (p.id, name)
+                self.counts[key] = self.counts.get(key, 0) + 1
+
+    def _fuse(self, old: Percept, new: Percept) -> Percept:
+        """The object's percept after one more observation.
+
+        Each property's distribution is the average over the looks that
+        observed it (one confused colour among three looks no longer rules
+        the object out); a viewpoint-dependent property (the mark) keeps the
+        newest observation, and one that the new look does not show keeps its
+        earlier value. The newest position wins.
+        """
+        props: dict[str, Mapping[str, float]] = {}
+        for name in dict.fromkeys([*old.properties, *new.properties]):
+            a, b = old.properties.get(name), new.properties.get(name)
+            spec = self.vocabulary.properties.get(name)
+            if a is None or b is None or (spec is not None and spec.viewpoint_dependent):
+                props[name] = b if b is not None else a  # type: ignore[assignment]
+                continue
+            n = self.counts.get((old.id, name), 1)
+            values = dict.fromkeys([*a, *b])
+            props[name] = {v: (n * a.get(v, 0.0) + b.get(v, 0.0)) / (n + 1) for v in values}
+        mods = list(dict.fromkeys([*old.modality.split("+"), *new.modality.split("+")]))
+        return Percept(
+            new.id,
+            "+".join(mods),
+            props,
+            new.position if new.position is not None else old.position,
+            new.covariance if new.position is not None else old.covariance,
+            (old.unobserved | new.unobserved) - set(props),
+            new.viewpoint or old.viewpoint,
+            max(old.time, new.time),
+            {**old.relations, **new.relations},
+        )
 
     def check_new_candidates(self, view: list[Percept]) -> None:
         """Raise :class:`Unforeseen` when an unknown percept matches a watched description."""
         from anchoring.matching import MatchKind, match
 
-        for p in view:
-            if p.id in self.candidates or p.id not in self.fresh:
+        for seen in view:
+            if seen.id in self.candidates or (
+                seen.id not in self.fresh and seen.id not in self.mismatched
+            ):
                 continue
+            p = self.percepts.get(seen.id, seen)
             for desc in self.watch.values():
                 if match(desc.own(), p, self.vocabulary).kind is not MatchKind.NONE:
                     self.candidates.add(p.id)
                     raise Unforeseen(
                         f"a new candidate for {desc.symbol} came into view: {p.id}", "new-candidate"
                     )
-
-
-def _refresh(old: Percept, new: Percept) -> Percept:
-    """The newest percept of an object, keeping what earlier ones observed.
-
-    The newest position and observed values win; a property the new percept
-    does not observe keeps its earlier value (a mark seen from one side stays
-    seen when a look from another side does not show it; a smell stays valid
-    after a look).
-    """
-    if new.modality != old.modality:
-        return old.merged(new)
-    props = {**old.properties, **new.properties}
-    return Percept(
-        new.id,
-        new.modality,
-        props,
-        new.position if new.position is not None else old.position,
-        new.covariance if new.position is not None else old.covariance,
-        new.unobserved - set(props),
-        new.viewpoint,
-        max(old.time, new.time),
-        {**old.relations, **new.relations},
-    )
 
 
 Task = Callable[[ExecutionContext, tuple[str, ...]], Observation]

@@ -43,6 +43,7 @@ import numpy as np
 
 from anchoring.anchors import AnchorStore, Outcome, Status
 from anchoring.description import ObjectDescription
+from anchoring.matching import MatchKind, match
 from anchoring.percept import Percept
 from anchoring.relational import Situation
 from anchoring.syntax import parse_description
@@ -317,6 +318,13 @@ class Recovery:
             self._searched(situation)
             self.ctx.watch = {symbol: desc}
             self.ctx.candidates = {p for c in situation.candidates for p in c.percepts()}
+            own = desc.own()
+            self.ctx.mismatched = {
+                pid
+                for pid, p in self.ctx.percepts.items()
+                if pid not in self.ctx.candidates
+                and match(own, p, self.vocabulary).kind is MatchKind.NONE
+            }
             nearby = self._nearby(situation)
             views = list(nearby)
             if cfg.mode is Mode.PAPER:

@@ -97,3 +97,26 @@ def test_gtsam_record_agrees_with_the_executors_belief(
     assert rep.status == "anchored"
     assert rep.probability is not None and rep.record_probability is not None
     assert rep.record_probability == pytest.approx(rep.probability, abs=1e-9)
+
+
+def test_repeated_looks_are_fused_so_one_confusion_does_not_rule_an_object_out() -> None:
+    from anchoring import AnchorStore, MatchKind, Percept, match, parse_description
+    from planning.executor import ExecutionContext
+
+    ctx = ExecutionContext(robot=None, store=AnchorStore(), descriptions={})  # type: ignore[arg-type]
+    red = parse_description("(and (shape g = gas-bottle) (color g = red))")
+    ctx.see([Percept("pi1", properties={"shape": "gas-bottle", "color": "blue"}, position=[1, 1])])
+    assert match(red, ctx.percepts["pi1"]).kind is MatchKind.NONE
+    for _ in range(2):
+        ctx.see(
+            [Percept("pi1", properties={"shape": "gas-bottle", "color": "red"}, position=[1, 1])]
+        )
+    fused = ctx.percepts["pi1"]
+    assert dict(fused.properties["color"]) == pytest.approx({"blue": 1 / 3, "red": 2 / 3})
+    assert match(red, fused).kind is MatchKind.FULL
+    # a mark seen from one side stays seen when a look from another side does not show it
+    ctx.see([Percept("pi1", properties={"shape": "gas-bottle", "mark": "t"}, position=[1, 1])])
+    ctx.see(
+        [Percept("pi1", properties={"shape": "gas-bottle"}, unobserved={"mark"}, position=[1, 1])]
+    )
+    assert ctx.percepts["pi1"].most_likely("mark") == "t"
