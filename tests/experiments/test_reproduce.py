@@ -76,3 +76,13 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
                 "7",
             ]
         )
+
+
+@pytest.mark.dask
+def test_tiny_sweep_on_a_local_dask_cluster_matches_the_serial_run(tmp_path: Path) -> None:
+    run(tmp_path / "serial", "--workers", "1", "--rows", "a2", "c1")
+    run(tmp_path / "dask", "--workers", "2", "--dask", "local", "--rows", "a2", "c1")
+    for name in DETERMINISTIC:
+        assert (tmp_path / "serial" / name).read_bytes() == (
+            tmp_path / "dask" / name
+        ).read_bytes(), name
