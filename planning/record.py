@@ -107,4 +107,9 @@ class BeliefRecord:
         """``P(anchor symbol = x)`` in the gtsam record (``None`` when it is inconsistent)."""
         if not self.belief.consistent:
             return None
+        atom = ("anchor", symbol)
+        if atom not in self.belief.registry:
+            # every hypothesis gives the anchor the same value: no variable was needed
+            values = {dict(w.facts).get(atom, "f") for w in self.hset.worlds()}
+            return 1.0 if values == {x} else 0.0
         return float(self.belief.anchor_marginal(symbol).get(x, 0.0))

@@ -86,3 +86,14 @@ def test_tiny_sweep_on_a_local_dask_cluster_matches_the_serial_run(tmp_path: Pat
         assert (tmp_path / "serial" / name).read_bytes() == (
             tmp_path / "dask" / name
         ).read_bytes(), name
+
+
+def test_regression_a4_rep40_probabilistic_does_not_crash() -> None:
+    """Found by a full run: every hypothesis agreed on the anchor, so the gtsam record had no
+    anchor variable to query."""
+    from experiments.table1 import ROWS, trial_specs
+    from experiments.table1 import run_trial as trial
+
+    row = next(r for r in ROWS if r.key == "a4")
+    spec = next(s for s in trial_specs(2005, 41, [row], ["probabilistic"]) if s.params["rep"] == 40)
+    assert trial(spec)["statuses"] != "crash"
