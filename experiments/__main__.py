@@ -14,6 +14,7 @@ from collections.abc import Sequence
 COMMANDS = {
     "reproduce": ("experiments.reproduce", "reproduce the paper's Table 1 in simulation"),
     "demo": ("experiments.demo", "walk through the paper's anchoring situations"),
+    "faults": ("experiments.faults", "recovery under injected faults, both modes"),
 }
 
 

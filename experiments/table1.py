@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,7 +33,9 @@ __all__ = [
     "MODES",
     "ROWS",
     "TOP_LEVEL_D",
+    "Played",
     "TableRow",
+    "play_reports",
     "run_trial",
     "summarize",
     "trial_specs",
@@ -105,7 +107,12 @@ def trial_specs(
     return specs
 
 
-def build(spec: TrialSpec) -> tuple[Any, Any]:
+Wrap = Callable[[Any, Any], Any]
+"""``wrap(robot, scenario) -> robot``: what the recovery drives instead of the scenario's robot
+(the fault runs wrap it in a ``sensors.faults.FaultyRobot``)."""
+
+
+def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     """The scenario and the recovery module of a trial (also used for the figures)."""
     from planning.recovery import Mode, Recovery, RecoveryConfig
     from sensors.scenarios import make_scenario
@@ -113,7 +120,8 @@ def build(spec: TrialSpec) -> tuple[Any, Any]:
     row = ROW_BY_KEY[spec.params["row"]]
     rng = spec.rng()
     scenario = make_scenario(row.family, row.n, rng)
-    recovery = Recovery(scenario.robot, config=RecoveryConfig(mode=Mode(spec.params["mode"])))
+    robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
+    recovery = Recovery(robot, config=RecoveryConfig(mode=Mode(spec.params["mode"])))
     return scenario, recovery
 
 
@@ -140,19 +148,38 @@ def run_trial(spec: TrialSpec) -> Row:
 
 def play(spec: TrialSpec) -> tuple[Row, Any]:
     """Run one trial and return its row with the scenario it ran in (for pictures)."""
+    played = play_reports(spec)
+    return played.row, played.scenario
+
+
+@dataclass(frozen=True, slots=True)
+class Played:
+    """One trial's row, the scenario it ran in, the robot driven and every anchoring report."""
+
+    row: Row
+    scenario: Any
+    robot: Any
+    reports: list[Any]
+    halted: str
+
+
+def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
+    """Run one trial (on the robot ``wrap`` gives, if any) and keep its anchoring reports."""
     from planning.toplevel import TopLevelPlan, execute_top_level
 
     t0 = time.perf_counter()
     row = ROW_BY_KEY[spec.params["row"]]
-    scenario, recovery = build(spec)
+    scenario, recovery = build(spec, wrap)
     reports = []
     actions = 0
+    halted = ""
     if row.family == "d":
         plan = TopLevelPlan.parse(TOP_LEVEL_D)
         descs = {t.symbol: t.description for t in scenario.targets}
         top = execute_top_level(plan, recovery, descs)
         reports = top.anchorings
         actions = top.actions
+        halted = top.halted_at
     elif row.family == "b":
         first = recovery.find(
             scenario.symbol, scenario.description
@@ -185,7 +212,7 @@ def play(spec: TrialSpec) -> tuple[Row, Any]:
         else:
             got.append("f" if r.status == "not-found" else "-")
     plan_times = [t for r in reports for t in r.planning_times]
-    return {
+    result = {
         "row": row.key,
         "rep": spec.params["rep"],
         "mode": spec.params["mode"],
@@ -208,7 +235,8 @@ def play(spec: TrialSpec) -> tuple[Row, Any]:
             "planning_s": plan_times,
             "wall_s": time.perf_counter() - t0,
         },
-    }, scenario
+    }
+    return Played(result, scenario, recovery.robot, reports, halted)
 
 
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
