@@ -242,10 +242,11 @@ class FaultyRobot:
         """Move; ``move-failure`` makes it end at another place or not start."""
         u = self.rng.random(3)
         self._maybe_move_object(float(u[2]))
-        others = [p for p in self.robot.places if p != place]
+        others = [p for p in self.robot.places if p not in (place, self.robot.at)]
         if (
             others
             and place in self.robot.places
+            and place != self.robot.at
             and self._fire(FaultKind.MOVE_FAILURE, float(u[0]), f"move to {place}")
         ):
             if u[1] < 0.5:
