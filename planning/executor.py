@@ -233,6 +233,10 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
     ctx.last_view = view
     ctx.aim = None
     ctx.check_new_candidates(view)
+    if not view:
+        # an image with nothing at all in it says nothing about the mark: a sensor failure
+        ctx.log.append(f"look at {what} from {ctx.robot.at}: the camera reported nothing")
+        raise Unforeseen(f"the camera reported nothing when looking at {what}", "sensor")
     seen = next((p for p in view if p.id == what), None)
     mark = "t" if seen is not None and seen.most_likely("mark") == "t" else "f"
     ctx.log.append(

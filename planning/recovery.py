@@ -184,6 +184,7 @@ class Recovery:
         self.registry = registry
         self.vocabulary = vocabulary
         self.ctx = ExecutionContext(robot, self.store, {}, vocabulary=vocabulary)
+        self._belief: tuple[CompiledProblem, np.ndarray] | None = None
 
     # ------------------------------------------------------------ public API
     def look(self) -> list[Percept]:
@@ -293,10 +294,25 @@ class Recovery:
     ) -> None:
         cfg = self.config
         visited: set[str] = set()
+        self._belief = None
         for round_ in range(cfg.max_replans + 1):
             if outcome.ok:
                 assert outcome.anchor is not None
-                report.status, report.percept = "anchored", outcome.anchor.percept.id
+                pid = outcome.anchor.percept.id
+                p = self._believed(symbol, pid)
+                if p is not None and p < cfg.confidence - 1e-12:
+                    # the anchoring module matched it on a later look, but the recovery's own
+                    # belief (all the observations so far) does not reach the confidence
+                    if functionality == "find" and symbol in self.store:
+                        self.store.remove(symbol)  # the Find's anchor is not confirmed
+                    report.status, report.percept, report.probability = "failed", None, p
+                    report.reason = (
+                        f"{pid} matches the description, but the recovery's belief gives "
+                        f"P(anchor {symbol} = {pid}) = {p:.3f} < {cfg.confidence}"
+                    )
+                    return
+                report.status, report.percept = "anchored", pid
+                report.probability = p  # of this decision (None: the belief has no say on it)
                 report.reason = report.reason or str(outcome.reason)
                 return
             if outcome.status is Status.CONFLICT:
@@ -349,6 +365,20 @@ class Recovery:
         report.status = "failed"
         report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"
 
+    def _believed(self, symbol: str, pid: str) -> float | None:
+        """Probabilistic mode: ``P(anchor symbol = pid)`` under the recovery's latest belief.
+
+        ``None`` when no belief was formed in this anchoring yet, or when the percept
+        is not one of its candidates (it was first seen after it was formed).
+        """
+        if self.config.mode is not Mode.PROBABILISTIC or self._belief is None:
+            return None
+        model, weights = self._belief
+        key = ("anchor", (symbol,))
+        if not model.table.is_hidden(key) or not model.table.mask(key, pid).any():
+            return None
+        return _anchor_probability(model, weights, symbol, pid)
+
     def _recover_position(self, report: RecoveryReport) -> None:
         """After a move that stopped part-way: drive to the nearest place."""
         x, y, _ = self.robot.believed_pose()
@@ -377,6 +407,7 @@ class Recovery:
                 self.domain, problem, Semantics.PROBABILISTIC, 1.0, noise=cfg.noise
             )
         known, weights = belief_model.initial_known, belief_model.prob_prior
+        self._belief = (belief_model, weights)
         for _ in range(cfg.max_replans + 1):
             t0 = time.perf_counter()
             result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
@@ -386,6 +417,7 @@ class Recovery:
                 result.plan, known, weights
             )
             report.actions += execution.actions
+            self._belief = (belief_model, execution.weights)
             if execution.decision is not None:
                 sym, x = execution.decision
                 p = _anchor_probability(belief_model, execution.weights, sym, x)

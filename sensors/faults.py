@@ -34,7 +34,7 @@ counts the faults by kind and :attr:`FaultyRobot.events` describes each.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import Enum
 from typing import Any
@@ -374,7 +374,7 @@ class FaultyRobot:
         return p
 
 
-def _top(dist: dict[str, float]) -> str:
+def _top(dist: Mapping[str, float]) -> str:
     return max(dist, key=lambda k: dist[k])
 
 
