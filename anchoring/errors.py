@@ -15,6 +15,7 @@ __all__ = [
     "DescriptionError",
     "DescriptionInsufficient",
     "InvalidPerceptError",
+    "InvalidTrackError",
     "InvalidValueError",
     "ParseError",
     "UndeclaredSymbolError",
@@ -77,6 +78,10 @@ class UnknownSymbolError(AnchoringError, KeyError):
 
 class InvalidPerceptError(AnchoringError, ValueError):
     """A percept with malformed data (NaN position, bad covariance, bad distribution)."""
+
+
+class InvalidTrackError(AnchoringError, ValueError):
+    """A position track started or updated with malformed numbers (shapes, NaN, not PD)."""
 
 
 class DescriptionInsufficient(AnchoringError):

@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from anchoring._typing import FloatArray
-from anchoring.errors import InvalidPerceptError
+from anchoring.errors import InvalidPerceptError, InvalidTrackError
 from anchoring.percept import Percept
 
 __all__ = ["GATE_99", "PositionTrack", "StaticTrack", "TrackFactory", "gate_threshold"]
@@ -61,6 +61,46 @@ TrackFactory = Callable[[Percept], PositionTrack]
 """Makes a track from the percept an anchor is first linked to."""
 
 
+def _finite(v: object, what: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+        raise InvalidTrackError(f"{what} must be a number, got {v!r}")
+    f = float(v)
+    if not np.isfinite(f):
+        raise InvalidTrackError(f"{what} must be finite, got {v!r}")
+    return f
+
+
+def check_state(position: object, covariance: object, what: str) -> tuple[FloatArray, FloatArray]:
+    """A finite 1-D position and its finite, symmetric, positive definite covariance.
+
+    Raises
+    ------
+    InvalidTrackError
+        Naming ``what`` and the problem (shapes, non-numbers, NaN, not PD).
+    """
+    try:
+        x = np.array(position, dtype=np.float64)
+        p = np.array(covariance, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidTrackError(
+            f"{what}: position and covariance must be arrays of numbers, got "
+            f"{position!r} and {covariance!r}"
+        ) from None
+    if x.ndim != 1 or x.size == 0 or p.shape != (x.size, x.size):
+        raise InvalidTrackError(
+            f"{what}: position shape {x.shape} and covariance shape {p.shape} disagree"
+        )
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(p))):
+        raise InvalidTrackError(f"{what}: position and covariance must be finite")
+    if not np.allclose(p, p.T, rtol=1e-9, atol=1e-12):
+        raise InvalidTrackError(f"{what}: covariance must be symmetric")
+    try:
+        np.linalg.cholesky(p)
+    except np.linalg.LinAlgError:
+        raise InvalidTrackError(f"{what}: covariance must be positive definite") from None
+    return x, p
+
+
 class StaticTrack:
     """A position that does not move, known less well as time passes.
 
@@ -84,16 +124,15 @@ class StaticTrack:
         time: float = 0.0,
         process_noise: float = 1e-3,
     ) -> None:
-        x = np.array(position, dtype=np.float64)
-        p = np.array(covariance, dtype=np.float64)
-        if x.ndim != 1 or p.shape != (x.size, x.size):
-            raise ValueError(f"position shape {x.shape} and covariance shape {p.shape} disagree")
-        if process_noise < 0 or not np.isfinite(process_noise):
-            raise ValueError(f"process_noise must be finite and >= 0, got {process_noise}")
+        x, p = check_state(position, covariance, "track")
+        t = _finite(time, "track: time")
+        q = _finite(process_noise, "track: process_noise")
+        if q < 0:
+            raise InvalidTrackError(f"track: process_noise must be finite and >= 0, got {q}")
         self._x = x
         self._p = p
-        self._t = float(time)
-        self.q = float(process_noise)
+        self._t = t
+        self.q = q
 
     @classmethod
     def from_percept(cls, percept: Percept, process_noise: float = 1e-3) -> StaticTrack:

@@ -41,14 +41,38 @@ Model = Literal["static", "cv"]
 
 
 def _vec(x: object, dim: int, what: str) -> FloatArray:
-    a = np.asarray(x, dtype=np.float64)
+    a = _array(x, what)
     if a.ndim != 1 or a.size < dim:
         raise BeliefError(f"{what} must be a 1-D array of at least {dim} values, got {a.shape}")
     return np.array(a[:dim])
 
 
+def _array(x: object, what: str) -> FloatArray:
+    try:
+        return np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise BeliefError(f"KalmanTrack: {what} must be an array of numbers, got {x!r}") from None
+
+
+def _number(v: object, what: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+        raise BeliefError(f"KalmanTrack: {what} must be a number, got {v!r}")
+    f = float(v)
+    if not np.isfinite(f):
+        raise BeliefError(f"KalmanTrack: {what} must be finite, got {v!r}")
+    return f
+
+
+def _pd(p: FloatArray) -> bool:
+    try:
+        np.linalg.cholesky(p)
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
 def _mat(x: object, dim: int, what: str) -> FloatArray:
-    a = np.asarray(x, dtype=np.float64)
+    a = _array(x, what)
     if a.ndim != 2 or a.shape[0] < dim or a.shape[1] < dim:
         raise BeliefError(f"{what} must be at least {dim}x{dim}, got {a.shape}")
     return np.array(a[:dim, :dim])
@@ -88,16 +112,24 @@ class KalmanTrack:
     ) -> None:
         from filterpy.kalman import KalmanFilter
 
-        x = np.asarray(position, dtype=np.float64)
+        x = _array(position, "position")
         if x.ndim != 1 or x.size not in (2, 3):
             raise BeliefError(f"position must be a 1-D array of 2 or 3 values, got {x.shape}")
         d = x.size
         p = _mat(covariance, d, "covariance")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(p))):
+            raise BeliefError("KalmanTrack: position and covariance must be finite")
+        if not np.allclose(p, p.T, rtol=1e-9, atol=1e-12) or not _pd(p):
+            raise BeliefError("KalmanTrack: covariance must be symmetric positive definite")
         if model not in ("static", "cv"):
             raise BeliefError(f"model must be 'static' or 'cv', not {model!r}")
+        time = _number(time, "time")
+        velocity_sd = _number(velocity_sd, "velocity_sd")
+        if not velocity_sd > 0:
+            raise BeliefError(f"KalmanTrack: velocity_sd must be > 0, got {velocity_sd}")
         self.dim = d
         self.model: Model = model
-        self.q = float(q if q is not None else (1e-3 if model == "static" else 0.05))
+        self.q = _number(q, "q") if q is not None else (1e-3 if model == "static" else 0.05)
         if not np.isfinite(self.q) or self.q < 0:
             raise BeliefError(f"q must be finite and >= 0, got {self.q}")
         n = d if model == "static" else 2 * d

@@ -21,7 +21,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from anchoring.sexpr import SList, parse_one
+from planning.errors import InvalidNoiseError
 
 __all__ = ["ObservationNoise", "noisy_outcomes"]
 
@@ -57,12 +60,20 @@ class ObservationNoise:
     def __post_init__(self) -> None:
         for name in ("mark_detection", "mark_false_alarm", "object_detection", "odor_accuracy"):
             v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+                raise InvalidNoiseError(f"ObservationNoise.{name} = {v!r} is not a number")
             if not 0.0 <= v <= 1.0:
-                raise ValueError(f"ObservationNoise.{name} = {v} is not a probability")
+                raise InvalidNoiseError(f"ObservationNoise.{name} = {v} is not a probability")
         if self.mark_detection <= self.mark_false_alarm:
-            raise ValueError("mark_detection must exceed mark_false_alarm, or looks tell nothing")
-        if self.odor_classes < 2:
-            raise ValueError("odor_classes must be at least 2")
+            raise InvalidNoiseError(
+                "ObservationNoise.mark_detection must exceed mark_false_alarm,"
+                " or looks tell nothing"
+            )
+        k = self.odor_classes
+        if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 2:
+            raise InvalidNoiseError(
+                f"ObservationNoise.odor_classes = {k!r} must be an integer of at least 2"
+            )
 
     @classmethod
     def perfect(cls) -> ObservationNoise:

@@ -1,0 +1,133 @@
+"""Random numbers into the public constructors of sensor models, noise models, tracks and faults.
+
+Only the library's own typed errors escape (all :class:`anchoring.errors.AnchoringError`),
+each with a message that names the parameter that is wrong.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anchoring import StaticTrack
+from anchoring.errors import AnchoringError
+from belief import KalmanTrack
+from planning.noise import ObservationNoise
+from sensors.faults import FAULT_KINDS, Fault
+from sensors.noise import SensorNoise
+
+numbers = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.integers(-(2**70), 2**70),
+    st.booleans(),
+    st.none(),
+    st.text(max_size=3),
+    st.just(np.float32(0.5)),
+)
+arrays = st.one_of(
+    st.none(),
+    numbers,
+    st.lists(numbers, max_size=4),
+    st.lists(st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=3), max_size=3),
+)
+NOISE_FIELDS = [f.name for f in fields(SensorNoise)]
+OBS_FIELDS = [f.name for f in fields(ObservationNoise)]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from(NOISE_FIELDS), numbers, max_size=4))
+def test_sensor_noise(kwargs: dict[str, object]) -> None:
+    try:
+        noise = SensorNoise(**kwargs)  # type: ignore[arg-type]
+    except AnchoringError as e:
+        assert "SensorNoise" in str(e) and any(k in str(e) for k in NOISE_FIELDS), str(e)
+        return
+    assert all(np.isfinite(getattr(noise, n)) and getattr(noise, n) >= 0 for n in NOISE_FIELDS)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from(OBS_FIELDS), numbers, max_size=4))
+def test_observation_noise(kwargs: dict[str, object]) -> None:
+    try:
+        noise = ObservationNoise(**kwargs)  # type: ignore[arg-type]
+    except AnchoringError as e:
+        assert isinstance(e, ValueError)
+        assert "ObservationNoise" in str(e) or any(k in str(e) for k in OBS_FIELDS), str(e)
+        return
+    for name in ("mark_detection", "mark_false_alarm", "object_detection", "odor_accuracy"):
+        assert 0.0 <= getattr(noise, name) <= 1.0
+    assert noise.odor_classes >= 2
+
+
+@settings(max_examples=300, deadline=None)
+@given(position=arrays, covariance=arrays, time=numbers, q=numbers)
+def test_static_track(position: object, covariance: object, time: object, q: object) -> None:
+    try:
+        track = StaticTrack(position, covariance, time, q)  # type: ignore[arg-type]
+    except AnchoringError as e:
+        assert isinstance(e, ValueError) and "track" in str(e), str(e)
+        return
+    x, p = track.predict(track.time + 1.0)
+    assert np.all(np.isfinite(x)) and np.all(np.linalg.eigvalsh(p) > 0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    position=arrays,
+    covariance=arrays,
+    time=numbers,
+    model=st.sampled_from(["static", "cv", "bogus", 3]),
+    q=numbers,
+    velocity_sd=numbers,
+)
+def test_kalman_track(
+    position: object,
+    covariance: object,
+    time: object,
+    model: object,
+    q: object,
+    velocity_sd: object,
+) -> None:
+    try:
+        track = KalmanTrack(
+            position,  # type: ignore[arg-type]
+            covariance,  # type: ignore[arg-type]
+            time,  # type: ignore[arg-type]
+            model=model,  # type: ignore[arg-type]
+            q=q,  # type: ignore[arg-type]
+            velocity_sd=velocity_sd,  # type: ignore[arg-type]
+        )
+    except AnchoringError as e:
+        assert str(e).strip()
+        return
+    x, p = track.predict(track.time + 1.0)
+    assert np.all(np.isfinite(x)) and np.all(np.linalg.eigvalsh(p) > 0)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    kind=st.one_of(st.sampled_from(FAULT_KINDS), st.text(max_size=5)),
+    rate=numbers,
+    burst=numbers,
+    move_distance=numbers,
+    position_error=numbers,
+)
+def test_fault(
+    kind: str, rate: object, burst: object, move_distance: object, position_error: object
+) -> None:
+    try:
+        f = Fault(kind, rate, burst, move_distance, position_error)  # type: ignore[arg-type]
+    except AnchoringError as e:
+        assert isinstance(e, ValueError) and str(e).startswith(("fault ", "unknown fault")), str(e)
+        return
+    assert 0.0 <= f.rate <= 1.0 and f.burst >= 1
+
+
+@pytest.mark.parametrize("name", ["mark_detection", "odor_accuracy"])
+def test_observation_noise_names_the_parameter(name: str) -> None:
+    with pytest.raises(ValueError, match=f"ObservationNoise.{name} = 2"):
+        ObservationNoise(**{name: 2.0})  # type: ignore[arg-type]
