@@ -1,0 +1,76 @@
+"""``python -m experiments faults --quick``: the table, its files, and no crash or hang."""
+
+from __future__ import annotations
+
+import csv
+import time
+from pathlib import Path
+
+import pytest
+
+from experiments.__main__ import COMMANDS
+from experiments.faults import KINDS, _alarm, main, run_fault_trial, trial_specs
+from experiments.table1 import ROW_BY_KEY
+from sensors.faults import FAULT_KINDS
+
+pytestmark = pytest.mark.open3d
+
+
+def test_quick_fault_run_writes_the_table_with_no_crash_or_hang(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert "faults" in COMMANDS
+    assert main(["--quick", "--no-progress", "--workers", "1", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "| fault | rate | mode | trials | injected |" in out
+    assert '"crashes": 0, "hangs": 0' in out
+    for name in ("trials.csv", "summary.csv", "summary.md", "timings.csv", "config.json"):
+        assert (tmp_path / name).exists(), name
+    summary = list(csv.DictReader((tmp_path / "summary.csv").read_text().splitlines()))
+    assert [(s["kind"], s["mode"]) for s in summary] == [
+        (k, m) for k in KINDS for m in ("paper", "probabilistic")
+    ]
+    for s in summary:
+        assert int(s["crashes"]) == int(s["hangs"]) == 0
+        parts = int(s["correct"]) + int(s["clean"]) + int(s["wrong"]) + int(s["unexplained"])
+        assert parts == int(s["anchors"])
+        assert int(s["unconfident"]) == 0 and int(s["unexplained"]) == 0
+    injected = {s["kind"]: int(s["injected"]) for s in summary}
+    assert injected["none"] == 0 and sum(injected.values()) > 0
+    assert set(KINDS[1:]) == set(FAULT_KINDS)
+
+
+def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() -> None:
+    """Regression (found by this experiment): in b2 an object was moved during the plan, the
+    belief rejected the anchor (P < 0.95), and a later look's match was anchored anyway --
+    the wrong bottle. The recovery now ends with the belief's probability as its reason."""
+    spec = next(
+        s
+        for s in trial_specs(2005, 3, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
+        if s.trial_id == "moved-object/0.2/b2/0002/probabilistic"
+    )
+    row = run_fault_trial(spec)
+    assert row["outcome"] == "ok" and row["wrong"] == 0 and row["clean"] == 1
+    assert "the recovery's belief gives P(anchor gb-b = pi2) = 0.459 < 0.95" in row["reason"]
+
+
+def test_a_trial_over_its_limit_is_stopped_as_a_hang() -> None:
+    from experiments.faults import TrialTimeout
+
+    def spin() -> None:
+        with _alarm(0.2):
+            while True:
+                time.sleep(0.01)
+
+    t0 = time.perf_counter()
+    with pytest.raises(TrialTimeout, match=r"no result after 0\.2 s"):
+        spin()
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["--trials", "0", "--out", str(tmp_path)]) == 2
+    assert main(["--rates", "1.5", "--out", str(tmp_path)]) == 2
+    assert main(["--hang-limit", "0", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--trials must be at least 1" in err and "--rates must be probabilities" in err

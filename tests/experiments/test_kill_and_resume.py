@@ -1,0 +1,69 @@
+"""Nothing lost: an experiment killed with SIGKILL at random moments, then restarted, writes the
+same bytes as an uninterrupted run, with every trial recorded exactly once."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from experiments.faults import main
+
+pytestmark = [
+    pytest.mark.open3d,
+    pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL"),
+]
+DETERMINISTIC = ("trials.csv", "summary.csv", "summary.md")
+ARGS = ["--quick", "--workers", "1", "--no-progress"]
+
+
+def _lines(path: Path) -> int:
+    try:
+        return path.read_bytes().count(b"\n")
+    except FileNotFoundError:
+        return 0
+
+
+def test_sigkill_at_random_moments_then_resume_gives_identical_files(tmp_path: Path) -> None:
+    full, killed = tmp_path / "full", tmp_path / "killed"
+    assert main([*ARGS, "--out", str(full)]) == 0
+    n_trials = _lines(full / "trials.jsonl")
+    assert n_trials == 32
+
+    rng = np.random.default_rng(8)  # the kill moments are seeded
+    cmd = [sys.executable, "-m", "experiments", "faults", *ARGS, "--out", str(killed)]
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    kills = 0
+    for _ in range(3):
+        before = _lines(killed / "trials.jsonl")
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        deadline = time.monotonic() + 60.0
+        # wait until this run has recorded a trial, then kill it at a random moment
+        while _lines(killed / "trials.jsonl") <= before and proc.poll() is None:
+            assert time.monotonic() < deadline, "the run recorded nothing within 60 s"
+            time.sleep(0.01)
+        time.sleep(float(rng.uniform(0.0, 0.4)))
+        if proc.poll() is not None:
+            break
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        kills += 1
+        partial = _lines(killed / "trials.jsonl")
+        assert before < partial <= n_trials
+    assert kills >= 1
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    for name in DETERMINISTIC:
+        assert (killed / name).read_bytes() == (full / name).read_bytes(), name
+    ids = [
+        json.loads(line)["trial_id"] for line in (killed / "trials.jsonl").read_text().splitlines()
+    ]
+    assert len(ids) == len(set(ids)) == n_trials  # none lost, none counted twice
+    assert not list(killed.glob(".*.tmp"))  # atomic writes leave no temporary files
