@@ -103,6 +103,8 @@ class ExecutionContext:
     """The perceived objects the current plan knows of."""
     fresh: set[str] = field(default_factory=set)
     """Ids first seen in the latest look."""
+    sensor_retries: int = 2
+    """Looks repeated when the camera reports nothing at all, before the plan is interrupted."""
     searched: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
     """For a secondary object not seen yet: its relation to the primary and the
     primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``)."""
@@ -228,7 +230,13 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
     (what,) = args
     if what in ctx.descriptions:  # a symbol whose object was not seen yet: scan for it
         return _find_missing(ctx, what)
-    view = ctx.robot.look(target=what if ctx.aim == what else None)
+    target = what if ctx.aim == what else None
+    view = ctx.robot.look(target=target)
+    for _ in range(ctx.sensor_retries):
+        if view:
+            break
+        ctx.log.append(f"look at {what} from {ctx.robot.at}: the camera reported nothing, again")
+        view = ctx.robot.look(target=target)
     ctx.see(view)
     ctx.last_view = view
     ctx.aim = None

@@ -57,7 +57,7 @@ from planning.grounding import CompiledProblem
 from planning.noise import ObservationNoise
 from planning.parser import parse_domain, parse_problem
 from planning.robot import Robot
-from planning.search import solve
+from planning.search import PlanResult, solve
 
 __all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport", "load_domain"]
 
@@ -185,6 +185,9 @@ class Recovery:
         self.vocabulary = vocabulary
         self.ctx = ExecutionContext(robot, self.store, {}, vocabulary=vocabulary)
         self._belief: tuple[CompiledProblem, np.ndarray] | None = None
+        self._plans: dict[str, PlanResult] = {}
+        """Plans by problem text: replanning after a failed sensing action from the same
+        belief asks the same question again (bounded: one entry per distinct problem)."""
 
     # ------------------------------------------------------------ public API
     def look(self) -> list[Percept]:
@@ -295,6 +298,7 @@ class Recovery:
         cfg = self.config
         visited: set[str] = set()
         self._belief = None
+        self._plans.clear()
         for round_ in range(cfg.max_replans + 1):
             if outcome.ok:
                 assert outcome.anchor is not None
@@ -408,9 +412,14 @@ class Recovery:
             )
         known, weights = belief_model.initial_known, belief_model.prob_prior
         self._belief = (belief_model, weights)
+        key = text
         for _ in range(cfg.max_replans + 1):
             t0 = time.perf_counter()
-            result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
+            result = self._plans.get(key)
+            if result is None:  # the planner is deterministic: the same problem, the same plan
+                result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
+                if cfg.time_budget is None:
+                    self._plans[key] = result
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))
             execution = Executor(belief_model, self.ctx, self.registry).run(
@@ -441,13 +450,16 @@ class Recovery:
             replan = self._posterior_problem(belief_model, known, weights)
             if replan is None:
                 return None
-            plan_model = replan
+            key, plan_model = replan
         return None
 
     def _posterior_problem(
         self, model: CompiledProblem, known: int, weights: np.ndarray
-    ) -> CompiledProblem | None:
-        """The noise-free planning model of the current posterior (worlds of weight > 1e-6)."""
+    ) -> tuple[str, CompiledProblem] | None:
+        """The noise-free planning model of the current posterior (worlds of weight > 1e-6).
+
+        Returned with its problem text (the key of the plan cache).
+        """
         at = dict(model.known(known).values).get(("robot-at", ()))
         if at is None or self.robot.at is None:
             return None
@@ -468,8 +480,10 @@ class Recovery:
             world_map=self._map(places),
             name=prob.name,
         )
+        if text in self._plans:
+            return text, model  # planned before: the cached plan is used, no model needed
         problem = parse_problem(text, "<replan>", self.domain)
-        return CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+        return text, CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
 
 
 def _facts(facts: tuple[object, ...]) -> list[tuple[str, tuple[str, ...], str]]:

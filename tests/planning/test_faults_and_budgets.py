@@ -24,18 +24,22 @@ class _BlindRobot:
     places = ("r1", "r2")
     at = "r1"
     clock = 0.0
+    looks = 0
 
     def look(self, target: str | None = None) -> list[Percept]:
+        self.looks += 1
         return []
 
 
 def test_an_empty_image_is_a_sensor_failure_not_a_missing_mark() -> None:
     """Regression: a dropped image used to be read as ``(mark! pi2 = f)``, lowering the
     belief in the right candidate; it is an unforeseen sensor event now."""
-    ctx = ExecutionContext(_BlindRobot(), AnchorStore(), {})  # type: ignore[arg-type]
+    robot = _BlindRobot()
+    ctx = ExecutionContext(robot, AnchorStore(), {})  # type: ignore[arg-type]
     with pytest.raises(Unforeseen, match="camera reported nothing") as info:
         default_registry().run(ctx, "(anchor-find pi2)")
     assert info.value.kind == "sensor"
+    assert robot.looks == 1 + ctx.sensor_retries == 3  # retried within a bound
     assert "the camera reported nothing" in ctx.log[-1]
 
 
