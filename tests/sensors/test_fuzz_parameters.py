@@ -6,6 +6,7 @@ each with a message that names the parameter that is wrong.
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 
 import numpy as np
@@ -46,7 +47,7 @@ def test_sensor_noise(kwargs: dict[str, object]) -> None:
     except AnchoringError as e:
         assert "SensorNoise" in str(e) and any(k in str(e) for k in NOISE_FIELDS), str(e)
         return
-    assert all(np.isfinite(getattr(noise, n)) and getattr(noise, n) >= 0 for n in NOISE_FIELDS)
+    assert all(math.isfinite(getattr(noise, n)) and getattr(noise, n) >= 0 for n in NOISE_FIELDS)
 
 
 @settings(max_examples=300, deadline=None)
