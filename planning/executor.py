@@ -109,6 +109,8 @@ class ExecutionContext:
     more looks make one match, it interrupts the plan like a new candidate."""
     counts: dict[tuple[str, str], int] = field(default_factory=dict)
     """How many observations of (percept, property) are fused so far."""
+    sensor_retries: int = 2
+    """Looks repeated when the camera reports nothing at all, before the plan is interrupted."""
     searched: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
     """For a secondary object not seen yet: its relation to the primary and the
     primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``)."""
@@ -248,11 +250,21 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
     (what,) = args
     if what in ctx.descriptions:  # a symbol whose object was not seen yet: scan for it
         return _find_missing(ctx, what)
-    view = ctx.robot.look(target=what if ctx.aim == what else None)
+    target = what if ctx.aim == what else None
+    view = ctx.robot.look(target=target)
+    for _ in range(ctx.sensor_retries):
+        if view:
+            break
+        ctx.log.append(f"look at {what} from {ctx.robot.at}: the camera reported nothing, again")
+        view = ctx.robot.look(target=target)
     ctx.see(view)
     ctx.last_view = view
     ctx.aim = None
     ctx.check_new_candidates(view)
+    if not view:
+        # an image with nothing at all in it says nothing about the mark: a sensor failure
+        ctx.log.append(f"look at {what} from {ctx.robot.at}: the camera reported nothing")
+        raise Unforeseen(f"the camera reported nothing when looking at {what}", "sensor")
     seen = next((p for p in view if p.id == what), None)
     mark = "t" if seen is not None and seen.most_likely("mark") == "t" else "f"
     ctx.log.append(

@@ -59,7 +59,7 @@ from planning.noise import ObservationNoise
 from planning.parser import parse_domain, parse_problem
 from planning.record import BeliefRecord
 from planning.robot import Robot
-from planning.search import solve
+from planning.search import PlanResult, solve
 
 __all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport", "load_domain"]
 
@@ -189,6 +189,10 @@ class Recovery:
         self.registry = registry
         self.vocabulary = vocabulary
         self.ctx = ExecutionContext(robot, self.store, {}, vocabulary=vocabulary)
+        self._belief: tuple[CompiledProblem, np.ndarray] | None = None
+        self._plans: dict[str, PlanResult] = {}
+        """Plans by problem text: replanning after a failed sensing action from the same
+        belief asks the same question again (bounded: one entry per distinct problem)."""
 
     # ------------------------------------------------------------ public API
     def look(self) -> list[Percept]:
@@ -298,10 +302,26 @@ class Recovery:
     ) -> None:
         cfg = self.config
         visited: set[str] = set()
+        self._belief = None
+        self._plans.clear()
         for round_ in range(cfg.max_replans + 1):
             if outcome.ok:
                 assert outcome.anchor is not None
-                report.status, report.percept = "anchored", outcome.anchor.percept.id
+                pid = outcome.anchor.percept.id
+                p = self._believed(symbol, pid)
+                if p is not None and p < cfg.confidence - 1e-12:
+                    # the anchoring module matched it on a later look, but the recovery's own
+                    # belief (all the observations so far) does not reach the confidence
+                    if functionality == "find" and symbol in self.store:
+                        self.store.remove(symbol)  # the Find's anchor is not confirmed
+                    report.status, report.percept, report.probability = "failed", None, p
+                    report.reason = (
+                        f"{pid} matches the description, but the recovery's belief gives "
+                        f"P(anchor {symbol} = {pid}) = {p:.3f} < {cfg.confidence}"
+                    )
+                    return
+                report.status, report.percept = "anchored", pid
+                report.probability = p  # of this decision (None: the belief has no say on it)
                 report.reason = report.reason or str(outcome.reason)
                 return
             if outcome.status is Status.CONFLICT:
@@ -363,6 +383,20 @@ class Recovery:
         report.status = "failed"
         report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"
 
+    def _believed(self, symbol: str, pid: str) -> float | None:
+        """Probabilistic mode: ``P(anchor symbol = pid)`` under the recovery's latest belief.
+
+        ``None`` when no belief was formed in this anchoring yet, or when the percept
+        is not one of its candidates (it was first seen after it was formed).
+        """
+        if self.config.mode is not Mode.PROBABILISTIC or self._belief is None:
+            return None
+        model, weights = self._belief
+        key = ("anchor", (symbol,))
+        if not model.table.is_hidden(key) or not model.table.mask(key, pid).any():
+            return None
+        return _anchor_probability(model, weights, symbol, pid)
+
     def _recover_position(self, report: RecoveryReport) -> None:
         """After a move that stopped part-way: drive to the nearest place."""
         x, y, _ = self.robot.believed_pose()
@@ -393,15 +427,22 @@ class Recovery:
                 self.domain, problem, Semantics.PROBABILISTIC, 1.0, noise=cfg.noise
             )
         known, weights = belief_model.initial_known, belief_model.prob_prior
+        self._belief = (belief_model, weights)
+        key = text
         for _ in range(cfg.max_replans + 1):
             t0 = time.perf_counter()
-            result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
+            result = self._plans.get(key)
+            if result is None:  # the planner is deterministic: the same problem, the same plan
+                result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
+                if cfg.time_budget is None:
+                    self._plans[key] = result
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))
             execution = Executor(belief_model, self.ctx, self.registry, record).run(
                 result.plan, known, weights
             )
             report.actions += execution.actions
+            self._belief = (belief_model, execution.weights)
             if execution.decision is not None:
                 sym, x = execution.decision
                 p = _anchor_probability(belief_model, execution.weights, sym, x)
@@ -427,13 +468,16 @@ class Recovery:
             replan = self._posterior_problem(belief_model, known, weights)
             if replan is None:
                 return None
-            plan_model = replan
+            key, plan_model = replan
         return None
 
     def _posterior_problem(
         self, model: CompiledProblem, known: int, weights: np.ndarray
-    ) -> CompiledProblem | None:
-        """The noise-free planning model of the current posterior (worlds of weight > 1e-6)."""
+    ) -> tuple[str, CompiledProblem] | None:
+        """The noise-free planning model of the current posterior (worlds of weight > 1e-6).
+
+        Returned with its problem text (the key of the plan cache).
+        """
         at = dict(model.known(known).values).get(("robot-at", ()))
         if at is None or self.robot.at is None:
             return None
@@ -454,8 +498,10 @@ class Recovery:
             world_map=self._map(places),
             name=prob.name,
         )
+        if text in self._plans:
+            return text, model  # planned before: the cached plan is used, no model needed
         problem = parse_problem(text, "<replan>", self.domain)
-        return CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+        return text, CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
 
 
 def _facts(facts: tuple[object, ...]) -> list[tuple[str, tuple[str, ...], str]]:
