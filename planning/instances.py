@@ -20,6 +20,7 @@ from planning.parser import parse_domain, parse_problem
 from planning.problem import Problem
 
 __all__ = [
+    "LAYOUTS",
     "anchoring_domain",
     "case1_search_text",
     "mark_search_text",
@@ -66,12 +67,44 @@ def noisy_domain(false_negative: float, false_positive: float) -> Domain:
     return parse_domain(text.replace(_LOOK, noisy), "<noisy anchoring domain>")
 
 
-def _places(names: list[str], rng: np.random.Generator | None, unit: bool) -> list[str]:
+LAYOUTS = ("unit", "euclidean", "corridor")
+"""Place layouts: a unit-cost complete graph, one Euclidean room, two rooms joined by a corridor."""
+
+
+def _places(
+    names: list[str], rng: np.random.Generator | None, unit: bool, layout: str | None = None
+) -> list[str]:
+    """``place`` and ``distance`` facts; ``layout`` overrides ``unit`` (see :data:`LAYOUTS`).
+
+    ``corridor``: the first place and half of the others lie in room A
+    (``[0, 3]^2``, door at ``(3, 1.5)``), the rest in room B (``[9, 12]^2``,
+    door at ``(9, 1.5)``); crossing costs door to door (6) plus the walks to
+    the doors, so distances are shortest paths and obey the triangle inequality.
+    """
+    if layout is None:
+        layout = "unit" if unit or rng is None else "euclidean"
+    if layout not in LAYOUTS:
+        raise ValueError(f"unknown layout {layout!r}; expected one of {LAYOUTS}")
+    if layout != "unit" and rng is None:
+        raise ValueError(f"layout {layout!r} needs a random generator")
     facts = [f"(place {p})" for p in names]
-    xy = rng.uniform(0.0, 5.0, size=(len(names), 2)) if rng is not None and not unit else None
-    for i, j in permutations(range(len(names)), 2):
-        d = 1.0 if xy is None else float(np.hypot(*(xy[i] - xy[j])))
-        facts.append(f"(distance {names[i]} {names[j]} = {d!r})")
+    n = len(names)
+    dist = np.ones((n, n))
+    if layout == "euclidean":
+        assert rng is not None
+        xy = rng.uniform(0.0, 5.0, size=(n, 2))
+        dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    elif layout == "corridor":
+        assert rng is not None
+        room = np.array([0] + [1 if i % 2 else 0 for i in range(n - 1)])
+        xy = rng.uniform(0.0, 3.0, size=(n, 2)) + np.where(room == 1, 9.0, 0.0)[:, None] * [1, 0]
+        doors = np.array([[3.0, 1.5], [9.0, 1.5]])
+        to_door = np.hypot(*(xy - doors[room]).T)
+        dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+        cross = to_door[:, None] + 6.0 + to_door[None, :]
+        dist = np.where(room[:, None] == room[None, :], dist, cross)
+    for i, j in permutations(range(n), 2):
+        facts.append(f"(distance {names[i]} {names[j]} = {float(dist[i, j])!r})")
     return facts
 
 
@@ -90,13 +123,22 @@ def mark_search_text(
     prior: str = "uniform",
     unit: bool = True,
     with_none: bool = True,
+    layout: str | None = None,
+    cautious: bool = False,
+    pair_weight: float = 0.2,
 ) -> str:
     """Families (b)/(c2): ``K`` candidate objects, the mark visible from one of ``V`` places.
 
     Candidate ``k`` is the pair (``c{k}``, ``b{k}``): the can and the ball whose
     mark decides it. Hypotheses: the mark is on ``b{k}`` and visible from place
     ``r{v}`` (``K V`` of them), plus "no mark anywhere" (``(anchor g1 = f)``).
-    The robot starts at ``start``.
+    The robot starts at ``start``. ``layout`` is one of :data:`LAYOUTS`
+    (default: from ``unit``).
+
+    ``cautious`` adds the paper's "two candidates match" hypotheses: marks on
+    ``b{i}`` and ``b{j}`` (visible from ``r{u}`` and ``r{v}``), where g1 cannot be
+    anchored uniquely (``(anchor g1 = f)``); each has ``pair_weight`` times the
+    weight of a single-match hypothesis. This adds ``C(K, 2) V^2`` hypotheses.
     """
     places = ["start", *(f"r{v + 1}" for v in range(n_places))]
     objs = [
@@ -105,7 +147,7 @@ def mark_search_text(
         *(f"b{k + 1}" for k in range(n_candidates)),
         "g1",
     ]
-    init = ["(robot-at = start)", *_places(places, rng, unit), "(symbol g1)"]
+    init = ["(robot-at = start)", *_places(places, rng, unit, layout), "(symbol g1)"]
     init += [f"(perceived-object b{k + 1})" for k in range(n_candidates)]
     hyps = []
     for k in range(n_candidates):
@@ -114,13 +156,25 @@ def mark_search_text(
                 f"(m{k + 1}-r{v + 1} W (mark b{k + 1} = t) (mark-visible-from b{k + 1} = r{v + 1}) "
                 f"(anchor g1 = c{k + 1}))"
             )
+    n_single = len(hyps)
     if with_none:
         hyps.append("(none W (anchor g1 = f))")
+    if cautious:
+        for i in range(n_candidates):
+            for j in range(i + 1, n_candidates):
+                for u in range(n_places):
+                    for v in range(n_places):
+                        hyps.append(
+                            f"(m{i + 1}-r{u + 1}-m{j + 1}-r{v + 1} W (mark b{i + 1} = t) "
+                            f"(mark-visible-from b{i + 1} = r{u + 1}) (mark b{j + 1} = t) "
+                            f"(mark-visible-from b{j + 1} = r{v + 1}) (anchor g1 = f))"
+                        )
     ws = _weights(len(hyps), rng, prior)
+    n_base = n_single + (1 if with_none else 0)
+    ws = [w if i < n_base else w * pair_weight for i, w in enumerate(ws)]
     hyps = [h.replace(" W ", f" {w!r} ", 1) for h, w in zip(hyps, ws, strict=True)]
-    return _problem_text(
-        f"mark-{n_candidates}x{n_places}", objs, init, hyps, "(exists (?x) (nec (anchor g1 = ?x)))"
-    )
+    name = f"mark-{n_candidates}x{n_places}" + ("-cautious" if cautious else "")
+    return _problem_text(name, objs, init, hyps, "(exists (?x) (nec (anchor g1 = ?x)))")
 
 
 def odor_text(
@@ -129,12 +183,13 @@ def odor_text(
     *,
     prior: str = "uniform",
     unit: bool = True,
+    layout: str | None = None,
 ) -> str:
     """Family (a): ``n_cups`` green cups; g1 is the one that smells of ethanol (or none is)."""
     places = ["start", *(f"near-cup{k + 1}" for k in range(n_cups))]
     cups = [f"cup{k + 1}" for k in range(n_cups)]
     objs = [*places, *cups, "g1", "ethanol", "other"]
-    init = ["(robot-at = start)", *_places(places, rng, unit), "(symbol g1)"]
+    init = ["(robot-at = start)", *_places(places, rng, unit, layout), "(symbol g1)"]
     for k, c in enumerate(cups):
         init += [f"(perceived-object {c})", f"(near-place {c} = near-cup{k + 1})"]
     hyps = []
@@ -155,6 +210,7 @@ def case1_search_text(
     prior: str = "uniform",
     unit: bool = True,
     anchor_goal: bool = True,
+    layout: str | None = None,
 ) -> str:
     """Family (c1): the ball b1 is hidden behind one of two cans; find it and the can it is near.
 
@@ -165,7 +221,7 @@ def case1_search_text(
     """
     places = ["start", *(f"r{v + 1}" for v in range(n_places))]
     objs = [*places, "pi1", "pi3", "b1", "g1"]
-    init = ["(robot-at = start)", *_places(places, rng, unit), "(searched-object b1)"]
+    init = ["(robot-at = start)", *_places(places, rng, unit, layout), "(searched-object b1)"]
     if anchor_goal:
         init.append("(symbol g1)")
     hyps = []

@@ -1,0 +1,1 @@
+"""Parts of the planner benchmark (issue 7): instance families, baselines, the POUCT adapter."""

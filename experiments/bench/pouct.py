@@ -1,0 +1,242 @@
+"""pomdp_py POUCT on the compiled anchoring problems (imported lazily: pomdp_py is a dev extra).
+
+The POMDP is built from the same :class:`planning.grounding.CompiledProblem`
+outcome tables the planner searches, so both solve the same model:
+
+* state: the true world (which hypothesis), the known state (robot position,
+  observable) and the last observation; a terminal flag;
+* actions: the ground non-decision actions of the known state, plus every
+  ``(anchor s x)`` decision, which is terminal (absorbing, reward 0 after);
+* observation: the observed literals of the outcome, and the known state;
+* reward: minus the action's cost; a wrong anchor costs
+  :data:`experiments.bench.episodes.WRONG_ANCHOR_PENALTY`.
+
+The belief is updated exactly (Bayes' rule on the outcome table), not with
+``pomdp_py.update_histogram_belief`` (which keeps the old state space when the
+robot moves). Two rollout policies: pomdp_py's uniform random rollout over all
+actions (the default), and a domain-aware one that never anchors in rollouts
+(random sensing and moves only), which the planning notes found necessary.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from experiments.bench.episodes import (
+    WRONG_ANCHOR_PENALTY,
+    Episode,
+    EpisodeResult,
+    anchor_correct,
+    sample_outcome,
+)
+from planning.grounding import CompiledProblem
+
+__all__ = ["PouctRun", "available", "run_pouct"]
+
+
+def available() -> bool:
+    """True when pomdp_py can be imported."""
+    try:
+        import pomdp_py  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@dataclass(frozen=True)
+class PouctRun:
+    """Episodes of one POUCT configuration."""
+
+    results: list[EpisodeResult]
+    decision_times: list[float]
+    episode_times: list[float]
+    sims_per_decision: float
+
+
+def _build(c: CompiledProblem, rollout: str) -> Any:
+    import pomdp_py
+
+    decisions: dict[int, list[tuple[str, ...]]] = {}
+
+    class S(pomdp_py.State):  # type: ignore[misc]
+        def __init__(self, world: int, known: int, obs: tuple[str, ...], done: bool) -> None:
+            self.key = (world, known, obs, done)
+            self.world, self.known, self.obs, self.done = world, known, obs, done
+
+        def __hash__(self) -> int:
+            return hash(self.key)
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, S) and self.key == other.key
+
+    class A(pomdp_py.Action):  # type: ignore[misc]
+        def __init__(self, name: tuple[str, ...]) -> None:
+            self.name = " ".join(name)
+            self.label = name
+            self.anchor = name[0] == "anchor"
+
+        def __hash__(self) -> int:
+            return hash(self.label)
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, A) and self.label == other.label
+
+        def __repr__(self) -> str:
+            return "(" + " ".join(self.label) + ")"
+
+    class Obs(pomdp_py.Observation):  # type: ignore[misc]
+        def __init__(self, key: tuple[Any, ...]) -> None:
+            self.key = key
+
+        def __hash__(self) -> int:
+            return hash(self.key)
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, Obs) and self.key == other.key
+
+    actions: dict[int, list[A]] = {}
+    sensing: dict[int, list[A]] = {}
+
+    def acts(k: int) -> list[A]:
+        if k not in actions:
+            ks = c.known(k)
+            for ga in ks.actions:
+                if ga.tests:
+                    raise ValueError(f"{ga.text()} has belief preconditions: not a POMDP action")
+            names = [d.name for d in ks.decisions]
+            decisions[k] = names
+            sensing[k] = [A(ga.name) for ga in ks.actions]
+            actions[k] = sensing[k] + [A(n) for n in names]
+        return actions[k]
+
+    class T(pomdp_py.TransitionModel):  # type: ignore[misc]
+        def sample(self, state: S, action: A) -> S:
+            if state.done:
+                return state
+            if action.anchor:
+                return S(state.world, state.known, (), True)
+            ga = c.known(state.known).by_name[action.label]
+            o = sample_outcome(ga, state.world, random.random())
+            return S(state.world, ga.next_known[o], ga.observations[o], False)
+
+    class Z(pomdp_py.ObservationModel):  # type: ignore[misc]
+        def sample(self, next_state: S, action: A) -> Obs:
+            return Obs((next_state.obs, next_state.known, next_state.done))
+
+        def probability(self, observation: Obs, next_state: S, action: A) -> float:
+            return float(observation == self.sample(next_state, action))
+
+    class R(pomdp_py.RewardModel):  # type: ignore[misc]
+        def sample(self, state: S, action: A, next_state: S) -> float:
+            if state.done:
+                return 0.0
+            if action.anchor:
+                return (
+                    0.0 if anchor_correct(c, state.world, action.label) else -WRONG_ANCHOR_PENALTY
+                )
+            return -c.known(state.known).by_name[action.label].cost
+
+    class P(pomdp_py.RolloutPolicy):  # type: ignore[misc]
+        def __init__(self, no_anchor: bool) -> None:
+            self.no_anchor = no_anchor
+            self.known = c.initial_known
+
+        def get_all_actions(self, state: S | None = None, history: Any = None) -> list[A]:
+            return acts(state.known if state is not None else self.known)
+
+        def sample(self, state: S) -> A:
+            return random.choice(self.get_all_actions(state))
+
+        def rollout(self, state: S, history: Any = None) -> A:
+            acts(state.known)
+            pool = sensing[state.known] if self.no_anchor and not state.done else acts(state.known)
+            return random.choice(pool or acts(state.known))
+
+    policy = P(rollout == "domain")
+    return pomdp_py, S, Obs, T(), Z(), R(), policy
+
+
+def run_pouct(
+    c: CompiledProblem,
+    episodes: list[Episode],
+    *,
+    budget_s: float,
+    rollout: str,
+    seed: int,
+    exploration: float = 10.0,
+    max_depth: int | None = None,
+    step_cap: int | None = None,
+) -> PouctRun:
+    """Run POUCT (``rollout``: ``"random"`` or ``"domain"``) on each episode.
+
+    Every decision gets ``budget_s`` seconds of simulation; the tree is kept
+    along the executed branch (``POUCT.update``). The episode's world and
+    outcome uniforms are the common random numbers; pomdp_py's own sampling
+    uses Python's ``random``, seeded per episode.
+    """
+    pomdp_py, S, Obs, tm, zm, rm, policy = _build(c, rollout)
+    n = c.n_worlds
+    depth = max_depth if max_depth is not None else min(2 * n + 2, 15)
+    cap = step_cap if step_cap is not None else 2 * n + 5
+    results: list[EpisodeResult] = []
+    dtimes: list[float] = []
+    etimes: list[float] = []
+    sims: list[int] = []
+    for e, ep in enumerate(episodes):
+        random.seed(seed * 1_000_003 + e)
+        k = c.initial_known
+        w = c.prob_prior.copy()
+        belief = pomdp_py.Histogram({S(i, k, (), False): float(w[i]) for i in np.flatnonzero(w)})
+        policy.known = k
+        agent = pomdp_py.Agent(belief, policy, tm, zm, rm)
+        planner = pomdp_py.POUCT(
+            max_depth=depth,
+            planning_time=budget_s,
+            discount_factor=1.0,
+            exploration_const=exploration,
+            rollout_policy=policy,
+        )
+        cost, ok, t, steps, etime = 0.0, False, 0, 0, 0.0
+        while True:
+            if steps >= cap:
+                cost += WRONG_ANCHOR_PENALTY
+                break
+            t0 = time.perf_counter()
+            a = planner.plan(agent)
+            dt = time.perf_counter() - t0
+            dtimes.append(dt)
+            etime += dt
+            sims.append(int(planner.last_num_sims))
+            steps += 1
+            if a.anchor:
+                ok = anchor_correct(c, ep.world, a.label)
+                cost += 0.0 if ok else WRONG_ANCHOR_PENALTY
+                break
+            ga = c.known(k).by_name[a.label]
+            cost += ga.cost
+            o = sample_outcome(ga, ep.world, ep.uniforms[t % len(ep.uniforms)])
+            if len(ga.observations) > 1:
+                t += 1
+            k = ga.next_known[o]
+            w = w * ga.prob_table[o]
+            w = w / w.sum()
+            obs = ga.observations[o]
+            belief = pomdp_py.Histogram(
+                {S(i, k, obs, False): float(w[i]) for i in np.flatnonzero(w > 1e-15)}
+            )
+            real_o = Obs((obs, k, False))
+            agent.update_history(a, real_o)
+            try:
+                planner.update(agent, a, real_o)
+            except Exception:  # the observation was never simulated: start a fresh tree
+                agent.tree = None
+            agent.set_belief(belief, prior=False)
+            policy.known = k
+        results.append(EpisodeResult(cost, ok, steps))
+        etimes.append(etime)
+    return PouctRun(results, dtimes, etimes, float(np.mean(sims)) if sims else 0.0)

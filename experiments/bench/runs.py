@@ -1,0 +1,148 @@
+"""Timed runs of the offline planners on one instance (ours, the reference, the greedy index)."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import signal
+import statistics
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+from experiments.bench.episodes import WRONG_ANCHOR_PENALTY
+from experiments.bench.families import Instance
+from experiments.bench.greedy import greedy_index_plan
+from planning.domain import Domain
+from planning.errors import BudgetExceeded, NoPlanError
+from planning.grounding import CompiledProblem
+from planning.reference import reference_plan
+from planning.search import PlanResult, solve
+
+__all__ = ["Timeout", "offline_rows", "time_limit"]
+
+Row = dict[str, Any]
+
+
+class Timeout(Exception):
+    """A run went past its wall-clock limit."""
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float) -> Iterator[None]:
+    """Raise :class:`Timeout` in the main thread after ``seconds`` (SIGALRM)."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise Timeout
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def _result_row(r: PlanResult, elapsed: float, status: str) -> Row:
+    return {
+        "status": status,
+        "expected_cost": r.expected_cost,
+        "success_probability": r.success_probability,
+        "penalized_cost": r.expected_cost + WRONG_ANCHOR_PENALTY * (1 - r.success_probability),
+        "lower_bound": r.lower_bound,
+        "time_s": elapsed,
+        "plan_nodes": r.plan.count_nodes(),
+        "plan_depth": r.plan.depth,
+        "search_nodes": r.stats.nodes,
+    }
+
+
+def _timed(
+    fn: Callable[[CompiledProblem], PlanResult],
+    make: Callable[[], CompiledProblem],
+    limit: float,
+    ok_status: Callable[[PlanResult], str],
+) -> tuple[Row, PlanResult | None]:
+    t0 = time.perf_counter()
+    try:
+        with time_limit(limit):
+            c = make()
+            r = fn(c)
+    except Timeout:
+        return {"status": "timeout", "time_s": time.perf_counter() - t0}, None
+    except BudgetExceeded:
+        return {"status": "budget-no-plan", "time_s": time.perf_counter() - t0}, None
+    except NoPlanError:
+        return {"status": "no-plan", "time_s": time.perf_counter() - t0}, None
+    elapsed = time.perf_counter() - t0
+    return _result_row(r, elapsed, ok_status(r)), r
+
+
+def offline_rows(
+    inst: Instance,
+    domain: Domain,
+    *,
+    exact_cap: float,
+    anytime_budget: float,
+    ref_cap: float,
+    ref_max_hyps: int,
+    repeats: int = 1,
+) -> tuple[list[Row], PlanResult | None]:
+    """Rows for ours (exact, anytime), the reference and the greedy index; and our plan.
+
+    ``ours-exact`` is the planner with a ``exact_cap`` time budget: status
+    ``optimal`` when it proved the optimum, ``timeout`` otherwise.
+    ``ours-anytime`` is the planner with ``anytime_budget``: the plan found and
+    its own lower bound (when ``anytime_budget == exact_cap`` the two rows come
+    from one run). The reference runs only up to ``ref_max_hyps`` hypotheses,
+    within ``ref_cap`` seconds. ``repeats`` > 1 times ours several times and
+    keeps the median.
+    """
+    make = lambda: inst.compile(domain)  # noqa: E731
+    rows: list[Row] = []
+
+    def ours(budget: float) -> Callable[[CompiledProblem], PlanResult]:
+        return lambda c: solve(c, time_budget=budget)
+
+    times = []
+    row: Row = {}
+    res: PlanResult | None = None
+    for _ in range(max(1, repeats)):
+        row, res = _timed(
+            ours(exact_cap), make, exact_cap + 30.0, lambda r: "optimal" if r.optimal else "anytime"
+        )
+        times.append(row["time_s"])
+    row["time_s"] = statistics.median(times)
+    exact = dict(row)
+    if exact["status"] == "anytime":
+        exact = {"status": "timeout", "time_s": row["time_s"], "lower_bound": row["lower_bound"]}
+    rows.append({"planner": "ours-exact", **exact})
+    if anytime_budget == exact_cap:
+        any_row = dict(row)
+    else:
+        any_row, res_any = _timed(
+            ours(anytime_budget),
+            make,
+            anytime_budget + 30.0,
+            lambda r: "optimal" if r.optimal else "anytime",
+        )
+        if res is None or (res_any is not None and res_any.expected_cost < res.expected_cost):
+            res = res_any
+    if "lower_bound" in any_row and any_row.get("expected_cost") is not None:
+        lb = float(any_row["lower_bound"])
+        any_row["gap_own_lb"] = (float(any_row["expected_cost"]) - lb) / lb if lb > 0 else 0.0
+    rows.append({"planner": "ours-anytime", **any_row})
+    if inst.n_hypotheses <= ref_max_hyps:
+        rrow, _ = _timed(reference_plan, make, ref_cap, lambda r: "optimal")
+    else:
+        rrow = {"status": "not-run", "time_s": math.nan}
+    rows.append({"planner": "reference", **rrow})
+    grow, _ = _timed(
+        lambda c: greedy_index_plan(c, max_depth=4 * c.n_worlds + 8),
+        make,
+        30.0,
+        lambda r: "solved",
+    )
+    rows.append({"planner": "greedy-index", **grow})
+    return rows, res

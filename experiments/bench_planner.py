@@ -1,0 +1,605 @@
+"""Benchmark of the recovery planner (issue 7): every planner on the same seeded instances.
+
+Usage::
+
+    python -m experiments.bench_planner [--quick] [--out DIR] [--seed S]
+
+In one process, single-threaded, it generates the instance families of
+:mod:`experiments.bench.families` (F1 mark search, F2 relational ambiguity
+with incautious and cautious hypotheses, F3 e-nose with odor confusion, F4
+case 1, F5 camera-noise sweeps; unit, Euclidean and corridor layouts) and runs
+on each: this library's planner (exact, and anytime with a time budget), the
+reference exhaustive memoized expectimin (:mod:`planning.reference`, the
+optimum where it finishes), the greedy probability-per-cost index
+(:mod:`experiments.bench.greedy`), and on a representative subset pomdp_py
+POUCT with its default random rollout and a domain-aware rollout
+(:mod:`experiments.bench.pouct`), over common random-number episodes.
+
+Offline plans are evaluated exactly by walking the plan tree
+(:func:`planning.plan.evaluate`); online planners by Monte Carlo with a 95%
+interval. Writes ``DIR/results.csv`` (one row per instance and planner),
+``DIR/summary.md``, ``DIR/summary.json`` (with a ``headline`` object) and
+two figures. Timings are wall clock, single thread, on the machine that runs
+it; the ratios are measured side by side in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from experiments.bench import pouct
+from experiments.bench.episodes import WRONG_ANCHOR_PENALTY, mean_ci, run_plan, sample_episodes
+from experiments.bench.families import NOISY_CONFIDENCE, Instance, instances
+from experiments.bench.runs import offline_rows
+from experiments.runner import atomic_write_text, write_csv
+from planning.instances import anchoring_domain
+from planning.search import PlanResult
+
+__all__ = ["main"]
+
+Row = dict[str, Any]
+
+FULL: dict[str, Any] = {
+    "exact_cap": 10.0,
+    "anytime_budget": 10.0,
+    "ref_cap": 5.0,
+    "ref_max_hyps": 13,
+    # (slot, candidate instance names, budgets, rollouts, episodes)
+    "pouct": [
+        ("paper example", ["paper-example"], [0.1, 0.5], ["random", "domain"], 50),
+        ("paper example, 3 s", ["paper-example"], [3.0], ["domain"], 5),
+        ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], ["random", "domain"], 50),
+        (
+            "F3 K=4",
+            ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"],
+            [0.1],
+            ["random", "domain"],
+            50,
+        ),
+        (
+            "noisy F1",
+            ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"],
+            [0.1],
+            ["random", "domain"],
+            50,
+        ),
+    ],
+}
+QUICK: dict[str, Any] = {
+    "exact_cap": 2.0,
+    "anytime_budget": 2.0,
+    "ref_cap": 2.0,
+    "ref_max_hyps": 7,
+    "pouct": [("paper example", ["paper-example"], [0.05], ["random", "domain"], 4)],
+}
+
+
+def _params(inst: Instance) -> Row:
+    p = inst.params
+    return {
+        "instance": inst.name,
+        "family": inst.family,
+        "hypotheses": inst.n_hypotheses,
+        "K": p.get("K", ""),
+        "V": p.get("V", ""),
+        "layout": p.get("layout", "unit"),
+        "hypothesis_set": p.get("hyps", ""),
+        "fn": p.get("fn", 0.0),
+        "fp": p.get("fp", 0.0),
+        "odor_accuracy": p.get("odor_accuracy", 1.0),
+        "noisy": inst.noise is not None,
+        "confidence": inst.confidence,
+        "paper_scale": inst.paper_scale,
+    }
+
+
+def _fill_gaps(rows: list[Row]) -> None:
+    """Optimum per instance (reference, else ours proved), else the best lower bound; gaps."""
+    by: dict[str, list[Row]] = {}
+    for r in rows:
+        by.setdefault(r["instance"], []).append(r)
+    for group in by.values():
+        opt = math.nan
+        for planner in ("reference", "ours-exact"):
+            for r in group:
+                if r["planner"] == planner and r.get("status") == "optimal":
+                    opt = float(r["expected_cost"])
+                    break
+            if not math.isnan(opt):
+                break
+        lbs = [float(r["lower_bound"]) for r in group if _num(r.get("lower_bound"))]
+        lb = max(lbs) if lbs else math.nan
+        for r in group:
+            r["optimum"] = opt
+            r["best_lower_bound"] = lb if math.isnan(opt) else opt
+            if not _num(r.get("expected_cost")):
+                continue
+            cost = float(r["expected_cost"])
+            ref = opt if not math.isnan(opt) else lb
+            r["gap_kind"] = "optimum" if not math.isnan(opt) else "lower-bound"
+            if _num(ref) and ref > 0:
+                r["gap"] = (cost - ref) / ref
+            else:
+                r["gap"] = 0.0 if cost == ref else math.nan
+
+
+def _num(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _pouct_rows(
+    cfg: dict[str, Any], plans: dict[str, tuple[Instance, PlanResult | None]], seed: int
+) -> tuple[list[Row], list[str]]:
+    notes: list[str] = []
+    rows: list[Row] = []
+    if not pouct.available():
+        notes.append("pomdp_py is not installed: POUCT was not run (pip install pomdp-py==1.3.5.1)")
+        return rows, notes
+    domain = anchoring_domain()
+    for slot, names, budgets, rollouts, n_eps in cfg["pouct"]:
+        chosen = next((n for n in names if n in plans and plans[n][1] is not None), None)
+        if chosen is None:
+            chosen = next((n for n in names if n in plans), None)
+        if chosen is None:
+            continue
+        if chosen != names[0]:
+            notes.append(f"POUCT slot '{slot}': {names[0]} has no plan of ours, used {chosen}")
+        inst, ours = plans[chosen]
+        c = inst.compile(domain)
+        eps = sample_episodes(c, n_eps, seed)
+        ours_runs = [run_plan(c, ours.plan, e) for e in eps] if ours is not None else []
+        ours_pen = (
+            ours.expected_cost + WRONG_ANCHOR_PENALTY * (1 - ours.success_probability)
+            if ours is not None
+            else math.nan
+        )
+        for budget in budgets:
+            for ro in rollouts:
+                t0 = time.perf_counter()
+                run = pouct.run_pouct(
+                    c, eps, budget_s=budget, rollout=ro, seed=seed, step_cap=2 * c.n_worlds + 5
+                )
+                costs = [r.cost for r in run.results]
+                m, hw = mean_ci(costs)
+                row: Row = {
+                    **_params(inst),
+                    "planner": f"pouct-{ro}",
+                    "slot": slot,
+                    "status": "online",
+                    "budget_s": budget,
+                    "episodes": len(eps),
+                    "mc_cost": m,
+                    "mc_cost_ci95": hw,
+                    "penalized_cost": m,
+                    "success_probability": float(np.mean([r.success for r in run.results])),
+                    "decision_time_mean_s": float(np.mean(run.decision_times)),
+                    "decision_time_p95_s": float(np.percentile(run.decision_times, 95)),
+                    "episode_time_mean_s": float(np.mean(run.episode_times)),
+                    "time_s": float(np.mean(run.episode_times)),
+                    "decisions_mean": float(np.mean([r.steps for r in run.results])),
+                    "sims_per_decision": run.sims_per_decision,
+                    "wall_s": time.perf_counter() - t0,
+                    "ours_penalized_cost": ours_pen,
+                }
+                if ours_runs:
+                    om, ohw = mean_ci([r.cost for r in ours_runs])
+                    d = [a.cost - b.cost for a, b in zip(run.results, ours_runs, strict=True)]
+                    dm, dhw = mean_ci(d)
+                    row.update(
+                        ours_mc_cost=om,
+                        ours_mc_cost_ci95=ohw,
+                        paired_diff=dm,
+                        paired_diff_ci95=dhw,
+                        pouct_worse_outside_ci=bool(dm - dhw > 0),
+                        cost_ratio=m / ours_pen if ours_pen > 0 else math.nan,
+                    )
+                rows.append(row)
+    return rows, notes
+
+
+def _headline(rows: list[Row], prows: list[Row], paper_time: float, paper_cost: float) -> Row:
+    ours = [r for r in rows if r["planner"] == "ours-exact"]
+    paper = [r for r in ours if r["paper_scale"]]
+    ptimes = [float(r["time_s"]) for r in paper]
+    # gaps over the paper-scale instances that have a plan (a timeout counts as infinite);
+    # "no-plan" (none exists within the depth bound, proved by the search) is counted apart
+    pgaps = [
+        float(r.get("gap", math.inf)) if r["status"] == "optimal" else math.inf
+        for r in paper
+        if r["status"] not in ("no-plan",)
+    ]
+    within = [
+        int(r["hypotheses"]) for r in ours if r["status"] == "optimal" and float(r["time_s"]) <= 1.0
+    ]
+    ref = {r["instance"]: r for r in rows if r["planner"] == "reference"}
+    speed = []
+    same_opt = True
+    for r in ours:
+        q = ref.get(r["instance"])
+        if q is None or q.get("status") != "optimal" or r["status"] != "optimal":
+            continue
+        speed.append(float(q["time_s"]) / float(r["time_s"]))
+        a, b = float(q["expected_cost"]), float(r["expected_cost"])
+        same_opt &= abs(a - b) <= 1e-6 * max(1.0, abs(a))
+    anyt = [
+        r
+        for r in rows
+        if r["planner"] == "ours-anytime" and r["hypotheses"] > 16 and _num(r.get("gap_own_lb"))
+    ]
+    big = [r for r in rows if r["planner"] == "ours-anytime" and r["hypotheses"] > 16]
+    ratios = [float(r["cost_ratio"]) for r in prows if _num(r.get("cost_ratio"))]
+    return {
+        "paper_example_time_s": paper_time,
+        "paper_example_expected_cost": paper_cost,
+        "paper_scale_instances": len(paper),
+        "paper_scale_solved_optimally": sum(r["status"] == "optimal" for r in paper),
+        "paper_scale_no_plan_within_depth": sum(r["status"] == "no-plan" for r in paper),
+        "paper_scale_p95_time_s": float(np.percentile(ptimes, 95)) if ptimes else math.nan,
+        "paper_scale_max_time_s": max(ptimes) if ptimes else math.nan,
+        "paper_scale_max_gap": max(pgaps) if pgaps else math.nan,
+        "largest_exact_hypotheses_within_1s": max(within) if within else 0,
+        "speedup_vs_reference": float(np.median(speed)) if speed else math.nan,
+        "speedup_instances": len(speed),
+        "same_optimum_as_reference": bool(same_opt),
+        "anytime_instances_over_16_hypotheses": len(big),
+        "anytime_max_gap_own_lb": max((float(r["gap_own_lb"]) for r in anyt), default=math.nan),
+        "anytime_within_5pct": sum(float(r["gap_own_lb"]) <= 0.05 for r in anyt),
+        "pouct_cost_ratio": float(np.median(ratios)) if ratios else math.nan,
+        "pouct_configurations": len(prows),
+        "pouct_worse_outside_ci": sum(bool(r.get("pouct_worse_outside_ci")) for r in prows),
+        "wrong_anchor_penalty": WRONG_ANCHOR_PENALTY,
+    }
+
+
+def _targets(h: Row) -> list[tuple[str, str, bool]]:
+    return [
+        (
+            "paper scale: every instance optimal, p95 <= 0.1 s",
+            f"{h['paper_scale_solved_optimally']}/{h['paper_scale_instances']} optimal, "
+            f"p95 {h['paper_scale_p95_time_s']:.3f} s",
+            h["paper_scale_solved_optimally"] == h["paper_scale_instances"]
+            and h["paper_scale_p95_time_s"] <= 0.1,
+        ),
+        (
+            ">= 20x faster than the reference (median, same optimum)",
+            f"{h['speedup_vs_reference']:.1f}x over {h['speedup_instances']} instances",
+            _num(h["speedup_vs_reference"])
+            and h["speedup_vs_reference"] >= 20
+            and h["same_optimum_as_reference"],
+        ),
+        (
+            "exact optimum for 25+ hypotheses within 1 s",
+            f"largest: {h['largest_exact_hypotheses_within_1s']} hypotheses",
+            h["largest_exact_hypotheses_within_1s"] >= 25,
+        ),
+        (
+            "anytime within 5% of its own lower bound in 10 s (17-65 hypotheses)",
+            f"{h['anytime_within_5pct']}/{h['anytime_instances_over_16_hypotheses']} within 5%, "
+            f"max gap {h['anytime_max_gap_own_lb']:.1%}",
+            h["anytime_instances_over_16_hypotheses"] > 0
+            and h["anytime_within_5pct"] == h["anytime_instances_over_16_hypotheses"],
+        ),
+        (
+            "lower expected cost than POUCT at every budget, outside the 95% intervals",
+            f"{h['pouct_worse_outside_ci']}/{h['pouct_configurations']} configurations, "
+            f"median cost ratio {h['pouct_cost_ratio']:.2f}",
+            h["pouct_configurations"] > 0
+            and h["pouct_worse_outside_ci"] == h["pouct_configurations"],
+        ),
+    ]
+
+
+def _fmt(x: Any, nd: int = 3) -> str:
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, float):
+        if math.isnan(x):
+            return "-"
+        return f"{x:.{nd}g}" if abs(x) < 1e-3 and x != 0 else f"{x:.{nd}f}"
+    return str(x)
+
+
+def _table(header: Sequence[str], body: Sequence[Sequence[Any]]) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(_fmt(x) for x in row) + " |" for row in body]
+    return out
+
+
+def _family_table(rows: list[Row]) -> list[str]:
+    body = []
+    fams = sorted({r["family"] for r in rows})
+    for fam in fams:
+        for planner in ("ours-exact", "ours-anytime", "reference", "greedy-index"):
+            g = [r for r in rows if r["family"] == fam and r["planner"] == planner]
+            run = [r for r in g if r.get("status") != "not-run"]
+            if not run:
+                continue
+            ok = [r for r in run if _num(r.get("expected_cost"))]
+            t = [float(r["time_s"]) for r in ok]
+            gaps = [float(r["gap"]) for r in ok if _num(r.get("gap"))]
+            body.append(
+                [
+                    fam,
+                    planner,
+                    len(run),
+                    sum(r["status"] == "optimal" for r in run),
+                    len(ok),
+                    max(int(r["hypotheses"]) for r in run),
+                    float(np.median(t)) if t else math.nan,
+                    float(np.percentile(t, 95)) if t else math.nan,
+                    float(np.median(gaps)) if gaps else math.nan,
+                    max(gaps) if gaps else math.nan,
+                ]
+            )
+    return _table(
+        [
+            "family",
+            "planner",
+            "run",
+            "optimal",
+            "with plan",
+            "max H",
+            "median s",
+            "p95 s",
+            "median gap",
+            "max gap",
+        ],
+        body,
+    )
+
+
+def _figures(rows: list[Row], out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = []
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for planner, mk in (("ours-exact", "o"), ("reference", "s"), ("greedy-index", "^")):
+        g = [r for r in rows if r["planner"] == planner and _num(r.get("expected_cost"))]
+        if planner == "ours-exact":
+            g = [r for r in g if r["status"] == "optimal"]
+        ax.scatter(
+            [r["hypotheses"] for r in g],
+            [max(r["time_s"], 1e-4) for r in g],
+            marker=mk,
+            label=planner,
+            alpha=0.6,
+            s=18,
+        )
+    for planner in ("pouct-random", "pouct-domain"):
+        g = [r for r in rows if r["planner"] == planner]
+        ax.scatter(
+            [r["hypotheses"] for r in g],
+            [r["episode_time_mean_s"] for r in g],
+            marker="x",
+            label=f"{planner} (per episode)",
+            s=28,
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("hypotheses")
+    ax.set_ylabel("planning time (s)")
+    ax.legend(fontsize=7)
+    ax.set_title("planning time vs hypotheses")
+    fig.tight_layout()
+    fig.savefig(out / "time_vs_hypotheses.png", dpi=110)
+    plt.close(fig)
+    names.append("time_vs_hypotheses.png")
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for planner, mk in (("greedy-index", "^"), ("ours-anytime", "o")):
+        g = [r for r in rows if r["planner"] == planner and _num(r.get("gap"))]
+        ax.scatter(
+            [r["hypotheses"] for r in g],
+            [100 * r["gap"] for r in g],
+            marker=mk,
+            label=planner,
+            alpha=0.6,
+            s=18,
+        )
+    ax.set_xlabel("hypotheses")
+    ax.set_ylabel("cost gap to optimum / best lower bound (%)")
+    ax.legend(fontsize=7)
+    ax.set_title("expected-cost gap")
+    fig.tight_layout()
+    fig.savefig(out / "cost_gap.png", dpi=110)
+    plt.close(fig)
+    names.append("cost_gap.png")
+    return names
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark (see the module docstring)."""
+    ap = argparse.ArgumentParser(
+        prog="python -m experiments.bench_planner",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("--quick", action="store_true", help="a few small instances (under a minute)")
+    ap.add_argument("--out", type=Path, default=Path("results/bench_planner"))
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-pouct", action="store_true", help="skip the POUCT part")
+    args = ap.parse_args(argv)
+    cfg = QUICK if args.quick else FULL
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    domain = anchoring_domain()
+    insts = list(instances(args.quick, args.seed, domain))
+    rows: list[Row] = []
+    plans: dict[str, tuple[Instance, PlanResult | None]] = {}
+    paper_time = paper_cost = math.nan
+    for i, inst in enumerate(insts):
+        rs, res = offline_rows(
+            inst,
+            domain,
+            exact_cap=cfg["exact_cap"],
+            anytime_budget=cfg["anytime_budget"],
+            ref_cap=cfg["ref_cap"],
+            ref_max_hyps=cfg["ref_max_hyps"],
+            repeats=5 if inst.family == "paper" else 1,
+        )
+        plans[inst.name] = (inst, res)
+        for r in rs:
+            rows.append({**_params(inst), **r})
+        if inst.family == "paper":
+            paper_time = float(rs[0]["time_s"])
+            paper_cost = float(rs[0].get("expected_cost", math.nan))
+        st = {r["planner"]: r["status"] for r in rs}
+        print(
+            f"[{i + 1}/{len(insts)}] {inst.name} H={inst.n_hypotheses} "
+            f"ours {st['ours-exact']} {rs[0]['time_s']:.3f}s ref {st['reference']} "
+            f"greedy {st['greedy-index']}",
+            file=sys.stderr,
+            flush=True,
+        )
+    _fill_gaps(rows)
+    t_offline = time.perf_counter() - t_start
+    prows, notes = (
+        ([], ["POUCT skipped (--no-pouct)"])
+        if args.no_pouct
+        else _pouct_rows(cfg, plans, args.seed)
+    )
+    all_rows = rows + prows
+    write_csv(out / "results.csv", all_rows)
+    head = _headline(rows, prows, paper_time, paper_cost)
+    targets = _targets(head)
+    figs = _figures(all_rows, out)
+    elapsed = time.perf_counter() - t_start
+    config = {k: v for k, v in cfg.items() if k != "pouct"}
+    config["pouct"] = [
+        {"slot": s, "instances": n, "budgets_s": b, "rollouts": r, "episodes": e}
+        for s, n, b, r, e in cfg["pouct"]
+    ]
+    summary = {
+        "headline": head,
+        "targets": [{"target": t, "measured": m, "met": bool(ok)} for t, m, ok in targets],
+        "config": {
+            **config,
+            "quick": args.quick,
+            "seed": args.seed,
+            "noisy_confidence": NOISY_CONFIDENCE,
+            "wrong_anchor_penalty": WRONG_ANCHOR_PENALTY,
+        },
+        "instances": len(insts),
+        "rows": len(all_rows),
+        "offline_seconds": t_offline,
+        "total_seconds": elapsed,
+        "machine": {"python": platform.python_version(), "platform": platform.platform()},
+        "figures": figs,
+        "notes": notes,
+    }
+    atomic_write_text(
+        out / "summary.json", json.dumps(_clean(summary), indent=2, default=str) + "\n"
+    )
+    atomic_write_text(out / "summary.md", _summary_md(summary, rows, prows, args))
+    print(json.dumps(_clean(head), indent=2, default=str))
+    return 0
+
+
+def _clean(x: Any) -> Any:
+    """JSON has no NaN or infinity: write them as null."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    return x
+
+
+def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namespace) -> str:
+    h = s["headline"]
+    cfg = s["config"]
+    cmd = "python -m experiments.bench_planner" + (" --quick" if args.quick else "")
+    cmd += f" --seed {args.seed} --out {args.out}"
+    lines = [
+        "# Planner benchmark (issue 7)",
+        "",
+        f"Command: `{cmd}`. {s['instances']} instances, {s['rows']} rows, "
+        f"{s['total_seconds']:.0f} s in total ({s['offline_seconds']:.0f} s offline planners), "
+        "single thread, wall clock.",
+        "",
+        f"Caps: ours exact {cfg['exact_cap']} s (status `timeout` beyond), anytime budget "
+        f"{cfg['anytime_budget']} s, reference {cfg['ref_cap']} s and only up to "
+        f"{cfg['ref_max_hyps']} hypotheses, greedy index 30 s. Noisy instances use "
+        f"`nec` with confidence {cfg['noisy_confidence']} (and the depth bound 2n+2); "
+        f"a wrong anchor (or an undecided episode) costs {cfg['wrong_anchor_penalty']:g} in "
+        "the penalized cost.",
+        "",
+        "## Headline",
+        "",
+        *_table(["metric", "value"], [[k, v] for k, v in h.items()]),
+        "",
+        "## Targets",
+        "",
+        *_table(
+            ["target", "measured", "met"],
+            [[t["target"], t["measured"], t["met"]] for t in s["targets"]],
+        ),
+        "",
+        "## Offline planners per family",
+        "",
+        "Gap: expected cost relative to the optimum (reference, else ours when proved), "
+        "else to the best lower bound. `optimal` counts proved optima.",
+        "",
+        *_family_table(rows),
+        "",
+        "## POUCT (pomdp_py) against our plan, same episodes (common random numbers)",
+        "",
+    ]
+    body = [
+        [
+            r["slot"],
+            r["instance"],
+            r["planner"],
+            r["budget_s"],
+            r["episodes"],
+            f"{r['mc_cost']:.2f} ± {r['mc_cost_ci95']:.2f}",
+            r["success_probability"],
+            r.get("ours_penalized_cost", math.nan),
+            f"{r.get('paired_diff', math.nan):.2f} ± {r.get('paired_diff_ci95', math.nan):.2f}",
+            r.get("cost_ratio", math.nan),
+            r["decision_time_mean_s"],
+            r["episode_time_mean_s"],
+            r["sims_per_decision"],
+        ]
+        for r in prows
+    ]
+    lines += _table(
+        [
+            "slot",
+            "instance",
+            "planner",
+            "budget s",
+            "episodes",
+            "cost (95%)",
+            "success",
+            "ours (exact)",
+            "POUCT - ours (95%)",
+            "ratio",
+            "s/decision",
+            "s/episode",
+            "sims",
+        ],
+        body,
+    )
+    lines += ["", "POUCT configuration: " + json.dumps(cfg["pouct"]), ""]
+    for n in s["notes"]:
+        lines.append(f"- {n}")
+    lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in s["figures"]), ""]
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

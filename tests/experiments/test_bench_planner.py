@@ -1,0 +1,102 @@
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from experiments import bench_planner
+from experiments.bench.episodes import run_plan, sample_episodes
+from experiments.bench.families import instances, paper_example
+from experiments.bench.greedy import greedy_index_plan
+from planning.instances import anchoring_domain, mark_search_text, problem
+from planning.search import solve
+
+HEADLINE_KEYS = {
+    "paper_example_time_s",
+    "paper_example_expected_cost",
+    "paper_scale_p95_time_s",
+    "paper_scale_max_gap",
+    "largest_exact_hypotheses_within_1s",
+    "speedup_vs_reference",
+    "pouct_cost_ratio",
+}
+
+
+def _rows(out: Path) -> list[dict[str, str]]:
+    with (out / "results.csv").open(encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("bench")
+    assert bench_planner.main(["--quick", "--out", str(out), "--seed", "0"]) == 0
+    return out
+
+
+def test_quick_writes_results_summary_and_figures(quick_run: Path) -> None:
+    for name in ("results.csv", "summary.md", "summary.json"):
+        assert (quick_run / name).is_file()
+    summary = json.loads((quick_run / "summary.json").read_text())
+    assert set(summary["headline"]) >= HEADLINE_KEYS
+    assert summary["headline"]["paper_example_expected_cost"] == pytest.approx(4.5)
+    for fig in summary["figures"]:
+        assert (quick_run / fig).stat().st_size > 0
+    assert {t["target"] for t in summary["targets"]}
+    rows = _rows(quick_run)
+    planners = {r["planner"] for r in rows}
+    assert {"ours-exact", "ours-anytime", "reference", "greedy-index"} <= planners
+    assert {"pouct-random", "pouct-domain"} <= planners
+    text = (quick_run / "summary.md").read_text()
+    assert "## Targets" in text
+
+
+def test_quick_agrees_with_reference(quick_run: Path) -> None:
+    rows = _rows(quick_run)
+    by = {(r["instance"], r["planner"]): r for r in rows}
+    for (inst, planner), r in by.items():
+        if planner != "reference" or r["status"] != "optimal":
+            continue
+        ours = by[(inst, "ours-exact")]
+        assert ours["status"] == "optimal"
+        assert float(ours["expected_cost"]) == pytest.approx(float(r["expected_cost"]), rel=1e-9)
+        g = by[(inst, "greedy-index")]
+        if g["expected_cost"]:
+            assert float(g["expected_cost"]) >= float(r["expected_cost"]) - 1e-9
+
+
+def test_instances_are_seeded() -> None:
+    a = [i.problem for i in instances(True, seed=3)]
+    b = [i.problem for i in instances(True, seed=3)]
+    assert a == b
+    names = [i.name for i in instances(False)]
+    assert len(names) == len(set(names))
+
+
+def test_layouts_and_cautious_hypotheses() -> None:
+    d = anchoring_domain()
+    for layout in ("unit", "euclidean", "corridor"):
+        p = problem(mark_search_text(2, 3, np.random.default_rng(0), layout=layout), d)
+        assert len(p.hypotheses) == 7
+    p = problem(mark_search_text(2, 3, np.random.default_rng(0), cautious=True), d)
+    assert len(p.hypotheses) == 7 + 9
+    with pytest.raises(ValueError, match="layout"):
+        mark_search_text(2, 3, np.random.default_rng(0), layout="maze")
+
+
+def test_greedy_index_and_episodes_on_paper_example() -> None:
+    d = anchoring_domain()
+    inst = paper_example(d)
+    c = inst.compile(d)
+    g = greedy_index_plan(c)
+    assert g.expected_cost == pytest.approx(4.5)
+    r = solve(inst.compile(d))
+    eps = sample_episodes(c, 40, seed=1)
+    runs = [run_plan(c, r.plan, e) for e in eps]
+    assert all(x.success for x in runs)
+    # the Monte Carlo mean of the exact plan is an unbiased estimate of 4.5
+    assert abs(np.mean([x.cost for x in runs]) - 4.5) < 1.5
+    assert sample_episodes(c, 40, seed=1) == eps
