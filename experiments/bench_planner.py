@@ -117,7 +117,11 @@ def _fill_gaps(rows: list[Row]) -> None:
                     break
             if not math.isnan(opt):
                 break
-        lbs = [float(r["lower_bound"]) for r in group if _num(r.get("lower_bound"))]
+        lbs = [
+            float(r["lower_bound"])
+            for r in group
+            if r["planner"].startswith("ours") and _num(r.get("lower_bound"))
+        ]
         lb = max(lbs) if lbs else math.nan
         for r in group:
             r["optimum"] = opt

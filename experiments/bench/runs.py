@@ -144,5 +144,6 @@ def offline_rows(
         30.0,
         lambda r: "solved",
     )
+    grow.pop("lower_bound", None)  # the greedy plan's cost is no lower bound
     rows.append({"planner": "greedy-index", **grow})
     return rows, res
