@@ -33,9 +33,7 @@ import argparse
 import csv
 import io
 import math
-import os
 import statistics
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -49,6 +47,7 @@ from belief.discrete import AnchorBelief
 from belief.errors import BeliefTooLarge
 from belief.hypotheses import HypothesisSet, Viewpoints, formulate
 from belief.sensor_models import ObservationModel, mark_detector
+from experiments.runner import atomic_write_text
 
 __all__ = ["main", "run"]
 
@@ -284,18 +283,6 @@ def markdown(rows: Sequence[dict[str, object]]) -> str:
     return "\n".join([head, sep, *body])
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark, print the table, write it to ``--out``; return 0."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -313,8 +300,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     for r in rows:
         w.writerow({c: r[c] for c in COLUMNS})
     title = "# Belief benchmark: gtsam record vs dense numpy (times: median)\n\n"
-    _write_atomic(args.out / "bench_belief.md", title + md + "\n")
-    _write_atomic(args.out / "bench_belief.csv", buf.getvalue())
+    atomic_write_text(args.out / "bench_belief.md", title + md + "\n")
+    atomic_write_text(args.out / "bench_belief.csv", buf.getvalue())
     print(md)
     return 0
 

@@ -23,13 +23,13 @@ import math
 import os
 import platform
 import statistics
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from experiments.runner import atomic_write_text
 from sensors import (
     CameraModel,
     Place,
@@ -199,18 +199,6 @@ def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
     return "\n".join(["# bench_sensors", "", head, sep, *body, note])
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark, print the table and write it to ``--out``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
@@ -231,8 +219,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     writer = csv.DictWriter(buf, fieldnames=COLUMNS)
     writer.writeheader()
     writer.writerows(rows)
-    _write_atomic(args.out / "bench_sensors.md", md)
-    _write_atomic(args.out / "bench_sensors.csv", buf.getvalue())
+    atomic_write_text(args.out / "bench_sensors.md", md)
+    atomic_write_text(args.out / "bench_sensors.csv", buf.getvalue())
     return 0
 
 
