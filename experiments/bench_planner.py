@@ -113,7 +113,7 @@ def _fill_gaps(rows: list[Row]) -> None:
         for planner in ("reference", "ours-exact"):
             for r in group:
                 if r["planner"] == planner and r.get("status") == "optimal":
-                    opt = float(r["expected_cost"])
+                    opt = float(r["objective"])
                     break
             if not math.isnan(opt):
                 break
@@ -126,9 +126,9 @@ def _fill_gaps(rows: list[Row]) -> None:
         for r in group:
             r["optimum"] = opt
             r["best_lower_bound"] = lb if math.isnan(opt) else opt
-            if not _num(r.get("expected_cost")):
+            if not _num(r.get("objective")):
                 continue
-            cost = float(r["expected_cost"])
+            cost = float(r["objective"])
             ref = opt if not math.isnan(opt) else lb
             r["gap_kind"] = "optimum" if not math.isnan(opt) else "lower-bound"
             if _num(ref) and ref > 0:
@@ -233,7 +233,7 @@ def _headline(rows: list[Row], prows: list[Row], paper_time: float, paper_cost: 
         if q is None or q.get("status") != "optimal" or r["status"] != "optimal":
             continue
         speed.append(float(q["time_s"]) / float(r["time_s"]))
-        a, b = float(q["expected_cost"]), float(r["expected_cost"])
+        a, b = float(q["objective"]), float(r["objective"])
         same_opt &= abs(a - b) <= 1e-6 * max(1.0, abs(a))
     anyt = [
         r
@@ -328,7 +328,7 @@ def _family_table(rows: list[Row]) -> list[str]:
             run = [r for r in g if r.get("status") != "not-run"]
             if not run:
                 continue
-            ok = [r for r in run if _num(r.get("expected_cost"))]
+            ok = [r for r in run if _num(r.get("objective"))]
             t = [float(r["time_s"]) for r in ok]
             gaps = [float(r["gap"]) for r in ok if _num(r.get("gap"))]
             body.append(
@@ -537,9 +537,12 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         f"Caps: ours exact {cfg['exact_cap']} s (status `timeout` beyond), anytime budget "
         f"{cfg['anytime_budget']} s, reference {cfg['ref_cap']} s and only up to "
         f"{cfg['ref_max_hyps']} hypotheses, greedy index 30 s. Noisy instances use "
-        f"`nec` with confidence {cfg['noisy_confidence']} (and the depth bound 2n+2); "
-        f"a wrong anchor (or an undecided episode) costs {cfg['wrong_anchor_penalty']:g} in "
-        "the penalized cost.",
+        f"`nec` with confidence {cfg['noisy_confidence']} (and the depth bound 2n+2) and "
+        f"are planned (ours and the reference) with the failure cost "
+        f"{cfg['wrong_anchor_penalty']:g}: their objective is the penalized cost "
+        "E[cost] + penalty * (1 - P(success)), the one POUCT is scored on, and a branch "
+        "that cannot reach the confidence may close as `:fail`. Noise-free instances keep "
+        "the paper's objective, the expected cost of a plan that always decides.",
         "",
         "## Headline",
         "",
@@ -554,7 +557,8 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         "",
         "## Offline planners per family",
         "",
-        "Gap: expected cost relative to the optimum (reference, else ours when proved), "
+        "Gap: objective (expected cost; penalized cost on noisy instances) relative to the "
+        "optimum (reference, else ours when proved), "
         "else to the best lower bound. `optimal` counts proved optima.",
         "",
         *_family_table(rows),

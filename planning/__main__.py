@@ -43,6 +43,12 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="chance-constrained: cheapest plan with P(success) >= this; branches may give up",
     )
+    q.add_argument(
+        "--failure-cost",
+        type=float,
+        default=None,
+        help="minimize E[cost] + this * (1 - P(success)); branches may give up (:fail)",
+    )
     q.add_argument("--no-control", action="store_true", help="ignore the domain's control rules")
     q.add_argument("--node-budget", type=int, default=None, help="anytime: belief states to expand")
     q.add_argument("--time-budget", type=float, default=None, help="anytime: seconds")
@@ -66,6 +72,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
         domain = load_domain(args.domain)
         problem = load_problem(args.problem, domain)
+        if args.success_threshold is not None and args.failure_cost is not None:
+            print(
+                "error: --success-threshold and --failure-cost are two objectives: give one",
+                file=sys.stderr,
+            )
+            return 2
         if args.success_threshold is not None:
             from belief.worlds import Semantics
             from planning.chance import chance_constrained_plan
@@ -86,6 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 use_control=not args.no_control,
                 node_budget=args.node_budget,
                 time_budget=args.time_budget,
+                failure_cost=args.failure_cost,
             )
     except (NoPlanError, BudgetExceeded) as e:
         print(f"no plan: {e}", file=sys.stderr)
@@ -103,6 +116,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(res.plan.to_text(pretty=not args.one_line))
     print(f"expected-cost: {res.expected_cost:.6g}")
     print(f"success-probability: {res.success_probability:.6g}")
+    if args.failure_cost is not None:
+        print(f"penalized-cost: {res.objective:.6g}")
     print(f"planning-time-s: {elapsed:.4f}")
     if not res.optimal:
         print(f"lower-bound: {res.lower_bound:.6g}")

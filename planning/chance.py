@@ -20,12 +20,11 @@ from belief.worlds import FloatArray, Semantics, belief_key
 from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
-from planning.search import PlanResult, SearchStats, _Node, build_plan
+from planning.search import _GIVE_UP, PlanResult, SearchStats, _Node, build_plan
 
 __all__ = ["chance_constrained_plan", "pareto_front"]
 
 Point = tuple[float, float, _Node]
-_GIVE_UP = _Node(None, (), (), give_up=True)
 
 
 def _order(x: tuple[float, float, object]) -> tuple[float, float]:

@@ -5,10 +5,13 @@ branches); this module searches all of it, without bounds, pruning or
 control rules: ``V(b, d) = decision costs`` when the goal holds in ``b``,
 otherwise ``min_a c(a) + sum_o P(o) V(b_o, d - 1)`` (``max_o`` in the
 possibilistic semantics) over every applicable action, memoized on the
-belief and the remaining depth ``d``. Ties go to the first action in
-declaration order, as in :mod:`planning.search`. It is exponential (about
-x10 per three hypotheses in the noise-free mark family, see
-``docs/planning.md``); use it on small problems, in tests and benchmarks.
+belief and the remaining depth ``d``. With a failure cost ``L`` (see
+:mod:`planning.search`) every belief may also be closed as ``:fail`` for
+``L``, and a goal leaf pays ``L`` times its probability of being wrong.
+Ties go to the first action in declaration order, as in :mod:`planning.search`.
+It is exponential (about x10 per three hypotheses in the noise-free mark
+family, see ``docs/planning.md``); use it on small problems, in tests and
+benchmarks.
 """
 
 from __future__ import annotations
@@ -16,17 +19,19 @@ from __future__ import annotations
 import time
 
 from belief.worlds import FloatArray, Semantics, belief_key
-from planning.errors import NoPlanError
+from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
-from planning.search import PlanResult, SearchStats, _Node, build_plan
+from planning.search import _GIVE_UP, PlanResult, SearchStats, _Node, _wrong, build_plan
 
 __all__ = ["reference_plan"]
 
 _INF = float("inf")
 
 
-def reference_plan(compiled: CompiledProblem, max_depth: int | None = None) -> PlanResult:
+def reference_plan(
+    compiled: CompiledProblem, max_depth: int | None = None, failure_cost: float | None = None
+) -> PlanResult:
     """The optimal plan by exhaustive memoized expectimin.
 
     Parameters
@@ -34,12 +39,23 @@ def reference_plan(compiled: CompiledProblem, max_depth: int | None = None) -> P
     compiled : CompiledProblem
     max_depth : int, optional
         Actions per branch (default ``2 n + 2`` as in :class:`planning.search.Planner`).
+    failure_cost : float, optional
+        Minimize ``E[cost] + failure_cost * (1 - P(success))`` (probabilistic only).
 
     Raises
     ------
     NoPlanError
         No plan within the depth bound.
     """
+    if failure_cost is not None and (
+        compiled.semantics is not Semantics.PROBABILISTIC
+        or not (failure_cost >= 0 and failure_cost < _INF)
+    ):
+        raise InvalidProblemError(
+            f"failure_cost must be a finite number >= 0 with the probabilistic semantics, "
+            f"got {failure_cost!r} ({compiled.semantics.value})"
+        )
+    lam = failure_cost
     t0 = time.perf_counter()
     depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
     memo: dict[tuple[int, bytes, int], tuple[float, _Node | None]] = {}
@@ -50,15 +66,18 @@ def reference_plan(compiled: CompiledProblem, max_depth: int | None = None) -> P
         ks = compiled.known(k)
         if ks.goal.holds(w):
             decs = tuple(x for x in ks.decisions if all(t.holds(w) for t in x.tests))
-            return sum(x.cost for x in decs), _Node(None, (), decs)
+            v = sum(x.cost for x in decs)
+            if lam is not None:
+                v += lam * _wrong(ks.goal.content(w), w)
+            return v, _Node(None, (), decs)
         if d == 0:
-            return _INF, None
+            return (_INF, None) if lam is None else (lam, _GIVE_UP)
         key = (*belief_key(k, w), d)
         hit = memo.get(key)
         if hit is not None:
             return hit
         counter[0] += 1
-        best: tuple[float, _Node | None] = (_INF, None)
+        best: tuple[float, _Node | None] = (_INF, None) if lam is None else (lam, _GIVE_UP)
         for ga in ks.actions:
             if not all(t.holds(w) for t in ga.tests):
                 continue
@@ -85,6 +104,8 @@ def reference_plan(compiled: CompiledProblem, max_depth: int | None = None) -> P
     ev = evaluate(plan, compiled)
     plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
     obj = ev.expected_cost if prob else ev.worst_case_cost
+    if lam is not None:
+        obj += lam * (1.0 - ev.success_probability)
     return PlanResult(
         plan,
         ev.expected_cost,

@@ -28,6 +28,16 @@ change the belief (one possible outcome, same known state) are pruned; the
 domain's control rules (:class:`planning.domain.ControlRule`) prune more.
 An anytime mode stops at a node or time budget and returns the best plan
 found with a lower bound on the optimum.
+
+Failure cost (probabilistic semantics). With noisy sensors some branch may
+never reach ``nec`` at the confidence (alternating reports cancel out), and
+then no plan exists. ``failure_cost=L`` makes the objective the penalized
+cost ``E[cost] + L * (1 - P(success))``: any belief may be closed as
+``:fail`` for ``L``, and a goal leaf pays ``L`` times the probability that
+its conclusion is wrong. Values then decompose over branches as before (it
+is the Lagrangian of the chance-constrained problem of :mod:`planning.chance`,
+so it searches with the same bounds), ``L`` caps every lower bound, and a
+plan always exists.
 """
 
 from __future__ import annotations
@@ -40,7 +50,7 @@ import numpy as np
 
 from belief.worlds import FloatArray, Semantics, belief_key
 from planning.domain import Domain, HistoryAtom
-from planning.errors import BudgetExceeded, NoPlanError
+from planning.errors import BudgetExceeded, InvalidProblemError, NoPlanError
 from planning.formulas import is_var
 from planning.grounding import CompiledProblem, GroundAction
 from planning.heuristics import Bounds
@@ -50,6 +60,14 @@ from planning.problem import Problem
 __all__ = ["PlanResult", "Planner", "SearchStats", "plan", "solve"]
 
 _INF = float("inf")
+
+
+def _wrong(content: np.ndarray | None, w: FloatArray) -> float:
+    """The probability that a goal leaf's conclusion is wrong: the weight outside ``content``."""
+    if content is None:
+        return 0.0
+    total = float(w.sum())
+    return max(0.0, 1.0 - float(w[content].sum()) / total) if total > 0 else 0.0
 
 
 class _Node:
@@ -71,6 +89,10 @@ class _Node:
         self.height: int = (
             0 if action is None else 1 + max((c.height for _, c in children), default=0)
         )
+
+
+_GIVE_UP = _Node(None, (), (), give_up=True)
+"""A branch closed as ``:fail`` (with a failure cost)."""
 
 
 class _Entry(NamedTuple):
@@ -154,6 +176,9 @@ class Planner:
         to measure their effect; the result is the same).
     node_budget, time_budget : optional
         Anytime mode: stop after this many expanded beliefs / seconds.
+    failure_cost : float, optional
+        Minimize ``E[cost] + failure_cost * (1 - P(success))``, allowing
+        ``:fail`` leaves (probabilistic semantics only; see the module text).
     """
 
     def __init__(
@@ -165,7 +190,19 @@ class Planner:
         use_bounds: bool = True,
         node_budget: int | None = None,
         time_budget: float | None = None,
+        failure_cost: float | None = None,
     ) -> None:
+        if failure_cost is not None:
+            if compiled.semantics is not Semantics.PROBABILISTIC:
+                raise InvalidProblemError(
+                    "failure_cost needs the probabilistic semantics (a possibilistic plan "
+                    "has no probability of failure to charge)"
+                )
+            if not (np.isfinite(failure_cost) and failure_cost >= 0):
+                raise InvalidProblemError(
+                    f"failure_cost must be a finite number >= 0, got {failure_cost!r}"
+                )
+        self.failure_cost = None if failure_cost is None else float(failure_cost)
         self.c = compiled
         self.sem = compiled.semantics
         self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
@@ -194,10 +231,14 @@ class Planner:
         ck = (k, key)
         v = self._hcache.get(ck)
         if v is None:
-            if self.c.known(k).goal.holds(w) or not self.use_bounds:
+            if self.c.known(k).goal.holds(w):
+                v = self._leaf(k, w)[0]
+            elif not self.use_bounds:
                 v = 0.0
             else:
                 v = self.bounds.lower(k, w, key)
+                if self.failure_cost is not None:
+                    v = min(v, self.failure_cost)
             self._hcache[ck] = v
         return v
 
@@ -216,7 +257,10 @@ class Planner:
     def _leaf(self, k: int, w: FloatArray) -> tuple[float, _Node]:
         ks = self.c.known(k)
         decs = tuple(d for d in ks.decisions if all(t.holds(w) for t in d.tests))
-        return sum(d.cost for d in decs), _Node(None, (), decs)
+        v = sum(d.cost for d in decs)
+        if self.failure_cost is not None:
+            v += self.failure_cost * _wrong(ks.goal.content(w), w)
+        return v, _Node(None, (), decs)
 
     def _tick(self) -> None:
         self.nodes += 1
@@ -253,8 +297,11 @@ class Planner:
                     self.hits += 1
                     return e.value, None, e.cut
                 floor = e.value
+        lam = self.failure_cost
         if depth <= 0:
-            return _INF, None, True
+            if lam is not None and lam < alpha:
+                return lam, _GIVE_UP, True
+            return (_INF if lam is None else lam), None, True
         self._tick()
         h = max(floor, self._h(k, w, wkey))
         if h >= alpha:
@@ -264,6 +311,9 @@ class Planner:
         if self.use_control:
             cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
         best, best_node, best_rank, cut_any = _INF, None, -1, False
+        if lam is not None and lam < alpha:
+            # giving up is the last resort: an action must be strictly cheaper to win
+            best, best_node, best_rank = lam, _GIVE_UP, -1
         for qlb, rank, ga, kids in cands:
             if best_node is None:
                 bound = alpha
@@ -299,7 +349,7 @@ class Planner:
                 nodes.sort(key=lambda x: x[0])
                 best, best_node, best_rank = q, _Node(ga, tuple(nodes)), rank
         if best_node is None:
-            lb = alpha if cands else _INF
+            lb = alpha if cands else (_INF if lam is None else lam)
             self.memo[mkey] = _Entry(lb, None, depth, cut_any)
             return lb, None, cut_any
         self.memo[mkey] = _Entry(best, best_node, depth, cut_any)
@@ -346,8 +396,10 @@ class Planner:
         ks = self.c.known(k)
         if ks.goal.holds(w):
             return self._leaf(k, w)
+        lam = self.failure_cost
+        give_up = None if lam is None else (lam, _GIVE_UP)
         if depth <= 0:
-            return None
+            return give_up
         best: tuple[float, int, GroundAction, list[tuple[int, float, FloatArray]]] | None = None
         for ga in ks.actions:
             if ga.tests and not all(t.holds(w) for t in ga.tests):
@@ -361,7 +413,7 @@ class Planner:
             if best is None or score > best[0] + 1e-12:
                 best = (score, ga.rank, ga, outs)
         if best is None:
-            return None
+            return give_up
         _, _, ga, outs = best
         nh = self._next_hist(hist, ga, len(outs) > 1) if self.use_control else hist
         ps, vs, nodes = [], [], []
@@ -372,7 +424,10 @@ class Planner:
             ps.append(p)
             vs.append(r[0])
             nodes.append((o, r[1]))
-        return self._combine(ga.cost, ps, vs), _Node(ga, tuple(nodes))
+        q = self._combine(ga.cost, ps, vs)
+        if give_up is not None and give_up[0] <= q:
+            return give_up
+        return q, _Node(ga, tuple(nodes))
 
     def _score(
         self, ga: GroundAction, w: FloatArray, outs: list[tuple[int, float, FloatArray]], k: int
@@ -434,6 +489,8 @@ class Planner:
         ev = evaluate(plan, c)
         plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
         objective = ev.expected_cost if self.sem is Semantics.PROBABILISTIC else ev.worst_case_cost
+        if self.failure_cost is not None:
+            objective += self.failure_cost * (1.0 - ev.success_probability)
         return PlanResult(
             plan,
             ev.expected_cost,
@@ -547,6 +604,7 @@ def plan(
     use_bounds: bool = True,
     node_budget: int | None = None,
     time_budget: float | None = None,
+    failure_cost: float | None = None,
 ) -> PlanResult:
     """Find the optimal conditional plan for ``problem`` in ``domain``.
 
@@ -565,6 +623,9 @@ def plan(
         Domain control rules; admissible bounds and the greedy first bound.
     node_budget, time_budget : optional
         Anytime mode (see :class:`PlanResult` ``optimal`` and ``lower_bound``).
+    failure_cost : float, optional
+        Minimize the penalized cost ``E[cost] + failure_cost * (1 - P(success))``,
+        allowing ``:fail`` leaves (probabilistic semantics; see the module text).
 
     Returns
     -------
@@ -573,7 +634,9 @@ def plan(
     Raises
     ------
     NoPlanError
-        No plan reaches the goal within the depth bound.
+        No plan reaches the goal within the depth bound (never with ``failure_cost``).
+    InvalidProblemError
+        ``failure_cost`` negative, not finite, or with the possibilistic semantics.
     BudgetExceeded
         The anytime budget ran out before any plan was found.
     """
@@ -586,4 +649,5 @@ def plan(
         use_bounds=use_bounds,
         node_budget=node_budget,
         time_budget=time_budget,
+        failure_cost=failure_cost,
     ).run()

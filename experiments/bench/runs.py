@@ -44,12 +44,14 @@ def time_limit(seconds: float) -> Iterator[None]:
         signal.signal(signal.SIGALRM, old)
 
 
-def _result_row(r: PlanResult, elapsed: float, status: str) -> Row:
+def _result_row(r: PlanResult, elapsed: float, status: str, penalized: bool) -> Row:
+    pen = r.expected_cost + WRONG_ANCHOR_PENALTY * (1 - r.success_probability)
     return {
         "status": status,
         "expected_cost": r.expected_cost,
         "success_probability": r.success_probability,
-        "penalized_cost": r.expected_cost + WRONG_ANCHOR_PENALTY * (1 - r.success_probability),
+        "penalized_cost": pen,
+        "objective": pen if penalized else r.expected_cost,
         "lower_bound": r.lower_bound,
         "time_s": elapsed,
         "plan_nodes": r.plan.count_nodes(),
@@ -63,6 +65,7 @@ def _timed(
     make: Callable[[], CompiledProblem],
     limit: float,
     ok_status: Callable[[PlanResult], str],
+    penalized: bool,
 ) -> tuple[Row, PlanResult | None]:
     t0 = time.perf_counter()
     try:
@@ -76,7 +79,7 @@ def _timed(
     except NoPlanError:
         return {"status": "no-plan", "time_s": time.perf_counter() - t0}, None
     elapsed = time.perf_counter() - t0
-    return _result_row(r, elapsed, ok_status(r)), r
+    return _result_row(r, elapsed, ok_status(r), penalized), r
 
 
 def offline_rows(
@@ -98,19 +101,32 @@ def offline_rows(
     from one run). The reference runs only up to ``ref_max_hyps`` hypotheses,
     within ``ref_cap`` seconds. ``repeats`` > 1 times ours several times and
     keeps the median.
+
+    Noisy instances are planned with the failure cost
+    :data:`~experiments.bench.episodes.WRONG_ANCHOR_PENALTY` (ours and the
+    reference: some branch may never reach the confidence, and a plan may
+    close it as ``:fail``), so their ``objective`` is the penalized cost
+    ``E[cost] + penalty * (1 - P(success))``; noise-free ones keep the paper's
+    objective, the expected cost of a plan that always reaches the goal.
     """
     make = lambda: inst.compile(domain)  # noqa: E731
     rows: list[Row] = []
+    noisy = inst.noise is not None
+    fc = WRONG_ANCHOR_PENALTY if noisy else None
 
     def ours(budget: float) -> Callable[[CompiledProblem], PlanResult]:
-        return lambda c: solve(c, time_budget=budget)
+        return lambda c: solve(c, time_budget=budget, failure_cost=fc)
 
     times = []
     row: Row = {}
     res: PlanResult | None = None
     for _ in range(max(1, repeats)):
         row, res = _timed(
-            ours(exact_cap), make, exact_cap + 30.0, lambda r: "optimal" if r.optimal else "anytime"
+            ours(exact_cap),
+            make,
+            exact_cap + 30.0,
+            lambda r: "optimal" if r.optimal else "anytime",
+            noisy,
         )
         times.append(row["time_s"])
     row["time_s"] = statistics.median(times)
@@ -126,15 +142,18 @@ def offline_rows(
             make,
             anytime_budget + 30.0,
             lambda r: "optimal" if r.optimal else "anytime",
+            noisy,
         )
-        if res is None or (res_any is not None and res_any.expected_cost < res.expected_cost):
+        if res is None or (res_any is not None and res_any.objective < res.objective):
             res = res_any
-    if "lower_bound" in any_row and any_row.get("expected_cost") is not None:
+    if "lower_bound" in any_row and any_row.get("objective") is not None:
         lb = float(any_row["lower_bound"])
-        any_row["gap_own_lb"] = (float(any_row["expected_cost"]) - lb) / lb if lb > 0 else 0.0
+        any_row["gap_own_lb"] = (float(any_row["objective"]) - lb) / lb if lb > 0 else 0.0
     rows.append({"planner": "ours-anytime", **any_row})
     if inst.n_hypotheses <= ref_max_hyps:
-        rrow, _ = _timed(reference_plan, make, ref_cap, lambda r: "optimal")
+        rrow, _ = _timed(
+            lambda c: reference_plan(c, failure_cost=fc), make, ref_cap, lambda r: "optimal", noisy
+        )
     else:
         rrow = {"status": "not-run", "time_s": math.nan}
     rows.append({"planner": "reference", **rrow})
@@ -143,6 +162,7 @@ def offline_rows(
         make,
         30.0,
         lambda r: "solved",
+        noisy,
     )
     grow.pop("lower_bound", None)  # the greedy plan's cost is no lower bound
     rows.append({"planner": "greedy-index", **grow})

@@ -11,6 +11,7 @@ from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.parser import parse_problem
 from planning.plan import evaluate
+from planning.reference import reference_plan
 from planning.search import Planner
 
 from .conftest import DOMAIN, MARK
@@ -104,3 +105,64 @@ def test_cli(capsys):
     assert main(["plan", str(DOMAIN), str(MARK), "--success-threshold", "0.5",
                  "--semantics", "possibilistic"]) == 2  # fmt: skip
     capsys.readouterr()
+
+
+# ------------------------------------------------------------------ failure cost
+@pytest.mark.parametrize("lam", [0.0, 2.0, 5.0, 12.0, 40.0])
+def test_failure_cost_matches_brute_force(lam):
+    """The penalized optimum is min over every plan of cost + lam * (1 - success)."""
+    d, p = noisy_mark(0.15, 0.05)
+    c = CompiledProblem(d, p, confidence=0.7)
+    best = min(cost + lam * (1 - s) for cost, s in all_points(c, c.initial_known, c.prior, 4))
+    res = Planner(c, max_depth=4, failure_cost=lam).run()
+    assert res.optimal
+    assert res.objective == pytest.approx(best)
+    assert res.objective == pytest.approx(res.expected_cost + lam * (1 - res.success_probability))
+    ref = reference_plan(CompiledProblem(d, p, confidence=0.7), max_depth=4, failure_cost=lam)
+    assert ref.objective == pytest.approx(best)
+
+
+def test_failure_cost_gives_a_plan_where_none_reaches_the_goal():
+    """Symmetric confusion: alternating reports cancel, no plan reaches nec in every branch."""
+    d, p = noisy_mark(0.2, 0.2)
+    c = CompiledProblem(d, p, confidence=0.9)
+    with pytest.raises(NoPlanError):
+        Planner(c, max_depth=6).run()
+    res = Planner(CompiledProblem(d, p, confidence=0.9), max_depth=6, failure_cost=100.0).run()
+    assert res.optimal
+    assert ":fail" in str(res.plan)
+    assert 0.0 < res.success_probability < 1.0
+    assert res.objective < 100.0  # better than giving up at once
+    ev = evaluate(res.plan, c)
+    assert ev.expected_cost == pytest.approx(res.expected_cost)
+    ref = reference_plan(CompiledProblem(d, p, confidence=0.9), max_depth=6, failure_cost=100.0)
+    assert ref.objective == pytest.approx(res.objective)
+
+
+def test_a_high_failure_cost_keeps_the_strict_plan(domain, mark_problem):
+    strict = Planner(CompiledProblem(domain, mark_problem)).run()
+    pen = Planner(CompiledProblem(domain, mark_problem), failure_cost=1000.0).run()
+    assert pen.plan == strict.plan
+    assert pen.objective == pytest.approx(strict.expected_cost)
+
+
+def test_failure_cost_errors(domain, mark_problem):
+    from belief.worlds import Semantics
+
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(InvalidProblemError, match="failure_cost"):
+            Planner(CompiledProblem(domain, mark_problem), failure_cost=bad)
+    with pytest.raises(InvalidProblemError, match="probabilistic"):
+        Planner(CompiledProblem(domain, mark_problem, Semantics.POSSIBILISTIC), failure_cost=1.0)
+
+
+def test_cli_failure_cost(capsys):
+    assert main(["plan", str(DOMAIN), str(MARK), "--failure-cost", "2"]) == 0
+    out = capsys.readouterr().out
+    assert ":fail" in out
+    assert "penalized-cost: 2" in out
+    assert main(["plan", str(DOMAIN), str(MARK), "--failure-cost", "2",
+                 "--success-threshold", "0.5"]) == 2  # fmt: skip
+    assert "two objectives" in capsys.readouterr().err
+    assert main(["plan", str(DOMAIN), str(MARK), "--failure-cost", "-2"]) == 2
+    assert "failure_cost" in capsys.readouterr().err
