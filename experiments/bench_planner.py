@@ -54,11 +54,15 @@ FULL: dict[str, Any] = {
     "anytime_budget": 10.0,
     "ref_cap": 5.0,
     "ref_max_hyps": 13,
-    # (slot, candidate instance names, budgets, rollouts, episodes)
+    # (slot, candidate instance names, budgets, rollouts, episodes). At 0.1 s the domain
+    # rollout comes within a few units of our cost and 50 episodes leave the paired
+    # difference inside its 95% interval (measured: 3.3 +- 4.3 and 2.3 +- 4.4), so those
+    # slots run 200 episodes (the interval halves); 0.5 s episodes cost 3-4 s each.
     "pouct": [
-        ("paper example", ["paper-example"], [0.1, 0.5], ["random", "domain"], 50),
+        ("paper example", ["paper-example"], [0.1], ["random", "domain"], 200),
+        ("paper example, 0.5 s", ["paper-example"], [0.5], ["random", "domain"], 50),
         ("paper example, 3 s", ["paper-example"], [3.0], ["domain"], 5),
-        ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], ["random", "domain"], 50),
+        ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], ["random", "domain"], 200),
         (
             "F3 K=4",
             ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"],

@@ -51,6 +51,7 @@ class Bounds:
         )
         self._setup_detectors()
         self._pc: dict[int, np.ndarray] = {}
+        self._cc: dict[int, np.ndarray] = {}
         self._conflict: np.ndarray | None = None
         self.cache: dict[tuple[int, bytes], float] = {}
 
@@ -158,7 +159,7 @@ class Bounds:
         conflict = self.conflict()
         if undetectable.size > 1 and conflict[np.ix_(undetectable, undetectable)].any():
             return _INF
-        must = conflict[np.ix_(supp, undetectable)].any(axis=1)
+        must = conflict[:, undetectable].any(axis=1)[supp]
         if not must.any():
             return 0.0
         # Relaxed processing time of each detection: the action's cost shared by the
@@ -182,11 +183,11 @@ class Bounds:
         unit = np.where(det, share[:, None], _INF).min(axis=0)
         idx = np.flatnonzero(must)
         cost = unit[idx]
-        if not np.all(np.isfinite(cost)):
+        if cost.max() == _INF:
             return _INF
         p = w[supp] / w[supp].sum()
         pj = p[idx]
-        order = np.lexsort((idx, -pj / np.maximum(cost, 1e-12)))
+        order = np.argsort(-pj / np.maximum(cost, 1e-12), kind="stable")  # ties: world order
         done = np.cumsum(cost[order])
         p_rest = float(p[~detected].sum())
         if self.c.semantics is Semantics.POSSIBILISTIC:
@@ -234,6 +235,14 @@ class Bounds:
             self._pc[k] = pc
         return pc
 
+    def _conflict_costs(self, k: int) -> np.ndarray:
+        """``pair_costs`` where the two worlds conflict, else 0 (cached per known state)."""
+        cc = self._cc.get(k)
+        if cc is None:
+            cc = np.where(self.conflict(), self._pair_costs(k), 0.0)
+            self._cc[k] = cc
+        return cc
+
     def lower(self, k: int, w: FloatArray, key: bytes) -> float:
         """A lower bound on the cost to reach the goal from belief ``(k, w)`` (goal not holding)."""
         ck = (k, key)
@@ -257,17 +266,18 @@ class Bounds:
         h1 = float(self._costs(k)[informative].min())
         if not self.strict:
             return h1
+        h3 = 0.0
         if self.detector:
             h3 = self._smith(k, w, supp)
-            if h3 == _INF or h3 > 0:
-                return max(h1, h3)
-        pc = self._pair_costs(k)[np.ix_(supp, supp)]
-        conf = self.conflict()[np.ix_(supp, supp)]
-        per = np.where(conf, pc, 0.0).max(axis=1)
-        if not np.all(np.isfinite(per)):
+            if h3 == _INF:
+                return _INF
+        per = self._conflict_costs(k)[np.ix_(supp, supp)].max(axis=1)
+        if per.max() == _INF:
             return _INF
         if self.c.semantics is Semantics.POSSIBILISTIC:  # worst case: the worst world
             h2 = float(per.max())
         else:
             h2 = float(np.dot(w[supp] / w[supp].sum(), per))
-        return max(h1, h2)
+        # neither bound dominates: Smith's shares travel among a place's detections,
+        # the clairvoyant one pays each world's full way to its separation
+        return max(h1, h2, h3)
