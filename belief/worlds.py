@@ -288,7 +288,8 @@ class OutcomeTable:
             self.outcome_of is None
             and self.table.size
             and self.deterministic()
-            and bool(np.all(np.isclose(self.table.max(axis=0), 1.0)))
+            # np.isclose(max, 1.0) with its default tolerances, without its overhead
+            and bool((np.abs(self.table.max(axis=0) - 1.0) <= 1.001e-5).all())
         ):
             idx = np.asarray(self.table.argmax(axis=0), dtype=np.int32)
             object.__setattr__(self, "outcome_of", idx)

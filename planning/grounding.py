@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from itertools import product
 
 import numpy as np
+import numpy.typing as npt
 
 from belief.worlds import (
     BoolArray,
@@ -499,7 +500,7 @@ class CompiledProblem:
             )
         table = np.array(rows)
         ptable = np.array(prows)
-        _, classes = np.unique(np.round(table, 12).T, axis=0, return_inverse=True)
+        classes = _column_classes(np.round(table, 12))
         fails = False
         if schema.decision:
             fm = self.world_mask(schema.fail_when, b, ks)
@@ -587,6 +588,21 @@ def _match(rule: ControlRule, name: tuple[str, ...]) -> dict[str, str] | None:
         elif pat != val:
             return None
     return b
+
+
+def _column_classes(table: FloatArray) -> npt.NDArray[np.int64]:
+    """Label the columns of ``table`` by equality, in order of first appearance.
+
+    Only the partition matters (worlds with one label cannot be told apart);
+    a dict over the columns' bytes is about ten times faster than
+    ``np.unique(axis=0)`` on the small tables of ground actions.
+    """
+    seen: dict[bytes, int] = {}
+    cols = np.ascontiguousarray(table.T)
+    out = np.fromiter(
+        (seen.setdefault(c.tobytes(), len(seen)) for c in cols), dtype=np.int64, count=len(cols)
+    )
+    return out
 
 
 def _ground(term: str, b: Binding) -> str:

@@ -159,7 +159,7 @@ class Bounds:
         conflict = self.conflict()
         if undetectable.size > 1 and conflict[np.ix_(undetectable, undetectable)].any():
             return _INF
-        must = conflict[:, undetectable].any(axis=1)[supp]
+        must = np.asarray(conflict[:, undetectable].any(axis=1))[supp]
         if not must.any():
             return 0.0
         # Relaxed processing time of each detection: the action's cost shared by the
