@@ -311,6 +311,7 @@ class Planner:
         if self.use_control:
             cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
         best, best_node, best_rank, cut_any = _INF, None, -1, False
+        backed = _INF  # the least lower bound over the candidates, when none beats alpha
         if lam is not None and lam < alpha:
             # giving up is the last resort: an action must be strictly cheaper to win
             best, best_node, best_rank = lam, _GIVE_UP, -1
@@ -322,6 +323,7 @@ class Planner:
                 bound = min(alpha, best + tol if rank < best_rank else best - tol)
             if qlb >= bound:
                 self.pruned += 1
+                backed = min(backed, qlb)
                 continue
             split = len(kids) > 1
             nh = self._next_hist(hist, ga, split) if self.use_control else hist
@@ -339,17 +341,22 @@ class Planner:
                 cut_any |= cut
                 if sub is None or v >= child_alpha:
                     ok = False
+                    vs[i] = max(v, vs[i])
                     break
                 vs[i] = v
                 nodes.append((o, sub))
             if not ok:
+                backed = min(backed, self._combine(ga.cost, ps, vs))
                 continue
             q = self._combine(ga.cost, ps, vs)
+            backed = min(backed, q)
             if q < bound:
                 nodes.sort(key=lambda x: x[0])
                 best, best_node, best_rank = q, _Node(ga, tuple(nodes)), rank
         if best_node is None:
-            lb = alpha if cands else (_INF if lam is None else lam)
+            # Every candidate is proved to cost at least alpha; keeping the least of their
+            # backed-up bounds (not alpha itself) lets the next, higher-alpha pass prune here.
+            lb = max(alpha, backed) if cands else (_INF if lam is None else lam)
             self.memo[mkey] = _Entry(lb, None, depth, cut_any)
             return lb, None, cut_any
         self.memo[mkey] = _Entry(best, best_node, depth, cut_any)

@@ -79,9 +79,10 @@ def test_anytime_returns_a_plan_and_a_lower_bound():
 
     d = inst.anchoring_domain()
     rng = np.random.default_rng(5)
-    p = inst.problem(inst.mark_search_text(3, 3, rng, prior="random", unit=False), d)
+    p = inst.problem(inst.mark_search_text(4, 3, rng, prior="random", unit=False), d)
     full = plan(d, p)
-    part = plan(d, p, node_budget=20)
+    assert full.stats.nodes > 30
+    part = plan(d, p, node_budget=full.stats.nodes // 3)
     assert not part.optimal
     assert part.lower_bound <= full.expected_cost + 1e-9 <= part.expected_cost + 1e-9
     assert evaluate(part.plan, CompiledProblem(d, p)).goal_reached
