@@ -19,10 +19,18 @@ from __future__ import annotations
 import time
 
 from belief.worlds import FloatArray, Semantics, belief_key
-from planning.errors import InvalidProblemError, NoPlanError
+from planning.errors import NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
-from planning.search import _GIVE_UP, PlanResult, SearchStats, _Node, _wrong, build_plan
+from planning.search import (
+    _GIVE_UP,
+    PlanResult,
+    SearchStats,
+    _Node,
+    _wrong,
+    build_plan,
+    check_failure_cost,
+)
 
 __all__ = ["reference_plan"]
 
@@ -47,15 +55,7 @@ def reference_plan(
     NoPlanError
         No plan within the depth bound.
     """
-    if failure_cost is not None and (
-        compiled.semantics is not Semantics.PROBABILISTIC
-        or not (failure_cost >= 0 and failure_cost < _INF)
-    ):
-        raise InvalidProblemError(
-            f"failure_cost must be a finite number >= 0 with the probabilistic semantics, "
-            f"got {failure_cost!r} ({compiled.semantics.value})"
-        )
-    lam = failure_cost
+    lam = check_failure_cost(failure_cost, compiled.semantics)
     t0 = time.perf_counter()
     depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
     memo: dict[tuple[int, bytes, int], tuple[float, _Node | None]] = {}

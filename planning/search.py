@@ -70,6 +70,23 @@ def _wrong(content: np.ndarray | None, w: FloatArray) -> float:
     return max(0.0, 1.0 - float(w[content].sum()) / total) if total > 0 else 0.0
 
 
+def check_failure_cost(value: object, semantics: Semantics) -> float | None:
+    """``value`` as a failure cost (``None`` stays ``None``), or a typed error saying why not."""
+    if value is None:
+        return None
+    if semantics is not Semantics.PROBABILISTIC:
+        raise InvalidProblemError(
+            "failure_cost needs the probabilistic semantics (a possibilistic plan has no "
+            "probability of failure to charge)"
+        )
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise InvalidProblemError(f"failure_cost must be a number, got {value!r}")
+    x = float(value)
+    if not (np.isfinite(x) and x >= 0):
+        raise InvalidProblemError(f"failure_cost must be a finite number >= 0, got {value!r}")
+    return x
+
+
 class _Node:
     """A solved belief: the chosen action and its children, or a leaf with decisions."""
 
@@ -192,17 +209,7 @@ class Planner:
         time_budget: float | None = None,
         failure_cost: float | None = None,
     ) -> None:
-        if failure_cost is not None:
-            if compiled.semantics is not Semantics.PROBABILISTIC:
-                raise InvalidProblemError(
-                    "failure_cost needs the probabilistic semantics (a possibilistic plan "
-                    "has no probability of failure to charge)"
-                )
-            if not (np.isfinite(failure_cost) and failure_cost >= 0):
-                raise InvalidProblemError(
-                    f"failure_cost must be a finite number >= 0, got {failure_cost!r}"
-                )
-        self.failure_cost = None if failure_cost is None else float(failure_cost)
+        self.failure_cost = check_failure_cost(failure_cost, compiled.semantics)
         self.c = compiled
         self.sem = compiled.semantics
         self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2

@@ -149,9 +149,11 @@ def test_a_high_failure_cost_keeps_the_strict_plan(domain, mark_problem):
 def test_failure_cost_errors(domain, mark_problem):
     from belief.worlds import Semantics
 
-    for bad in (-1.0, float("nan"), float("inf")):
+    for bad in (-1.0, float("nan"), float("inf"), "7", True, [1.0]):
         with pytest.raises(InvalidProblemError, match="failure_cost"):
             Planner(CompiledProblem(domain, mark_problem), failure_cost=bad)
+        with pytest.raises(InvalidProblemError, match="failure_cost"):
+            reference_plan(CompiledProblem(domain, mark_problem), failure_cost=bad)
     with pytest.raises(InvalidProblemError, match="probabilistic"):
         Planner(CompiledProblem(domain, mark_problem, Semantics.POSSIBILISTIC), failure_cost=1.0)
 
