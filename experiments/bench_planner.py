@@ -54,6 +54,9 @@ FULL: dict[str, Any] = {
     "anytime_budget": 10.0,
     "ref_cap": 5.0,
     "ref_max_hyps": 13,
+    # noisy instances (failure cost): the reference timed out at 5 s on all 30 with 7-11
+    # hypotheses in the 2026-12-14 run (150 s of the 30 minutes)
+    "ref_max_hyps_noisy": 6,
     # (slot, candidate instance names, budgets, rollouts, episodes). At 0.1 s the domain
     # rollout comes within a few units of our cost and 50 episodes leave the paired
     # difference inside its 95% interval (measured: 3.3 +- 4.3 and 2.3 +- 4.4), so those
@@ -84,6 +87,7 @@ QUICK: dict[str, Any] = {
     "anytime_budget": 2.0,
     "ref_cap": 2.0,
     "ref_max_hyps": 7,
+    "ref_max_hyps_noisy": 6,
     "pouct": [("paper example", ["paper-example"], [0.05], ["random", "domain"], 4)],
 }
 
@@ -454,7 +458,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             exact_cap=cfg["exact_cap"],
             anytime_budget=cfg["anytime_budget"],
             ref_cap=cfg["ref_cap"],
-            ref_max_hyps=cfg["ref_max_hyps"],
+            ref_max_hyps=cfg["ref_max_hyps"] if inst.noise is None else cfg["ref_max_hyps_noisy"],
             repeats=5 if inst.family == "paper" else 1,
         )
         plans[inst.name] = (inst, res)
@@ -540,7 +544,8 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         "",
         f"Caps: ours exact {cfg['exact_cap']} s (status `timeout` beyond), anytime budget "
         f"{cfg['anytime_budget']} s, reference {cfg['ref_cap']} s and only up to "
-        f"{cfg['ref_max_hyps']} hypotheses, greedy index 30 s. Noisy instances use "
+        f"{cfg['ref_max_hyps']} hypotheses ({cfg['ref_max_hyps_noisy']} on noisy ones), "
+        "greedy index 30 s. Noisy instances use "
         f"`nec` with confidence {cfg['noisy_confidence']} (and the depth bound 2n+2) and "
         f"are planned (ours and the reference) with the failure cost "
         f"{cfg['wrong_anchor_penalty']:g}: their objective is the penalized cost "
