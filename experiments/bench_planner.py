@@ -38,7 +38,13 @@ from typing import Any
 import numpy as np
 
 from experiments.bench import pouct
-from experiments.bench.episodes import WRONG_ANCHOR_PENALTY, mean_ci, run_plan, sample_episodes
+from experiments.bench.episodes import (
+    WRONG_ANCHOR_PENALTY,
+    mean_ci,
+    penalized_cost,
+    run_plan,
+    sample_episodes,
+)
 from experiments.bench.families import NOISY_CONFIDENCE, Instance, instances
 from experiments.bench.runs import offline_rows
 from experiments.runner import atomic_write_text, write_csv
@@ -170,11 +176,7 @@ def _pouct_rows(
         c = inst.compile(domain)
         eps = sample_episodes(c, n_eps, seed)
         ours_runs = [run_plan(c, ours.plan, e) for e in eps] if ours is not None else []
-        ours_pen = (
-            ours.expected_cost + WRONG_ANCHOR_PENALTY * (1 - ours.success_probability)
-            if ours is not None
-            else math.nan
-        )
+        ours_pen = penalized_cost(ours) if ours is not None else math.nan
         for budget in budgets:
             for ro in rollouts:
                 t0 = time.perf_counter()

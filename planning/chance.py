@@ -20,7 +20,7 @@ from belief.worlds import FloatArray, Semantics, belief_key
 from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
-from planning.search import _GIVE_UP, PlanResult, SearchStats, _Node, build_plan
+from planning.search import _GIVE_UP, PlanResult, SearchStats, _leaf_of, _Node, build_plan
 
 __all__ = ["chance_constrained_plan", "pareto_front"]
 
@@ -58,12 +58,10 @@ def pareto_front(
     def front(k: int, w: FloatArray, d: int) -> list[Point]:
         ks = compiled.known(k)
         if ks.goal.holds(w):
-            decs = tuple(x for x in ks.decisions if all(t.holds(w) for t in x.tests))
+            cost, leaf = _leaf_of(ks, w, None)
             content = ks.goal.content(w)
             s = 1.0 if content is None else float(w[content].sum() / w.sum())
-            return _prune(
-                [(sum(x.cost for x in decs), s, _Node(None, (), decs)), (0.0, 0.0, _GIVE_UP)]
-            )
+            return _prune([(cost, s, leaf), (0.0, 0.0, _GIVE_UP)])
         key = (*belief_key(k, w), d)
         hit = memo.get(key)
         if hit is not None:

@@ -26,8 +26,9 @@ from planning.search import (
     _GIVE_UP,
     PlanResult,
     SearchStats,
+    _leaf_of,
     _Node,
-    _wrong,
+    _objective,
     build_plan,
     check_failure_cost,
 )
@@ -65,11 +66,7 @@ def reference_plan(
     def value(k: int, w: FloatArray, d: int) -> tuple[float, _Node | None]:
         ks = compiled.known(k)
         if ks.goal.holds(w):
-            decs = tuple(x for x in ks.decisions if all(t.holds(w) for t in x.tests))
-            v = sum(x.cost for x in decs)
-            if lam is not None:
-                v += lam * _wrong(ks.goal.content(w), w)
-            return v, _Node(None, (), decs)
+            return _leaf_of(ks, w, lam)
         if d == 0:
             return (_INF, None) if lam is None else (lam, _GIVE_UP)
         key = (*belief_key(k, w), d)
@@ -103,9 +100,7 @@ def reference_plan(
     plan = build_plan(compiled, node)
     ev = evaluate(plan, compiled)
     plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
-    obj = ev.expected_cost if prob else ev.worst_case_cost
-    if lam is not None:
-        obj += lam * (1.0 - ev.success_probability)
+    obj = _objective(ev, compiled.semantics, lam)
     return PlanResult(
         plan,
         ev.expected_cost,

@@ -52,9 +52,9 @@ from belief.worlds import FloatArray, Semantics, belief_key
 from planning.domain import Domain, HistoryAtom
 from planning.errors import BudgetExceeded, InvalidProblemError, NoPlanError
 from planning.formulas import is_var
-from planning.grounding import CompiledProblem, GroundAction
+from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.heuristics import Bounds
-from planning.plan import Branch, ConditionalPlan, evaluate
+from planning.plan import Branch, ConditionalPlan, PlanEvaluation, evaluate
 from planning.problem import Problem
 
 __all__ = ["PlanResult", "Planner", "SearchStats", "plan", "solve"]
@@ -110,6 +110,23 @@ class _Node:
 
 _GIVE_UP = _Node(None, (), (), give_up=True)
 """A branch closed as ``:fail`` (with a failure cost)."""
+
+
+def _leaf_of(ks: KnownState, w: FloatArray, failure_cost: float | None) -> tuple[float, _Node]:
+    """A goal leaf: its decisions, their cost, and the failure cost's share for being wrong."""
+    decs = tuple(d for d in ks.decisions if all(t.holds(w) for t in d.tests))
+    v = sum(d.cost for d in decs)
+    if failure_cost is not None:
+        v += failure_cost * _wrong(ks.goal.content(w), w)
+    return v, _Node(None, (), decs)
+
+
+def _objective(ev: PlanEvaluation, semantics: Semantics, failure_cost: float | None) -> float:
+    """What the search minimizes, for an evaluated plan."""
+    obj = ev.expected_cost if semantics is Semantics.PROBABILISTIC else ev.worst_case_cost
+    if failure_cost is not None:
+        obj += failure_cost * (1.0 - ev.success_probability)
+    return obj
 
 
 class _Entry(NamedTuple):
@@ -262,12 +279,7 @@ class Planner:
         )
 
     def _leaf(self, k: int, w: FloatArray) -> tuple[float, _Node]:
-        ks = self.c.known(k)
-        decs = tuple(d for d in ks.decisions if all(t.holds(w) for t in d.tests))
-        v = sum(d.cost for d in decs)
-        if self.failure_cost is not None:
-            v += self.failure_cost * _wrong(ks.goal.content(w), w)
-        return v, _Node(None, (), decs)
+        return _leaf_of(self.c.known(k), w, self.failure_cost)
 
     def _tick(self) -> None:
         self.nodes += 1
@@ -502,9 +514,7 @@ class Planner:
         plan = build_plan(c, incumbent[1])
         ev = evaluate(plan, c)
         plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
-        objective = ev.expected_cost if self.sem is Semantics.PROBABILISTIC else ev.worst_case_cost
-        if self.failure_cost is not None:
-            objective += self.failure_cost * (1.0 - ev.success_probability)
+        objective = _objective(ev, self.sem, self.failure_cost)
         return PlanResult(
             plan,
             ev.expected_cost,

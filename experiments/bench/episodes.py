@@ -18,6 +18,7 @@ import numpy as np
 
 from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import ConditionalPlan
+from planning.search import PlanResult
 
 __all__ = [
     "WRONG_ANCHOR_PENALTY",
@@ -32,6 +33,11 @@ __all__ = [
 
 WRONG_ANCHOR_PENALTY = 100.0
 """Cost of anchoring the wrong object (or of ending undecided), for every planner."""
+
+
+def penalized_cost(r: PlanResult) -> float:
+    """A plan's exact penalized cost: ``E[cost] + penalty * (1 - P(success))``."""
+    return r.expected_cost + WRONG_ANCHOR_PENALTY * (1 - r.success_probability)
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable, Iterator
 from typing import Any
 
-from experiments.bench.episodes import WRONG_ANCHOR_PENALTY
+from experiments.bench.episodes import WRONG_ANCHOR_PENALTY, penalized_cost
 from experiments.bench.families import Instance
 from experiments.bench.greedy import greedy_index_plan
 from planning.domain import Domain
@@ -45,7 +45,7 @@ def time_limit(seconds: float) -> Iterator[None]:
 
 
 def _result_row(r: PlanResult, elapsed: float, status: str, penalized: bool) -> Row:
-    pen = r.expected_cost + WRONG_ANCHOR_PENALTY * (1 - r.success_probability)
+    pen = penalized_cost(r)
     return {
         "status": status,
         "expected_cost": r.expected_cost,
