@@ -100,3 +100,36 @@ def test_greedy_index_and_episodes_on_paper_example() -> None:
     # the Monte Carlo mean of the exact plan is an unbiased estimate of 4.5
     assert abs(np.mean([x.cost for x in runs]) - 4.5) < 1.5
     assert sample_episodes(c, 40, seed=1) == eps
+
+
+def test_time_limit_survives_an_alarm_inside_a_gc_callback():
+    """A Timeout raised inside a gc callback is swallowed by Python: the limit must fire again."""
+    import gc
+    import time
+
+    from experiments.bench.runs import Timeout, time_limit
+
+    spun = []
+
+    def slow_callback(phase, info):
+        if phase == "start" and not spun:  # once: the first alarm lands in here
+            spun.append(True)
+            t = time.perf_counter()
+            while time.perf_counter() - t < 0.2:
+                pass
+
+    def busy(t0):
+        with time_limit(0.05):
+            gc.collect()  # the alarm goes off in its (slow) callback
+            while time.perf_counter() - t0 < 5.0:
+                sum(range(20000))  # ordinary code
+
+    gc.callbacks.append(slow_callback)
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(Timeout):
+            busy(t0)
+    finally:
+        gc.callbacks.remove(slow_callback)
+    assert spun
+    assert time.perf_counter() - t0 < 2.0
