@@ -16,6 +16,7 @@ __all__ = [
     "BeliefError",
     "BeliefTooLarge",
     "InconsistentEvidence",
+    "InvalidNoiseError",
     "UnknownFluentError",
 ]
 
@@ -48,3 +49,7 @@ class UnknownFluentError(BeliefError, KeyError):
 
 class BeliefTooLarge(BeliefError, ValueError):
     """A dense table would exceed the configured number of entries."""
+
+
+class InvalidNoiseError(BeliefError, ValueError):
+    """A sensor model (:class:`belief.noise.ObservationNoise`) with bad parameters."""

@@ -46,9 +46,9 @@ from experiments.bench.episodes import (
     sample_episodes,
 )
 from experiments.bench.families import NOISY_CONFIDENCE, Instance, instances
+from experiments.bench.instances import anchoring_domain
 from experiments.bench.runs import offline_rows
 from experiments.runner import atomic_write_text, write_csv
-from planning.instances import anchoring_domain
 from planning.search import PlanResult
 
 __all__ = ["main"]

@@ -165,7 +165,7 @@ class Played:
 
 def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
     """Run one trial (on the robot ``wrap`` gives, if any) and keep its anchoring reports."""
-    from planning.toplevel import TopLevelPlan, execute_top_level
+    from planning.recovery.toplevel import TopLevelPlan, execute_top_level
 
     t0 = time.perf_counter()
     row = ROW_BY_KEY[spec.params["row"]]

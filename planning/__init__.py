@@ -4,7 +4,8 @@
 * the planner: :func:`plan` returns a :class:`PlanResult` with an expected-cost-optimal
   :class:`ConditionalPlan`; :func:`chance_constrained_plan` for a plan-level success threshold;
 * plans in the paper's printed form: :func:`format_plan`, :func:`parse_plan`, :func:`evaluate`;
-* :class:`Robot`, the protocol the plan executor drives.
+* :mod:`planning.recovery`, the anchoring-recovery application built on the planner
+  (the recovery loop, the executor and the :class:`~planning.recovery.Robot` protocol).
 
 The CLI is ``python -m planning plan DOMAIN PROBLEM``; see ``docs/planning.md``.
 """
@@ -26,7 +27,6 @@ from planning.plan import Branch, ConditionalPlan, InvalidPlanError, PlanEvaluat
 from planning.plan_text import format_plan, parse_plan
 from planning.problem import Fact, Hypothesis, Problem, problem_from_worlds
 from planning.reference import reference_plan
-from planning.robot import MoveReport, Robot
 from planning.search import Planner, PlanResult, SearchStats, plan, solve
 
 __all__ = [
@@ -42,7 +42,6 @@ __all__ = [
     "InvalidDomainError",
     "InvalidPlanError",
     "InvalidProblemError",
-    "MoveReport",
     "NoPlanError",
     "PlanEvaluation",
     "PlanResult",
@@ -50,7 +49,6 @@ __all__ = [
     "PlanningError",
     "PlanningParseError",
     "Problem",
-    "Robot",
     "SearchStats",
     "UndefinedNameError",
     "chance_constrained_plan",

@@ -14,7 +14,6 @@ from anchoring.errors import AnchoringError, ParseError
 __all__ = [
     "BudgetExceeded",
     "InvalidDomainError",
-    "InvalidNoiseError",
     "InvalidProblemError",
     "NoPlanError",
     "PlanningError",
@@ -56,10 +55,6 @@ class UndefinedNameError(PlanningError, ValueError):
 
 class InvalidDomainError(PlanningError, ValueError):
     """A domain that parses but cannot be used (an unbound parameter, bad weights...)."""
-
-
-class InvalidNoiseError(PlanningError, ValueError):
-    """A sensor model (:class:`planning.noise.ObservationNoise`) with bad parameters."""
 
 
 class InvalidProblemError(PlanningError, ValueError):

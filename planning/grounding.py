@@ -23,6 +23,7 @@ from itertools import product
 import numpy as np
 import numpy.typing as npt
 
+from belief.noise import ObservationNoise, noisy_outcomes
 from belief.worlds import (
     BoolArray,
     FloatArray,
@@ -63,7 +64,6 @@ from planning.formulas import (
     iter_literals,
     literal_text,
 )
-from planning.noise import ObservationNoise, noisy_outcomes
 from planning.problem import BUILTIN_CONSTANTS, Problem
 
 __all__ = ["CompiledProblem", "GroundAction", "KnownState"]
@@ -532,7 +532,7 @@ class CompiledProblem:
         rows: list[FloatArray],
         prows: list[FloatArray],
     ) -> tuple[list[tuple[tuple[str, ...], int]], list[FloatArray], list[FloatArray]]:
-        """Spread each outcome over what a noisy sensor reports (:mod:`planning.noise`)."""
+        """Spread each outcome over what a noisy sensor reports (:mod:`belief.noise`)."""
         assert self.noise is not None
         values: dict[str, list[str]] = {}
         for obs, _ in order:

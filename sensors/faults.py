@@ -21,7 +21,7 @@ kind                 what happens (each with probability ``rate`` per opportunit
 ===================  ====================================================================
 
 :class:`FaultyRobot` wraps any robot with the executor's interface
-(:class:`planning.robot.Robot`: ``places``, ``at``, ``clock``, ``move_to``,
+(:class:`planning.recovery.robot.Robot`: ``places``, ``at``, ``clock``, ``move_to``,
 ``look``, ``smell``, ``distance``, ``place_position``, ``believed_pose``) and
 delegates everything else (``truth``, ``true_pose``, ``idle``, ...) to it, so
 the executor, the recovery loop and the top-level plans are driven through the

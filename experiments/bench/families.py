@@ -1,7 +1,7 @@
-"""The benchmark's seeded instance families (F1-F5 of issue 7), built on :mod:`planning.instances`.
+"""The benchmark's seeded instance families (F1-F5 of issue 7), built on `bench.instances`.
 
 Every instance is a ``ptl-problem`` for the shipped domain, plus an optional
-observation-noise model (:mod:`planning.noise`) and the ``nec`` confidence.
+observation-noise model (:mod:`belief.noise`) and the ``nec`` confidence.
 Noise-free instances use confidence 1 (the paper's certainty goal); noisy
 ones use :data:`NOISY_CONFIDENCE`, and their optimum is the optimum within
 the planner's depth bound ``2 n + 2``.
@@ -15,17 +15,17 @@ from importlib import resources
 
 import numpy as np
 
+from belief.noise import ObservationNoise
 from belief.worlds import Semantics
-from planning.domain import Domain
-from planning.grounding import CompiledProblem
-from planning.instances import (
+from experiments.bench.instances import (
     anchoring_domain,
     case1_search_text,
     mark_search_text,
     odor_text,
     problem,
 )
-from planning.noise import ObservationNoise
+from planning.domain import Domain
+from planning.grounding import CompiledProblem
 from planning.problem import Problem
 
 __all__ = ["NOISY_CONFIDENCE", "Instance", "instances", "paper_example"]

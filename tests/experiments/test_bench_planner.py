@@ -11,7 +11,7 @@ from experiments import bench_planner
 from experiments.bench.episodes import run_plan, sample_episodes
 from experiments.bench.families import instances, paper_example
 from experiments.bench.greedy import greedy_index_plan
-from planning.instances import anchoring_domain, mark_search_text, problem
+from experiments.bench.instances import anchoring_domain, mark_search_text, problem
 from planning.search import solve
 
 HEADLINE_KEYS = {

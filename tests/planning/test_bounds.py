@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from belief.worlds import belief_key
-from planning import instances as inst
+from experiments.bench import instances as inst
 from planning.grounding import CompiledProblem
 from planning.heuristics import Bounds
 

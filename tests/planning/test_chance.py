@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from planning import instances as inst
+from experiments.bench import instances as inst
 from planning.__main__ import main
 from planning.chance import chance_constrained_plan, pareto_front
 from planning.errors import InvalidProblemError, NoPlanError

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from planning.parser import parse_problem
-from planning.robot import MoveReport, Robot
+from planning.recovery.robot import MoveReport, Robot
 from planning.search import plan
 
 from .conftest import MARK

@@ -10,11 +10,11 @@ import pytest
 
 from anchoring.anchors import AnchorStore
 from anchoring.percept import Percept
-from planning import instances as inst
+from experiments.bench import instances as inst
 from planning.errors import BudgetExceeded
-from planning.executor import ExecutionContext, Unforeseen, default_registry
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
+from planning.recovery.executor import ExecutionContext, Unforeseen, default_registry
 from planning.search import Planner, plan
 
 

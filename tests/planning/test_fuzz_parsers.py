@@ -19,7 +19,7 @@ from planning.grounding import CompiledProblem
 from planning.parser import parse_domain, parse_problem
 from planning.plan import evaluate
 from planning.plan_text import parse_plan
-from planning.toplevel import TopLevelPlan
+from planning.recovery.toplevel import TopLevelPlan
 
 ROOT = Path(__file__).resolve().parents[2]
 DOMAIN_TEXT = (ROOT / "planning" / "domains" / "anchoring.ptl").read_text()
@@ -152,7 +152,14 @@ def test_files_are_data_never_code(tmp_path: Path, domain: Domain) -> None:
     with pytest.raises(AnchoringError):
         parse_problem(problem, "evil.ptl", domain)
     assert not marker.exists()
-    for module in ("reader", "parser", "domain_parser", "plan_text", "toplevel", "formulas"):
+    for module in (
+        "reader",
+        "parser",
+        "domain_parser",
+        "plan_text",
+        "recovery/toplevel",
+        "formulas",
+    ):
         src = (ROOT / "planning" / f"{module}.py").read_text()
         for word in ("eval(", "exec(", "pickle", "marshal", "yaml.load", "compile("):
             assert word not in src, (module, word)

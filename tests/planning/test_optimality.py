@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planning import instances as inst
+from experiments.bench import instances as inst
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
 from planning.reference import reference_plan

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from planning.recovery import Mode, Recovery, RecoveryConfig
-from planning.toplevel import TopLevelPlan, execute_top_level
+from planning.recovery.toplevel import TopLevelPlan, execute_top_level
 from sensors.noise import SensorNoise
 from sensors.scenarios import make_scenario
 
@@ -80,7 +80,7 @@ def test_top_level_plan_syntax_errors_name_the_position() -> None:
 
 
 def test_simulated_robot_implements_the_robot_protocol() -> None:
-    from planning.robot import Robot
+    from planning.recovery.robot import Robot
 
     sc = make_scenario("c2", None, np.random.default_rng(0))
     assert isinstance(sc.robot, Robot)
@@ -101,7 +101,7 @@ def test_gtsam_record_agrees_with_the_executors_belief(
 
 def test_repeated_looks_are_fused_so_one_confusion_does_not_rule_an_object_out() -> None:
     from anchoring import AnchorStore, MatchKind, Percept, match, parse_description
-    from planning.executor import ExecutionContext
+    from planning.recovery.executor import ExecutionContext
 
     ctx = ExecutionContext(robot=None, store=AnchorStore(), descriptions={})  # type: ignore[arg-type]
     red = parse_description("(and (shape g = gas-bottle) (color g = red))")

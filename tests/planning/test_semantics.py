@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from belief.worlds import Semantics
-from planning import instances as inst
+from experiments.bench import instances as inst
 from planning.errors import BudgetExceeded, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.parser import parse_problem

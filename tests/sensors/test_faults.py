@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from planning.recovery import Mode, Recovery, RecoveryConfig
-from planning.robot import Robot
+from planning.recovery.robot import Robot
 from sensors.faults import FAULT_KINDS, Fault, FaultConfigError, FaultKind, FaultyRobot
 from sensors.noise import SensorNoise
 from sensors.scenarios import make_scenario

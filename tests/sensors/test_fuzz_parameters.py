@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from anchoring import StaticTrack
 from anchoring.errors import AnchoringError
 from belief import KalmanTrack
-from planning.noise import ObservationNoise
+from belief.noise import ObservationNoise
 from sensors.faults import FAULT_KINDS, Fault
 from sensors.noise import SensorNoise
 

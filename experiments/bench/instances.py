@@ -10,7 +10,6 @@ that may be occluded or whose mark may be turned away. The generators write
 
 from __future__ import annotations
 
-from importlib import resources
 from itertools import permutations
 
 import numpy as np
@@ -18,6 +17,7 @@ import numpy as np
 from planning.domain import Domain
 from planning.parser import parse_domain, parse_problem
 from planning.problem import Problem
+from planning.recovery.domain import anchoring_domain, domain_text
 
 __all__ = [
     "LAYOUTS",
@@ -32,16 +32,6 @@ __all__ = [
 _LOOK = """    :results (cond
       ((and (mark ?y = t) (mark-visible-from ?y = ?p)) (obs (mark! ?y = t)))
       ((not (and (mark ?y = t) (mark-visible-from ?y = ?p))) (obs (mark! ?y = f))))"""
-
-
-def domain_text() -> str:
-    """The text of the shipped domain ``anchoring.ptl``."""
-    return (resources.files("planning") / "domains" / "anchoring.ptl").read_text(encoding="utf-8")
-
-
-def anchoring_domain() -> Domain:
-    """The shipped generic domain (paper §4: one domain for every experiment)."""
-    return parse_domain(domain_text(), "planning/domains/anchoring.ptl")
 
 
 def noisy_domain(false_negative: float, false_positive: float) -> Domain:

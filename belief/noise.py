@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from anchoring.sexpr import SList, parse_one
-from planning.errors import InvalidNoiseError
+from belief.errors import InvalidNoiseError
 
 __all__ = ["ObservationNoise", "noisy_outcomes"]
 

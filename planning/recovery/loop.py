@@ -6,9 +6,9 @@ an ambiguous but recoverable anchoring case (§3):
 1. the situation is detected and classified (``AnchorStore.find`` or
    ``reacquire``), and the top-level plan is halted;
 2. the initial belief state and the goal are formulated from the situation
-   (``belief.formulate``, then :mod:`planning.formulation`);
+   (``belief.formulate``, then :mod:`planning.recovery.formulation`);
 3. the planner is called (:func:`planning.search.solve`);
-4. the plan is executed (:class:`planning.executor.Executor`) until the
+4. the plan is executed (:class:`planning.recovery.executor.Executor`) until the
    object is identified and anchored, or it is established that it cannot be;
 5. on success the top-level plan resumes.
 
@@ -22,7 +22,7 @@ Two modes (:class:`Mode`):
 ``probabilistic``
     This library's answer to the paper's main failure cause, wrong
     perceptual data. The belief is kept with the noisy sensor model
-    (:class:`planning.noise.ObservationNoise`): each observation multiplies
+    (:class:`belief.noise.ObservationNoise`): each observation multiplies
     it by its likelihood, so no single look is final. The planner's
     noise-free optimal plan is followed as the information-gathering policy;
     before every ``anchor`` decision the anchor's probability must reach the
@@ -37,7 +37,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from enum import Enum
-from pathlib import Path
 
 import numpy as np
 
@@ -49,26 +48,20 @@ from anchoring.relational import Situation
 from anchoring.syntax import parse_description
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.hypotheses import formulate
+from belief.noise import ObservationNoise
+from belief.record import BeliefRecord
 from belief.worlds import Semantics
 from planning.domain import Domain
 from planning.errors import PlanningError
-from planning.executor import ExecutionContext, ExecutionResult, Executor, TaskRegistry
-from planning.formulation import MapInfo, problem_text, worlds_problem_text
 from planning.grounding import CompiledProblem
-from planning.noise import ObservationNoise
-from planning.parser import parse_domain, parse_problem
-from planning.record import BeliefRecord
-from planning.robot import Robot
+from planning.parser import parse_problem
+from planning.recovery.domain import anchoring_domain
+from planning.recovery.executor import ExecutionContext, Executor, TaskRegistry
+from planning.recovery.formulation import MapInfo, problem_text, worlds_problem_text
+from planning.recovery.robot import Robot
 from planning.search import PlanResult, solve
 
-__all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport", "load_domain"]
-
-DOMAIN_FILE = Path(__file__).with_name("domains") / "anchoring.ptl"
-
-
-def load_domain(path: Path = DOMAIN_FILE) -> Domain:
-    """The shipped generic anchoring domain (or another domain file)."""
-    return parse_domain(path.read_text(), str(path))
+__all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
 
 
 class Mode(Enum):
@@ -185,7 +178,7 @@ class Recovery:
         self.robot = robot
         self.config = config or RecoveryConfig()
         self.store = store or AnchorStore(vocabulary, cautious=self.config.cautious)
-        self.domain = domain or load_domain()
+        self.domain = domain or anchoring_domain()
         self.registry = registry
         self.vocabulary = vocabulary
         self.ctx = ExecutionContext(robot, self.store, {}, vocabulary=vocabulary)
@@ -515,6 +508,3 @@ def _anchor_probability(model: CompiledProblem, weights: np.ndarray, symbol: str
     if not model.table.is_hidden(key):  # every world has the default value (f)
         return float(w.sum()) if model.table.value(0, key) == x else 0.0
     return float(w[model.table.mask(key, x)].sum())
-
-
-__all__ += ["ExecutionResult"]

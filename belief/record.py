@@ -18,8 +18,8 @@ from collections.abc import Mapping, Sequence
 from belief.construct import belief_from_hypotheses
 from belief.discrete import AnchorBelief
 from belief.hypothesis_set import HypothesisSet, Viewpoints
+from belief.noise import ObservationNoise
 from belief.sensor_models import enose, mark_detector, object_detector
-from planning.noise import ObservationNoise
 
 __all__ = ["BeliefRecord"]
 

@@ -36,12 +36,12 @@ from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.record import BeliefRecord
 from belief.worlds import Semantics, condition
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem
 from planning.plan import ConditionalPlan
-from planning.record import BeliefRecord
-from planning.robot import Robot
+from planning.recovery.robot import Robot
 
 __all__ = [
     "ExecutionContext",

@@ -28,7 +28,7 @@ import numpy as np
 
 from anchoring.sexpr import Atom, SList, parse_one
 from planning.errors import PlanningParseError
-from planning.recovery import Recovery, RecoveryReport
+from planning.recovery.loop import Recovery, RecoveryReport
 
 __all__ = ["TASKS", "Task", "TopLevelPlan", "TopLevelReport", "execute_top_level"]
 

@@ -1,0 +1,48 @@
+"""The anchoring-recovery application on top of the general planner (paper §4, the five steps).
+
+* :mod:`planning.recovery.domain`: the recovery domain;
+* :mod:`planning.recovery.formulation`: recovery problems from the hypotheses of
+  :func:`belief.formulate` and the robot's map;
+* :mod:`planning.recovery.executor`: conditional plans executed on a robot;
+* :mod:`planning.recovery.loop`: the recovery loop (detect, formulate, plan,
+  execute, resume) and its configuration;
+* :mod:`planning.recovery.toplevel`: top-level plans whose tasks need anchors;
+* :mod:`planning.recovery.robot`: the :class:`Robot` protocol a robot implements.
+
+The general planner (the rest of :mod:`planning`) never imports this package.
+"""
+
+from planning.recovery.domain import anchoring_domain
+from planning.recovery.executor import (
+    ExecutionContext,
+    ExecutionResult,
+    Executor,
+    TaskRegistry,
+    Unforeseen,
+    default_registry,
+)
+from planning.recovery.formulation import MapInfo, recovery_problem
+from planning.recovery.loop import Mode, Recovery, RecoveryConfig, RecoveryReport
+from planning.recovery.robot import MoveReport, Robot
+from planning.recovery.toplevel import TopLevelPlan, TopLevelReport, execute_top_level
+
+__all__ = [
+    "ExecutionContext",
+    "ExecutionResult",
+    "Executor",
+    "MapInfo",
+    "Mode",
+    "MoveReport",
+    "Recovery",
+    "RecoveryConfig",
+    "RecoveryReport",
+    "Robot",
+    "TaskRegistry",
+    "TopLevelPlan",
+    "TopLevelReport",
+    "Unforeseen",
+    "anchoring_domain",
+    "default_registry",
+    "execute_top_level",
+    "recovery_problem",
+]
