@@ -148,6 +148,11 @@ class RelationSpec:
         The degree at or above which the relation counts as holding.
     symmetric : bool
         Whether ``(r a b)`` and ``(r b a)`` mean the same (``near`` is).
+    viewpoint_dependent : bool
+        True when a sensor sees the relation only from some viewpoints (the
+        paper's ``touching``: "it cannot be established if two objects are
+        touching from the current view"); the recovery then hypothesizes
+        from where it can be seen, as for the mark.
     """
 
     name: str
@@ -156,6 +161,7 @@ class RelationSpec:
     zero: float = 1.5
     threshold: float = 0.5
     symmetric: bool = True
+    viewpoint_dependent: bool = False
 
     def __post_init__(self) -> None:
         _check_name(self.name, "relation")
@@ -282,7 +288,7 @@ DEFAULT_VOCABULARY = Vocabulary.of(
     PropertySpec("odor", modality="olfaction"),
     PropertySpec("size", ("small", "medium", "large")),
     RelationSpec("near", RelationMeasure.DISTANCE, full=0.6, zero=1.4),
-    RelationSpec("touching", RelationMeasure.OBSERVED),
+    RelationSpec("touching", RelationMeasure.OBSERVED, viewpoint_dependent=True),
 )
 """The vocabulary of the paper's experiments.
 

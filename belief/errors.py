@@ -52,4 +52,4 @@ class BeliefTooLarge(BeliefError, ValueError):
 
 
 class InvalidNoiseError(BeliefError, ValueError):
-    """A sensor model (:class:`belief.noise.ObservationNoise`) with bad parameters."""
+    """A sensor model (:mod:`belief.sensor_model`) with bad parameters."""

@@ -127,7 +127,7 @@ class _Builder:
             and spec.viewpoint_dependent
             and tuple(dom) == BOOLEAN
         ):
-            self.visibility_coupling(name, pid)
+            self.visibility_coupling((name, pid))
         rest = tuple(v for v in dom if v not in wanted)
         plus = Fact(atom, wanted)
         if not rest:
@@ -136,18 +136,22 @@ class _Builder:
         minus: Formula = Fact(atom, rest) if closed else neg(plus)
         return plus, minus
 
-    def visibility_coupling(self, name: str, pid: str) -> None:
+    def visibility_coupling(self, atom: Atom) -> None:
+        """``(name-visible-from args)``: a present feature is seen from one of the places."""
         assert self.view is not None
-        child = (f"{name}-{self.view.fluent_name}", pid)
+        child = (f"{atom[0]}-{self.view.fluent_name}", *atom[1:])
         hv = self.view.hidden_values
         t = np.zeros((2, len(hv)))
         t[0, :-1] = 1.0 / (len(hv) - 1)  # present: one of the places / sides
         t[1, -1] = 1.0  # absent: visible from nowhere
-        self.couplings[child] = Coupling(child, ((name, pid),), t)
+        self.couplings[child] = Coupling(child, (atom,), t)
         self.child_domains[child] = hv
 
     def relation_parts(self, atom: Atom, wanted: tuple[str, ...]) -> tuple[Formula, Formula]:
         self.root(atom, BOOLEAN, atom[0])
+        spec = self.vocab.relations.get(atom[0])
+        if self.view is not None and spec is not None and spec.viewpoint_dependent:
+            self.visibility_coupling(atom)
         rest = tuple(v for v in BOOLEAN if v not in wanted)
         return Fact(atom, wanted), (Fact(atom, rest) if rest else FALSE)
 

@@ -23,7 +23,7 @@ from itertools import product
 import numpy as np
 import numpy.typing as npt
 
-from belief.noise import ObservationNoise, noisy_outcomes
+from belief.sensor_model import SensorModel
 from belief.worlds import (
     BoolArray,
     FloatArray,
@@ -166,7 +166,7 @@ class CompiledProblem:
         problem: Problem,
         semantics: Semantics = Semantics.PROBABILISTIC,
         confidence: float = 1.0,
-        noise: ObservationNoise | None = None,
+        noise: SensorModel | None = None,
     ) -> None:
         self.noise = noise
         if not 0.0 < confidence <= 1.0:
@@ -532,7 +532,7 @@ class CompiledProblem:
         rows: list[FloatArray],
         prows: list[FloatArray],
     ) -> tuple[list[tuple[tuple[str, ...], int]], list[FloatArray], list[FloatArray]]:
-        """Spread each outcome over what a noisy sensor reports (:mod:`belief.noise`)."""
+        """Spread each outcome over what a noisy sensor reports (:meth:`SensorModel.reports`)."""
         assert self.noise is not None
         values: dict[str, list[str]] = {}
         for obs, _ in order:
@@ -546,7 +546,7 @@ class CompiledProblem:
         n_rows: list[FloatArray] = []
         n_prows: list[FloatArray] = []
         for (obs, nxt), row, prow in zip(order, rows, prows, strict=True):
-            reports = noisy_outcomes(obs, values, self.noise)
+            reports = self.noise.reports(obs, values)
             top = max(q for _, q in reports)
             for lits, q in reports:
                 k = (lits, nxt)

@@ -24,7 +24,14 @@ from dataclasses import dataclass, field
 from belief.worlds import FluentKey, WorldTable
 from planning.formulas import Formula, literal_text
 
-__all__ = ["BUILTIN_CONSTANTS", "Fact", "Hypothesis", "Problem", "problem_from_worlds"]
+__all__ = [
+    "BUILTIN_CONSTANTS",
+    "Fact",
+    "Hypothesis",
+    "Problem",
+    "format_problem",
+    "problem_from_worlds",
+]
 
 BUILTIN_CONSTANTS = ("t", "f")
 """Constants every problem knows: the truth values (``f`` also means "no object")."""
@@ -127,3 +134,28 @@ def problem_from_worlds(
         for w in range(table.n_worlds)
     )
     return Problem(name, domain, tuple(objects), init, hyps, goal, "<worlds>")
+
+
+def format_problem(problem: Problem) -> str:
+    """The ``ptl-problem`` text of a problem, for files, reports and replay.
+
+    ``parse_problem(format_problem(p), domain=d) == p`` for every valid
+    problem (weights print with ``repr``, so they read back exactly); the
+    recovery loop builds its problems as values and never parses this text.
+    """
+    objects = " ".join(problem.objects)
+    init = " ".join(str(f) for f in problem.init)
+    hyps = " ".join(
+        "("
+        + " ".join([*([h.name] if h.name else []), repr(float(h.weight)), *map(str, h.facts)])
+        + ")"
+        for h in problem.hypotheses
+    )
+    return (
+        f"(ptl-problem {problem.name}\n"
+        f"  :domain {problem.domain}\n"
+        f"  :objects ({objects})\n"
+        f"  :init ({init})\n"
+        f"  :hypotheses ({hyps})\n"
+        f"  :goal {problem.goal})\n"
+    )

@@ -1,5 +1,12 @@
 """Noise parameters of the simulated sensors and robot, in one frozen value.
 
+The rates a sensor model declares (mark detection and false marks, missed
+objects, shape, colour and odour confusion) default to the library's sensor
+model (``belief/models/default.sensors``), the numbers the planner and the
+gtsam record use; any of them can be set apart from it to simulate a
+mis-specified model. The geometry (pixels, facing angle, occlusion) comes on
+top of them.
+
 Paper §5: most of Pippi's failures came from the perceptual system delivering
 wrong data (misclassified odours, vision problems, missed marks), a few from
 bad self-localization. :class:`SensorNoise` holds every parameter that
@@ -12,12 +19,28 @@ the ground truth).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
+from belief.sensor_model import Accuracy, Detection, SensorModel
 from sensors.errors import InvalidWorldError
 
 __all__ = ["SensorNoise"]
+
+
+def _rates(name: str) -> Detection:
+    lik = SensorModel.default()[name].likelihood
+    if not isinstance(lik, Detection):
+        raise InvalidWorldError(f"the sensor model's {name} must be a t/f detection")
+    return lik
+
+
+def _accuracy(name: str) -> float:
+    lik = SensorModel.default()[name].likelihood
+    if not isinstance(lik, Accuracy):
+        raise InvalidWorldError(f"the sensor model's {name} must be given as an accuracy")
+    return lik.accuracy
+
 
 _PROBABILITIES = (
     "shape_confusion",
@@ -42,16 +65,18 @@ class SensorNoise:
     ----------
     shape_confusion : float
         Probability that a detected object's shape is reported as another
-        known shape (uniformly chosen). Default 0.02.
+        known shape (uniformly chosen). Default: 1 - the sensor model's shape accuracy (0.02).
     color_confusion : float
         Probability that the colour is reported as a neighbouring colour
-        (green -> olive, red -> orange, ...). Default 0.03.
+        (green -> olive, red -> orange, ...). Default: 1 - the sensor model's colour
+        accuracy (0.03).
     occluded_confusion : float
         Extra shape/colour confusion probability for a partially occluded
         object (visible fraction below ``partial_fraction``). Default 0.15.
     miss_rate : float
         Probability that an object big enough in the image is not detected at
-        all (a missed detection). Default 0.03.
+        all (a missed detection). Default: 1 - the sensor model's presence
+        detection (0.05).
     min_pixels : int
         Fewest pixels of an object's segment for a detection. Default 12.
     min_visible_fraction : float
@@ -64,7 +89,7 @@ class SensorNoise:
     mark_detect_prob : float
         Probability that a mark that is geometrically visible (facing the
         camera, in view, unoccluded, ``mark_min_pixels``) is recognized.
-        Default 0.92.
+        Default: the sensor model's mark detection (0.9).
     mark_min_pixels : int
         Fewest mark pixels for it to be recognizable. Default 4.
     mark_min_facing : float
@@ -72,7 +97,8 @@ class SensorNoise:
         camera (a patch seen edge-on is not recognizable). Default 0.3.
     false_mark_rate : float
         Probability per detected object without a visible mark of reporting a
-        mark anyway (a reflection seen as a mark). Default 0.02.
+        mark anyway (a reflection seen as a mark). Default: the sensor model's
+        mark false-alarm rate (0.02).
     position_sd : float
         Range noise at zero range (m). Default 0.03.
     position_sd_per_m : float
@@ -88,7 +114,8 @@ class SensorNoise:
     enose_accuracy : float
         Diagonal of the e-nose confusion matrix: probability of reporting the
         true odour class; the rest is spread evenly over the other classes.
-        Default 0.9 (Loutfi et al. report 80-95 % for a handful of classes).
+        Default: the sensor model's odour accuracy, 0.9 (Loutfi et al. report
+        80-95 % for a handful of classes).
     enose_range : float
         Largest distance from the robot's centre to the object's surface at
         which a sample can be taken (m). Default 0.4.
@@ -111,22 +138,22 @@ class SensorNoise:
         behaviour). Default 0.02.
     """
 
-    shape_confusion: float = 0.02
-    color_confusion: float = 0.03
+    shape_confusion: float = field(default_factory=lambda: 1 - _accuracy("shape"))
+    color_confusion: float = field(default_factory=lambda: 1 - _accuracy("color"))
     occluded_confusion: float = 0.15
-    miss_rate: float = 0.03
+    miss_rate: float = field(default_factory=lambda: 1 - _rates("presence").detection)
     min_pixels: int = 12
     min_visible_fraction: float = 0.1
     partial_fraction: float = 0.5
-    mark_detect_prob: float = 0.92
+    mark_detect_prob: float = field(default_factory=lambda: _rates("mark").detection)
     mark_min_pixels: int = 4
     mark_min_facing: float = 0.3
-    false_mark_rate: float = 0.02
+    false_mark_rate: float = field(default_factory=lambda: _rates("mark").false_alarm)
     position_sd: float = 0.03
     position_sd_per_m: float = 0.03
     bearing_sd: float = 0.01
     max_range: float = 8.0
-    enose_accuracy: float = 0.9
+    enose_accuracy: float = field(default_factory=lambda: _accuracy("odor"))
     enose_range: float = 0.4
     localization_sd: float = 0.04
     localization_sd_theta: float = 0.02

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
@@ -239,6 +239,10 @@ class WorldObject:
         A mark on one side.
     odor : str, optional
         What the object smells of (``"ethanol"``); ``None`` for odourless things.
+    attributes : mapping of str to str, optional
+        Any other ground-truth property, by the vocabulary's name (``{"mass":
+        "heavy"}``): what a sensor declared as data reads
+        (:class:`sensors.data_sensor.DataSensor`).
     """
 
     name: str
@@ -249,6 +253,7 @@ class WorldObject:
     color: str = "gray"
     mark: Mark | None = None
     odor: str | None = None
+    attributes: Mapping[str, str] = field(default_factory=dict, hash=False)
 
     if TYPE_CHECKING:  # the generated __init__ also takes a registered kind's name
 
@@ -262,6 +267,7 @@ class WorldObject:
             color: str = "gray",
             mark: Mark | None = None,
             odor: str | None = None,
+            attributes: Mapping[str, str] | None = None,
         ) -> None: ...
 
     def __post_init__(self) -> None:
@@ -273,6 +279,11 @@ class WorldObject:
         _atom(self.color, f"object {self.name!r} color")
         if self.odor is not None:
             _atom(self.odor, f"object {self.name!r} odor")
+        attrs = dict(self.attributes or {})
+        for key, value in attrs.items():
+            _atom(key, f"object {self.name!r} attribute name")
+            _atom(value, f"object {self.name!r} attribute {key!r}")
+        object.__setattr__(self, "attributes", attrs)  # a plain dict: worlds are pickled
         if self.mark is not None and not isinstance(self.mark, Mark):
             raise InvalidWorldError(f"object {self.name!r}: mark must be a Mark, got {self.mark!r}")
 
@@ -285,6 +296,14 @@ class WorldObject:
     def center(self) -> np.ndarray:
         """Centre of the object's volume ``(x, y, z)``."""
         return np.array([self.x, self.y, 0.5 * self.kind.height])
+
+    def attribute(self, name: str) -> str | None:
+        """The ground truth of property ``name``: ``shape``, ``color``, ``odor`` or an attribute."""
+        if name == "shape":
+            return self.kind.name
+        if name in ("color", "odor"):
+            return str(getattr(self, name)) if getattr(self, name) is not None else None
+        return self.attributes.get(name)
 
     def mark_direction(self) -> float | None:
         """World-frame direction of the mark's outward normal (rad), or ``None``."""
@@ -334,6 +353,7 @@ class WorldObject:
             self.color,
             self.mark,
             self.odor,
+            dict(self.attributes),
         )
 
 

@@ -29,7 +29,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anchoring.percept import Percept
+from belief.sensor_model import Detection as DetectionRates
+from belief.sensor_model import SensorModel
 from sensors.camera import CameraModel, Detection, View, cast, detect
+from sensors.data_sensor import DataSensor
 from sensors.enose import ElectronicNose
 from sensors.errors import InvalidWorldError, UnknownPerceptIdError
 from sensors.noise import SensorNoise
@@ -150,6 +153,10 @@ class SimulatedRobot:
         self.path: list[Pose] = [self._true]
         self.last_view: View | None = None
         self.last_detections: list[Detection] = []
+        self.data_sensors: dict[str, DataSensor] = {}
+        """Sensors declared as data, by name (:meth:`add_sensor`)."""
+        self.contact_rates: DetectionRates = _contact_rates()
+        """How the camera sees an observed relation (``touching``) that its view shows."""
 
     # ---------------------------------------------------------------- state
     @property
@@ -352,6 +359,79 @@ class SimulatedRobot:
             )
         return out
 
+    def add_sensor(self, sensor: DataSensor) -> None:
+        """Mount a sensor declared as data (``robot.sense(sensor.name, ...)`` runs it)."""
+        self.data_sensors[sensor.name] = sensor
+
+    def sense(self, sensor: str, name: str, targets: tuple[str, ...]) -> Percept | None:
+        """Observe ``name`` of ``targets`` with ``sensor`` (the executor's ``sense`` task).
+
+        * a mounted :class:`DataSensor` reads the first target's property when
+          it is within reach (``None`` otherwise);
+        * ``e-nose`` with ``odor`` is :meth:`smell`;
+        * ``camera`` aims at the first target and looks: for a property, the
+          target's percept (a property it does not show stays unobserved); for
+          ``touching``, whether the two objects' contact is seen, which needs a
+          view of the contact from the side (within 60 degrees of perpendicular
+          to the line between the objects, both objects in the image); for a
+          relation measured on positions (``near``), the second target's percept
+          with its new position.
+        """
+        for t in targets:
+            if t not in self._names:
+                raise UnknownPerceptIdError(
+                    f"cannot sense {name} of {t!r}: not a percept seen before"
+                )
+        data = self.data_sensors.get(sensor)
+        if data is not None and data.reads == name:
+            obj = self.truth(targets[0])
+            dist = float(np.linalg.norm(obj.xy - np.array(self._true[:2])))
+            dist = max(dist - obj.kind.footprint_radius, 0.0)
+            values = tuple(
+                sorted({v for o in self.world.objects if (v := o.attribute(name)) is not None})
+            )
+            value = data.read(obj, dist, values, self.rng)
+            self._clock += data.time
+            if value is None:
+                return None
+            return Percept(
+                targets[0], sensor, {name: {value: 1.0}}, viewpoint=self._at, time=self._clock
+            )
+        if sensor == "e-nose" and name == "odor":
+            return self.smell(targets[0])
+        if sensor != "camera":
+            return None
+        view = {p.id: p for p in self.look(target=targets[0])}
+        if len(targets) == 1:
+            return view.get(targets[0])
+        a, b = targets[0], targets[1]
+        if name != "touching":
+            return view.get(b)
+        u = float(self.rng.random())
+        if a not in view or b not in view:
+            return None
+        oa, ob = self.truth(a), self.truth(b)
+        gap = (
+            float(np.linalg.norm(oa.xy - ob.xy))
+            - oa.kind.footprint_radius
+            - ob.kind.footprint_radius
+        )
+        contact = 0.5 * (oa.xy + ob.xy)
+        line = (ob.xy - oa.xy) / max(float(np.linalg.norm(ob.xy - oa.xy)), 1e-9)
+        sight = contact - np.array(self._true[:2])
+        side_on = abs(float(line @ sight)) <= 0.5 * float(np.linalg.norm(sight))
+        shown = "t" if gap <= 0.03 and side_on else "f"
+        rates = self.contact_rates
+        seen = u < rates.distribution(shown, ())["t"]
+        return Percept(
+            a,
+            "vision",
+            {},
+            relations={("touching", b): 1.0} if seen else {},
+            viewpoint=self._at,
+            time=self._clock,
+        )
+
     def smell(self, target: str) -> Percept:
         """Sample a perceived object with the e-nose (it must have been seen before).
 
@@ -383,3 +463,12 @@ class SimulatedRobot:
         return Percept(
             target, "olfaction", {"odor": {s.reported: 1.0}}, viewpoint=self._at, time=self._clock
         )
+
+
+def _contact_rates() -> DetectionRates:
+    """The camera's contact detection: the sensor model's ``touching`` numbers."""
+    model = SensorModel.default()
+    lik = model["touching"].likelihood if "touching" in model else DetectionRates(0.9, 0.02)
+    if not isinstance(lik, DetectionRates):
+        raise InvalidWorldError("the sensor model's touching must be a t/f detection")
+    return lik

@@ -12,7 +12,7 @@ ALLOWED = {
     "anchoring": {"anchoring"},
     "belief": {"anchoring", "belief"},
     "planning": {"anchoring", "belief", "planning"},
-    "sensors": {"anchoring", "sensors"},
+    "sensors": {"anchoring", "belief", "sensors"},
     "experiments": {"anchoring", "belief", "planning", "sensors", "experiments"},
 }
 OURS = set(ALLOWED)
@@ -77,5 +77,15 @@ def test_the_rooms_are_where_the_design_puts_them() -> None:
     for module in ("loop", "executor", "toplevel", "formulation", "robot", "domain"):
         assert (ROOT / "planning" / "recovery" / f"{module}.py").exists(), module
     assert (ROOT / "belief" / "record.py").exists()
-    assert (ROOT / "belief" / "noise.py").exists()
+    assert (ROOT / "belief" / "sensor_model.py").exists()
+    assert (ROOT / "belief" / "models" / "default.sensors").exists()
+
+
+def test_sensors_take_only_the_sensor_model_from_belief() -> None:
+    """DESIGN.md: the simulator's default noise comes from belief's tables, nothing else of it."""
+    used = {
+        str(p.relative_to(ROOT)): sorted(m for m in _modules(p) if m.split(".")[0] == "belief")
+        for p in (ROOT / "sensors").rglob("*.py")
+    }
+    assert {m for ms in used.values() for m in ms} <= {"belief.sensor_model"}, used
     assert (ROOT / "experiments" / "bench" / "instances.py").exists()

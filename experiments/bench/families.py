@@ -1,7 +1,7 @@
 """The benchmark's seeded instance families (F1-F5 of issue 7), built on `bench.instances`.
 
 Every instance is a ``ptl-problem`` for the shipped domain, plus an optional
-observation-noise model (:mod:`belief.noise`) and the ``nec`` confidence.
+sensor model (:mod:`belief.sensor_model`) and the ``nec`` confidence.
 Noise-free instances use confidence 1 (the paper's certainty goal); noisy
 ones use :data:`NOISY_CONFIDENCE`, and their optimum is the optimum within
 the planner's depth bound ``2 n + 2``.
@@ -15,7 +15,7 @@ from importlib import resources
 
 import numpy as np
 
-from belief.noise import ObservationNoise
+from belief.sensor_model import Accuracy, Detection, SensorModel
 from belief.worlds import Semantics
 from experiments.bench.instances import (
     anchoring_domain,
@@ -45,7 +45,7 @@ class Instance:
     family : str
         ``paper``, ``F1`` ... ``F5``.
     problem : Problem
-    noise : ObservationNoise or None
+    noise : SensorModel or None
     confidence : float
     params : dict
         The generator's parameters (K, V, layout, seed, noise rates...).
@@ -57,7 +57,7 @@ class Instance:
     name: str
     family: str
     problem: Problem
-    noise: ObservationNoise | None
+    noise: SensorModel | None
     confidence: float
     params: dict[str, object] = field(default_factory=dict)
     paper_scale: bool = False
@@ -74,17 +74,17 @@ class Instance:
         )
 
 
-def _mark_noise(fn: float, fp: float) -> ObservationNoise | None:
+def _mark_noise(fn: float, fp: float) -> SensorModel | None:
     if fn == 0 and fp == 0:
         return None
-    return ObservationNoise(1.0 - fn, fp, 1.0, 1.0, 2)
+    return SensorModel.default().perfect().with_(mark=Detection(1.0 - fn, fp))
 
 
-def _odor_noise(acc: float) -> ObservationNoise | None:
+def _odor_noise(acc: float) -> SensorModel | None:
     # the library's e-nose model: 5 substances, errors spread evenly. (A symmetric
     # two-class confusion has no plan: alternating reports cancel, so some branch
     # never reaches the confidence, whatever the depth.)
-    return None if acc >= 1.0 else ObservationNoise(1.0, 0.0, 1.0, acc, 5)
+    return None if acc >= 1.0 else SensorModel.default().perfect().with_(odor=Accuracy(acc, 5))
 
 
 def paper_example(domain: Domain | None = None) -> Instance:

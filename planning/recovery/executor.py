@@ -36,7 +36,9 @@ from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.observation import Observation
 from belief.record import BeliefRecord
+from belief.sensor_model import From, SensorModel
 from belief.worlds import Semantics, condition
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem
@@ -52,8 +54,8 @@ __all__ = [
     "default_registry",
 ]
 
-Observation = dict[str, str]
-"""Observed literals by fluent instance text: ``{"mark! pi2": "t"}``."""
+Observations = list[Observation]
+"""What one task observed: typed literals such as ``(mark! pi2 = t)``."""
 
 
 class ExecutionError(PlanningError):
@@ -111,6 +113,8 @@ class ExecutionContext:
     """How many observations of (percept, property) are fused so far."""
     sensor_retries: int = 2
     """Looks repeated when the camera reports nothing at all, before the plan is interrupted."""
+    sensor_model: SensorModel = field(default_factory=SensorModel.default)
+    """Which sensor observes what, from where (how a generated ``sense`` task reads a report)."""
     searched: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
     """For a secondary object not seen yet: its relation to the primary and the
     primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``)."""
@@ -175,7 +179,7 @@ class ExecutionContext:
                     )
 
 
-Task = Callable[[ExecutionContext, tuple[str, ...]], Observation]
+Task = Callable[[ExecutionContext, tuple[str, ...]], Observations]
 """A task: runs one ``:execute`` form with its ground arguments, returns observations."""
 
 
@@ -200,7 +204,7 @@ class TaskRegistry:
         """An independent registry with the same tasks."""
         return TaskRegistry(self._tasks)
 
-    def run(self, ctx: ExecutionContext, form: str) -> Observation:
+    def run(self, ctx: ExecutionContext, form: str) -> Observations:
         """Run one ground form such as ``(goto r1_2)``."""
         node = parse_one(form, "<execute>", "an :execute form")
         if not isinstance(node, SList) or node.head() is None:
@@ -227,26 +231,26 @@ class Unforeseen(Exception):
 
 
 # ------------------------------------------------------------------ the tasks
-def _goto(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+def _goto(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     (place,) = args
     report = ctx.robot.move_to(place)
     ctx.cost += float(report.cost)
     ctx.log.append(f"move to {place}: {report.reason or ('ok' if report.ok else 'failed')}")
     if not report.ok or report.reached != place:
         raise Unforeseen(f"move to {place} ended at {report.reached}: {report.reason}", "move")
-    return {}
+    return []
 
 
-def _aim(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+def _aim(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     ctx.aim = args[-1]
-    return {}
+    return []
 
 
-def _nothing(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
-    return {}
+def _nothing(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
+    return []
 
 
-def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     (what,) = args
     if what in ctx.descriptions:  # a symbol whose object was not seen yet: scan for it
         return _find_missing(ctx, what)
@@ -271,10 +275,10 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
         f"look at {what} from {ctx.robot.at}: "
         + ("not in view" if seen is None else f"mark {'seen' if mark == 't' else 'not seen'}")
     )
-    return {f"mark! {what}": mark}
+    return [Observation("mark!", (what,), mark)]
 
 
-def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     """Look around: toward every candidate a searched object should be near, or straight ahead."""
     targets = list(dict.fromkeys(c for _, cands in ctx.searched.values() for c in cands))
     views = [ctx.robot.look(target=t) for t in targets] if targets else [ctx.robot.look()]
@@ -282,10 +286,10 @@ def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
     ctx.see(view)
     ctx.last_view = view
     ctx.check_new_candidates(view)
-    return {}
+    return []
 
 
-def _find_missing(ctx: ExecutionContext, symbol: str) -> Observation:
+def _find_missing(ctx: ExecutionContext, symbol: str) -> Observations:
     """Run ``(anchor-find s)`` for a searched object: is it in view, near which candidate."""
     from anchoring.matching import MatchKind, match, relation_degree
 
@@ -294,7 +298,7 @@ def _find_missing(ctx: ExecutionContext, symbol: str) -> Observation:
     found = [p for p in ctx.last_view if match(desc, p, ctx.vocabulary).kind is MatchKind.FULL]
     if not found:
         ctx.log.append(f"search {symbol} from {ctx.robot.at}: not seen")
-        return {f"seen! {symbol}": "f"}
+        return [Observation("seen!", (symbol,), "f")]
     near = "f"
     if parent_rel is not None:
         name, candidates = parent_rel
@@ -309,10 +313,10 @@ def _find_missing(ctx: ExecutionContext, symbol: str) -> Observation:
                 if d is not None and d >= max(best, ctx.near_threshold):
                     best, near = d, cid
     ctx.log.append(f"search {symbol} from {ctx.robot.at}: seen ({found[0].id}), near {near}")
-    return {f"seen! {symbol}": "t", f"near! {symbol}": near}
+    return [Observation("seen!", (symbol,), "t"), Observation("near!", (symbol,), near)]
 
 
-def _smell(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+def _smell(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     (what,) = args
     p = ctx.robot.smell(what)
     if p is None or not p.observes("odor"):
@@ -322,14 +326,52 @@ def _smell(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
     odor = p.most_likely("odor")
     assert odor is not None
     ctx.log.append(f"smell {what} from {ctx.robot.at}: {odor}")
-    return {f"odor! {what}": odor}
+    return [Observation("odor!", (what,), odor)]
 
 
-def _anchor_symbol(ctx: ExecutionContext, args: tuple[str, ...]) -> Observation:
+def _sense(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
+    """``(sense SENSOR NAME TARGET...)``: a sensing action generated from the sensor model.
+
+    The robot's sensor reports a percept of the first target with the property
+    (or, for a relation, with the relation to the second target). A feature seen
+    only from the place it faces reads ``f`` when this view does not show it (the
+    paper's ``(mark! pi2 = f)``); any other missing report is a sensor failure.
+    """
+    if len(args) < 3:
+        raise ExecutionError(f"(sense {' '.join(args)}): expected (sense SENSOR NAME TARGET...)")
+    sensor, name, *rest = args
+    targets = tuple(rest)
+    where = ctx.sensor_model[name].where if name in ctx.sensor_model else From.ANY
+    p = ctx.robot.sense(sensor, name, targets)
+    here = ctx.robot.at
+    if p is not None:
+        ctx.see([p])
+    value: str | None = None
+    if p is not None and len(targets) == 1:
+        value = p.most_likely(name)
+    elif p is not None and len(targets) == 2:
+        from anchoring.matching import relation_degree
+
+        spec = ctx.vocabulary.relation(name)
+        a, b = (ctx.percepts.get(x) for x in targets)
+        deg = None if a is None or b is None else relation_degree(spec, a, b)
+        value = None if deg is None else ("t" if deg >= spec.threshold else "f")
+    if value is None and where is From.FACING and p is not None:
+        value = "f"
+    if value is None:
+        ctx.log.append(f"sense {name} of {' '.join(targets)} with {sensor} from {here}: no report")
+        raise Unforeseen(
+            f"the {sensor} reported no {name} of {' '.join(targets)} from {here}", "sensor"
+        )
+    ctx.log.append(f"sense {name} of {' '.join(targets)} with {sensor} from {here}: {value}")
+    return [Observation(f"{name}!", targets, value)]
+
+
+def _anchor_symbol(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     symbol, x = args
     ctx.decision = (symbol, x)
     ctx.log.append(f"anchor {symbol} -> {x}")
-    return {}
+    return []
 
 
 def default_registry() -> TaskRegistry:
@@ -342,6 +384,7 @@ def default_registry() -> TaskRegistry:
             "anchor-find": _anchor_find,
             "scan-around": _scan,
             "e-nose-sample": _smell,
+            "sense": _sense,
             "anchor-symbol": _anchor_symbol,
         }
     )
@@ -358,7 +401,7 @@ class ExecutionResult:
     actions: int
     unforeseen: str = ""
     kind: str = ""
-    observations: list[tuple[tuple[str, ...], Observation]] = field(default_factory=list)
+    observations: list[tuple[tuple[str, ...], Observations]] = field(default_factory=list)
 
 
 def _substitute(form: str, binding: Mapping[str, str]) -> str:
@@ -410,18 +453,20 @@ class Executor:
         return [_substitute(f, binding) for f in schema.execute]
 
     @staticmethod
-    def _outcome(ga: Any, observed: Observation) -> int | None:
+    def _outcome(ga: Any, observed: Observations) -> int | None:
         """The outcome of ``ga`` that the observed literals select (``None``: unforeseen).
 
         A value the outcomes do not list is read as ``other`` when an outcome
         lists ``other`` (the hypotheses lump the odors that are not the
         described one). With several matching outcomes the most specific wins.
         """
-        options = [dict(_literal(lit) for lit in lits) for lits in ga.observations]
-        norm: Observation = {}
-        for key, value in observed.items():
-            vals = {o[key] for o in options if key in o}
-            norm[key] = value if value in vals or "other" not in vals else "other"
+        options = [
+            {o.key: o.value for o in map(Observation.parse, lits)} for lits in ga.observations
+        ]
+        norm: dict[tuple[str, tuple[str, ...]], str] = {}
+        for obs in observed:
+            vals = {o[obs.key] for o in options if obs.key in o}
+            norm[obs.key] = obs.value if obs.value in vals or "other" not in vals else "other"
         best, best_len = None, -1
         for i, o in enumerate(options):
             if all(norm.get(k) == v for k, v in o.items()) and len(o) > best_len:
@@ -442,7 +487,7 @@ class Executor:
         w = np.array(w, dtype=np.float64)
         node: ConditionalPlan | None = plan
         done = 0
-        history: list[tuple[tuple[str, ...], Observation]] = []
+        history: list[tuple[tuple[str, ...], Observations]] = []
         last_obs: tuple[str, ...] = ()
         while node is not None:
             for action in node.actions:
@@ -456,10 +501,10 @@ class Executor:
                         f"({' '.join(action)}) is not applicable now",
                         observations=history,
                     )
-                observed: Observation = {}
+                observed: Observations = []
                 try:
                     for form in self._forms(action):
-                        observed.update(self.registry.run(self.ctx, form))
+                        observed.extend(self.registry.run(self.ctx, form))
                 except Unforeseen as u:
                     return ExecutionResult(
                         None, k, w, done + 1, u.reason, u.kind, observations=history
@@ -474,7 +519,7 @@ class Executor:
                         k,
                         w,
                         done,
-                        f"observation {observed} was not foreseen",
+                        f"observation {' '.join(map(str, observed))} was not foreseen",
                         observations=history,
                     )
                 p, post = condition(w, ga.prob_table[o], Semantics.PROBABILISTIC)
@@ -484,7 +529,7 @@ class Executor:
                         k,
                         w,
                         done,
-                        f"observation {observed} contradicts every hypothesis",
+                        f"observation {' '.join(map(str, observed))} contradicts every hypothesis",
                         observations=history,
                     )
                 w, k = post, ga.next_known[o]
@@ -511,12 +556,3 @@ class Executor:
                 )
             node = nxt
         return ExecutionResult(self.ctx.decision, k, w, done, observations=history)
-
-
-def _literal(text: str) -> tuple[str, str]:
-    """``"(mark! pi2 = t)"`` -> ``("mark! pi2", "t")``."""
-    node = parse_one(text, "<observation>")
-    assert isinstance(node, SList)
-    texts = [str(x) for x in node.items]
-    eq = texts.index("=")
-    return " ".join(texts[:eq]), " ".join(texts[eq + 1 :])

@@ -22,7 +22,7 @@ Two modes (:class:`Mode`):
 ``probabilistic``
     This library's answer to the paper's main failure cause, wrong
     perceptual data. The belief is kept with the noisy sensor model
-    (:class:`belief.noise.ObservationNoise`): each observation multiplies
+    (:class:`belief.sensor_model.SensorModel`): each observation multiplies
     it by its likelihood, so no single look is final. The planner's
     noise-free optimal plan is followed as the information-gathering policy;
     before every ``anchor`` decision the anchor's probability must reach the
@@ -48,16 +48,20 @@ from anchoring.relational import Situation
 from anchoring.syntax import parse_description
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.hypotheses import formulate
-from belief.noise import ObservationNoise
 from belief.record import BeliefRecord
+from belief.sensor_model import SensorModel
 from belief.worlds import Semantics
 from planning.domain import Domain
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem
-from planning.parser import parse_problem
-from planning.recovery.domain import anchoring_domain
+from planning.problem import Problem, format_problem
 from planning.recovery.executor import ExecutionContext, Executor, TaskRegistry
-from planning.recovery.formulation import MapInfo, problem_text, worlds_problem_text
+from planning.recovery.formulation import (
+    MapInfo,
+    recovery_domain,
+    recovery_problem,
+    worlds_problem,
+)
 from planning.recovery.robot import Robot
 from planning.search import PlanResult, solve
 
@@ -81,8 +85,10 @@ class RecoveryConfig:
         ``paper`` (trust every observation) or ``probabilistic``.
     confidence : float
         Probabilistic mode: the anchor's probability needed to anchor.
-    noise : ObservationNoise
-        Probabilistic mode: the sensor model of the belief updates.
+    noise : SensorModel
+        The sensor model: what each sensor observes, from where, at what cost
+        (the recovery domain's generated sensing actions) and, in the
+        probabilistic mode, how reliably (the belief updates).
     max_replans : int
         Bound on the recursive recoveries / planning rounds of one anchoring.
     smell_reach : float
@@ -109,7 +115,7 @@ class RecoveryConfig:
 
     mode: Mode = Mode.PAPER
     confidence: float = 0.95
-    noise: ObservationNoise = field(default_factory=ObservationNoise)
+    noise: SensorModel = field(default_factory=SensorModel.default)
     max_replans: int = 6
     smell_reach: float = 0.8
     p_none: float = 0.1
@@ -178,12 +184,16 @@ class Recovery:
         self.robot = robot
         self.config = config or RecoveryConfig()
         self.store = store or AnchorStore(vocabulary, cautious=self.config.cautious)
-        self.domain = domain or anchoring_domain()
+        self.domain = domain
+        """A user's domain for every problem; ``None``: the recovery domain with the sensing
+        actions each problem needs (:func:`planning.recovery.formulation.recovery_domain`)."""
         self.registry = registry
         self.vocabulary = vocabulary
-        self.ctx = ExecutionContext(robot, self.store, {}, vocabulary=vocabulary)
+        self.ctx = ExecutionContext(
+            robot, self.store, {}, vocabulary=vocabulary, sensor_model=self.config.noise
+        )
         self._belief: tuple[CompiledProblem, np.ndarray] | None = None
-        self._plans: dict[str, PlanResult] = {}
+        self._plans: dict[Problem, PlanResult] = {}
         """Plans by problem text: replanning after a failed sensing action from the same
         belief asks the same question again (bounded: one entry per distinct problem)."""
 
@@ -349,12 +359,12 @@ class Recovery:
                 p_none=cfg.p_none,
                 cautious=cfg.cautious,
             )
-            text = problem_text(
+            problem = recovery_problem(
                 hset, robot_at=here, world_map=self._map(nearby), name=f"recover-{symbol}"
             )
-            noise = cfg.noise if cfg.mode is Mode.PROBABILISTIC else ObservationNoise.perfect()
+            noise = cfg.noise if cfg.mode is Mode.PROBABILISTIC else cfg.noise.perfect()
             record = BeliefRecord(hset, views, noise)
-            decided = self._plan_and_execute(text, report, record)
+            decided = self._plan_and_execute(problem, report, record)
             if decided is not None:
                 sym, x = decided
                 if x == "f":
@@ -406,22 +416,22 @@ class Recovery:
         raise PlanningError(f"the robot could not reach a place (last: {rep.reason})")
 
     def _plan_and_execute(
-        self, text: str, report: RecoveryReport, record: BeliefRecord | None = None
+        self, problem: Problem, report: RecoveryReport, record: BeliefRecord | None = None
     ) -> tuple[str, str] | None:
-        """Plan for a problem text and execute; return the decision, if one was taken."""
+        """Plan for a problem and execute; return the decision, if one was taken."""
         cfg = self.config
-        problem = parse_problem(text, "<recovery>", self.domain)
-        report.problems.append(text)
-        plan_model = CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+        domain = self._domain(problem)
+        report.problems.append(format_problem(problem))
+        plan_model = CompiledProblem(domain, problem, Semantics.PROBABILISTIC, 1.0)
         if cfg.mode is Mode.PAPER:
             belief_model = plan_model
         else:
             belief_model = CompiledProblem(
-                self.domain, problem, Semantics.PROBABILISTIC, 1.0, noise=cfg.noise
+                domain, problem, Semantics.PROBABILISTIC, 1.0, noise=cfg.noise
             )
         known, weights = belief_model.initial_known, belief_model.prob_prior
         self._belief = (belief_model, weights)
-        key = text
+        key = problem
         for _ in range(cfg.max_replans + 1):
             t0 = time.perf_counter()
             result = self._plans.get(key)
@@ -466,10 +476,10 @@ class Recovery:
 
     def _posterior_problem(
         self, model: CompiledProblem, known: int, weights: np.ndarray
-    ) -> tuple[str, CompiledProblem] | None:
+    ) -> tuple[Problem, CompiledProblem] | None:
         """The noise-free planning model of the current posterior (worlds of weight > 1e-6).
 
-        Returned with its problem text (the key of the plan cache).
+        Returned with its problem (the key of the plan cache).
         """
         at = dict(model.known(known).values).get(("robot-at", ()))
         if at is None or self.robot.at is None:
@@ -478,27 +488,33 @@ class Recovery:
         if not worlds:
             return None
         prob = model.problem
-        places = tuple(a[0] for f, a, _ in _facts(prob.init) if f == "place")
+
+        def objects(fluent: str) -> list[str]:
+            return [f.args[0] for f in prob.init if f.fluent == fluent]
+
+        places = tuple(objects("place"))
         if self.robot.at not in places:
             places = (*places, self.robot.at)
-        text = worlds_problem_text(
+        problem = worlds_problem(
             worlds,
-            symbols=[a[0] for f, a, _ in _facts(prob.init) if f == "symbol"],
-            percepts=[a[0] for f, a, _ in _facts(prob.init) if f == "perceived-object"],
-            searched=[a[0] for f, a, _ in _facts(prob.init) if f == "searched-object"],
-            goal=str(prob.goal),
+            symbols=objects("symbol"),
+            percepts=objects("perceived-object"),
+            searched=objects("searched-object"),
+            goal=prob.goal,
             robot_at=self.robot.at,
             world_map=self._map(places),
             name=prob.name,
         )
-        if text in self._plans:
-            return text, model  # planned before: the cached plan is used, no model needed
-        problem = parse_problem(text, "<replan>", self.domain)
-        return text, CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+        if problem in self._plans:
+            return problem, model  # planned before: the cached plan is used, no model needed
+        domain = self._domain(problem)
+        return problem, CompiledProblem(domain, problem, Semantics.PROBABILISTIC, 1.0)
 
-
-def _facts(facts: tuple[object, ...]) -> list[tuple[str, tuple[str, ...], str]]:
-    return [(f.fluent, f.args, f.value) for f in facts]  # type: ignore[attr-defined]
+    def _domain(self, problem: Problem) -> Domain:
+        """The user's domain, or the recovery domain with the sensing actions ``problem`` needs."""
+        return (
+            self.domain if self.domain is not None else recovery_domain(problem, self.config.noise)
+        )
 
 
 def _anchor_probability(model: CompiledProblem, weights: np.ndarray, symbol: str, x: str) -> float:

@@ -47,7 +47,15 @@ class MoveReport(Protocol):
 
 @runtime_checkable
 class Robot(Protocol):
-    """A mobile robot with a camera and an electronic nose, at named places."""
+    """A mobile robot with named places and sensors: all the executor asks of a robot.
+
+    A real robot implements these members (a structural protocol: no base
+    class needed); ``sensors.SimulatedRobot`` is the library's own. Sensors
+    are addressed by the names the sensor model gives them
+    (:class:`belief.sensor_model.SensorModel`): the camera through
+    :meth:`look`, the electronic nose through :meth:`smell`, and any sensor
+    through :meth:`sense`.
+    """
 
     @property
     def places(self) -> tuple[str, ...]:
@@ -74,6 +82,19 @@ class Robot(Protocol):
 
     def smell(self, target: str) -> Percept | None:
         """Sample the odor of ``target`` with the e-nose (``None`` when too far)."""
+        ...
+
+    def sense(self, sensor: str, name: str, targets: tuple[str, ...]) -> Percept | None:
+        """Observe property or relation ``name`` of the percepts ``targets`` with ``sensor``.
+
+        The executor's ``(sense SENSOR NAME TARGET...)`` task, which the recovery
+        domain generates from the sensor model for every property and relation
+        a sensor observes (:mod:`planning.recovery.domain`). Returns a percept
+        of ``targets[0]`` (same id) that reports ``name`` (for a relation, the
+        relation to ``targets[1]`` in :attr:`Percept.relations`); a viewpoint-
+        dependent feature not visible from here is left unobserved. ``None``
+        when the sensor cannot observe from where the robot is (too far).
+        """
         ...
 
     def distance(self, a: str, b: str) -> float:

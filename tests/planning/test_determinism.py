@@ -50,6 +50,9 @@ class _FakeRobot:
     def smell(self, target: str) -> None:
         return None
 
+    def sense(self, sensor: str, name: str, targets: tuple[str, ...]) -> None:
+        return None
+
     def distance(self, a: str, b: str) -> float:
         return 0.0 if a == b else 1.0
 

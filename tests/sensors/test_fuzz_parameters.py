@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from anchoring import StaticTrack
 from anchoring.errors import AnchoringError
 from belief import KalmanTrack
-from belief.noise import ObservationNoise
+from belief.sensor_model import Accuracy, Confusion, Detection
 from sensors.faults import FAULT_KINDS, Fault
 from sensors.noise import SensorNoise
 
@@ -36,7 +36,6 @@ arrays = st.one_of(
     st.lists(st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=3), max_size=3),
 )
 NOISE_FIELDS = [f.name for f in fields(SensorNoise)]
-OBS_FIELDS = [f.name for f in fields(ObservationNoise)]
 
 
 @settings(max_examples=300, deadline=None)
@@ -51,17 +50,23 @@ def test_sensor_noise(kwargs: dict[str, object]) -> None:
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.dictionaries(st.sampled_from(OBS_FIELDS), numbers, max_size=4))
-def test_observation_noise(kwargs: dict[str, object]) -> None:
-    try:
-        noise = ObservationNoise(**kwargs)  # type: ignore[arg-type]
-    except AnchoringError as e:
-        assert isinstance(e, ValueError)
-        assert "ObservationNoise" in str(e) or any(k in str(e) for k in OBS_FIELDS), str(e)
-        return
-    for name in ("mark_detection", "mark_false_alarm", "object_detection", "odor_accuracy"):
-        assert 0.0 <= getattr(noise, name) <= 1.0
-    assert noise.odor_classes >= 2
+@given(numbers, numbers, numbers)
+def test_sensor_model_likelihoods(a: object, b: object, k: object) -> None:
+    """Random numbers into the sensor model's likelihoods: a typed error or a valid model."""
+    for build in (
+        lambda: Detection(a, b),  # type: ignore[arg-type]
+        lambda: Accuracy(a, k),  # type: ignore[arg-type]
+        lambda: Confusion(("x", "y"), ((a, b), (b, a))),  # type: ignore[arg-type]
+    ):
+        try:
+            lik = build()
+        except AnchoringError as e:
+            assert isinstance(e, ValueError), e
+            continue
+        for true in ("t", "f") if isinstance(lik, Detection) else ("x", "y"):
+            dist = lik.distribution(true, ("x", "y"))
+            assert all(0.0 <= p <= 1.0 for p in dist.values())
+            assert abs(sum(dist.values()) - 1.0) < 1e-9
 
 
 @settings(max_examples=300, deadline=None)
@@ -128,7 +133,10 @@ def test_fault(
     assert 0.0 <= f.rate <= 1.0 and f.burst >= 1
 
 
-@pytest.mark.parametrize("name", ["mark_detection", "odor_accuracy"])
-def test_observation_noise_names_the_parameter(name: str) -> None:
-    with pytest.raises(ValueError, match=f"ObservationNoise.{name} = 2"):
-        ObservationNoise(**{name: 2.0})  # type: ignore[arg-type]
+@pytest.mark.parametrize(
+    ("build", "name"),
+    [(lambda: Detection(2.0, 0.0), "detection"), (lambda: Accuracy(2.0), "accuracy")],
+)
+def test_sensor_model_names_the_parameter(build: object, name: str) -> None:
+    with pytest.raises(ValueError, match=f"{name} = 2"):
+        build()  # type: ignore[operator]

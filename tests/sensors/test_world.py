@@ -34,7 +34,7 @@ ROOM = Room("r1", 0.0, 0.0, 6.0, 5.0)
 def test_import_sensors_does_not_import_open3d() -> None:
     code = (
         "import sys, sensors, sensors.scenarios, sensors.robot, sensors.plotting;"
-        "print(sorted({'open3d', 'matplotlib', 'belief', 'planning'} & set(sys.modules)))"
+        "print(sorted({'open3d', 'matplotlib', 'gtsam', 'filterpy', 'planning'} & set(sys.modules)))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

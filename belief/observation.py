@@ -1,0 +1,59 @@
+"""A real observation as a typed value: ``(mark! pi2 = t)``.
+
+Paper §4: an action's ``(obs (mark! ?y = t))`` effect is what the agent
+observes. The executor's tasks return these values, the executor selects the
+plan's branch with them, and the gtsam record (:mod:`belief.record`) and the
+reports keep them; nothing splits strings on the way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from anchoring.sexpr import is_atom
+from belief.errors import BeliefError
+
+__all__ = ["Observation"]
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """An observed literal: the observation fluent, its arguments and the value seen.
+
+    Attributes
+    ----------
+    name : str
+        The observation fluent, ``mark!``, ``odor!``, ``seen!``, ``near!``.
+    args : tuple of str
+        Its arguments (``("pi2",)``; a relation has two).
+    value : str
+        The value observed (``t``, ``f``, ``ethanol``, a percept id).
+    """
+
+    name: str
+    args: tuple[str, ...]
+    value: str
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "args", tuple(self.args))
+        for part in (self.name, *self.args, self.value):
+            if not isinstance(part, str) or not is_atom(part):
+                raise BeliefError(f"observation part {part!r} is not an atom")
+
+    @property
+    def key(self) -> tuple[str, tuple[str, ...]]:
+        """The observed fluent instance ``(name, args)``."""
+        return (self.name, self.args)
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name, *self.args)) + f" = {self.value})"
+
+    @classmethod
+    def parse(cls, text: str) -> Observation:
+        """Read the printed form ``(mark! pi2 = t)`` (plans and reports print it so)."""
+        inner = text.strip()
+        if not (inner.startswith("(") and inner.endswith(")")) or " = " not in inner:
+            raise BeliefError(f"{text!r} is not an observed literal such as (mark! pi2 = t)")
+        head, _, value = inner[1:-1].partition(" = ")
+        name, *args = head.split()
+        return cls(name, tuple(args), value.strip())
