@@ -298,7 +298,7 @@ class SensorModel:
     --------
     >>> model = SensorModel.default()
     >>> model["mark"].likelihood
-    Detection(detection=0.9, false_alarm=0.02)
+    Detection(detection=0.92, false_alarm=0.02)
     >>> model.by_observation("odor!").sensor
     'e-nose'
     """

@@ -25,7 +25,7 @@ from planning.grounding import CompiledProblem
 from planning.parser import load_domain, load_problem, parse_domain, parse_formula, parse_problem
 from planning.plan import Branch, ConditionalPlan, InvalidPlanError, PlanEvaluation, evaluate
 from planning.plan_text import format_plan, parse_plan
-from planning.problem import Fact, Hypothesis, Problem, problem_from_worlds
+from planning.problem import Fact, Hypothesis, Problem, format_problem, problem_from_worlds
 from planning.reference import reference_plan
 from planning.search import Planner, PlanResult, SearchStats, plan, solve
 
@@ -54,6 +54,7 @@ __all__ = [
     "chance_constrained_plan",
     "evaluate",
     "format_plan",
+    "format_problem",
     "load_domain",
     "load_problem",
     "parse_domain",

@@ -76,7 +76,7 @@ class SensorNoise:
     miss_rate : float
         Probability that an object big enough in the image is not detected at
         all (a missed detection). Default: 1 - the sensor model's presence
-        detection (0.05).
+        detection (0.03).
     min_pixels : int
         Fewest pixels of an object's segment for a detection. Default 12.
     min_visible_fraction : float
@@ -89,7 +89,7 @@ class SensorNoise:
     mark_detect_prob : float
         Probability that a mark that is geometrically visible (facing the
         camera, in view, unoccluded, ``mark_min_pixels``) is recognized.
-        Default: the sensor model's mark detection (0.9).
+        Default: the sensor model's mark detection (0.92).
     mark_min_pixels : int
         Fewest mark pixels for it to be recognizable. Default 4.
     mark_min_facing : float

@@ -408,8 +408,10 @@ class SimulatedRobot:
         if name != "touching":
             return view.get(b)
         u = float(self.rng.random())
-        if a not in view or b not in view:
+        if a not in view:
             return None
+        if b not in view:  # the image does not show the two together: no contact seen
+            return Percept(a, "vision", {}, viewpoint=self._at, time=self._clock)
         oa, ob = self.truth(a), self.truth(b)
         gap = (
             float(np.linalg.norm(oa.xy - ob.xy))

@@ -50,10 +50,10 @@ def _base() -> Domain:
     return parse_domain(_file_text(), DOMAIN_RESOURCE)
 
 
-def file_observations() -> frozenset[str]:
-    """The observation fluents the shipped file's actions observe (``mark!``, ``odor!``, ...)."""
+def file_observations() -> frozenset[tuple[str, int]]:
+    """The observation fluents (and arities) the shipped file observes: ``("mark!", 1)``..."""
     return frozenset(
-        e.name
+        (e.name, len(e.args))
         for a in _base().actions
         for c in a.results
         for alt in c.alternatives
@@ -104,7 +104,7 @@ def _generated(model: SensorModel, needed: Iterable[tuple[str, int]]) -> str:
     actions: list[str] = []
     for name, arity in sorted(set(needed)):
         o = model[name]
-        if o.observation in have:
+        if (o.observation, arity) in have:
             continue
         a = " ".join(("?y",) if arity == 1 else ("?x", "?y"))
         fluents.append(f"({name} {a})")
