@@ -14,6 +14,7 @@ from planning.chance import chance_constrained_plan
 from planning.domain import ActionSchema, ControlRule, Domain
 from planning.errors import (
     BudgetExceeded,
+    InvalidConfigError,
     InvalidDomainError,
     InvalidProblemError,
     NoPlanError,
@@ -39,6 +40,7 @@ __all__ = [
     "Domain",
     "Fact",
     "Hypothesis",
+    "InvalidConfigError",
     "InvalidDomainError",
     "InvalidPlanError",
     "InvalidProblemError",

@@ -13,6 +13,7 @@ from anchoring.errors import AnchoringError, ParseError
 
 __all__ = [
     "BudgetExceeded",
+    "InvalidConfigError",
     "InvalidDomainError",
     "InvalidProblemError",
     "NoPlanError",
@@ -55,6 +56,14 @@ class UndefinedNameError(PlanningError, ValueError):
 
 class InvalidDomainError(PlanningError, ValueError):
     """A domain that parses but cannot be used (an unbound parameter, bad weights...)."""
+
+
+class InvalidConfigError(PlanningError, ValueError):
+    """A configuration value that cannot be used, e.g. a recovery loop's semantics.
+
+    Raised by :class:`planning.recovery.RecoveryConfig` for a ``semantics``
+    that is not a :class:`belief.worlds.Semantics` member.
+    """
 
 
 class InvalidProblemError(PlanningError, ValueError):

@@ -11,7 +11,9 @@ After each action the executor
 
 * conditions the compiled belief (worlds and weights) on the real
   observation, with the same outcome tables the planner used, so the belief
-  that replanning starts from is exact;
+  that replanning starts from is exact (probabilities by Bayes' rule, or
+  possibility degrees by minimum and max-normalization, as the compiled
+  problem's semantics says);
 * follows the branch of the plan that the observation selects;
 * stops with an :class:`Unforeseen` event when the world does something the
   plan did not foresee (an observation no world explains, a move that ended
@@ -477,7 +479,10 @@ class Executor:
                         f"observation {observed} was not foreseen",
                         observations=history,
                     )
-                p, post = condition(w, ga.prob_table[o], Semantics.PROBABILISTIC)
+                if c.semantics is Semantics.PROBABILISTIC:
+                    p, post = condition(w, ga.prob_table[o], Semantics.PROBABILISTIC)
+                else:  # possibility degrees: min-combination, max-normalized
+                    p, post = condition(w, ga.outcomes.table[o], Semantics.POSSIBILISTIC)
                 if p <= 0.0:
                     return ExecutionResult(
                         None,

@@ -30,6 +30,13 @@ Two modes (:class:`Mode`):
     current posterior and keeps observing, up to ``max_replans`` rounds.
     (Planning with the noisy model directly is exact but needs long branches
     to certify "no object matches" at 95%; see ``docs/recovery.md``.)
+
+Two semantics (:attr:`RecoveryConfig.semantics`, paper §4: the recovery
+planner is "a conditional possibilistic/probabilistic planner"): the belief's
+weights are probabilities (Bayes' rule, expected-cost plans, the anchor's
+probability against the confidence) or possibility degrees (min-combination
+and max-normalization, worst-case-cost plans, the anchor's necessity against
+the confidence). See the docstring of :class:`RecoveryConfig`.
 """
 
 from __future__ import annotations
@@ -50,11 +57,12 @@ from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.hypotheses import formulate
 from belief.noise import ObservationNoise
 from belief.record import BeliefRecord
-from belief.worlds import Semantics
+from belief.worlds import Semantics, necessity
 from planning.domain import Domain
-from planning.errors import PlanningError
+from planning.errors import InvalidConfigError, PlanningError
 from planning.grounding import CompiledProblem
 from planning.parser import parse_problem
+from planning.problem import Problem
 from planning.recovery.domain import anchoring_domain
 from planning.recovery.executor import ExecutionContext, Executor, TaskRegistry
 from planning.recovery.formulation import MapInfo, problem_text, worlds_problem_text
@@ -105,6 +113,28 @@ class RecoveryConfig:
         A recovery moves among the robot's place and the places within this
         distance (metres) of its candidates: a mark is looked for from nearby,
         not from across the building. This also keeps plans small.
+    semantics : Semantics
+        What the belief's weights are (paper §4: a possibilistic/probabilistic
+        planner). ``Semantics.PROBABILISTIC`` (default): probabilities; plans
+        minimize the expected cost; the probabilistic mode anchors when
+        ``P(anchor s = x)`` reaches ``confidence`` and the report's
+        ``probability`` holds it. ``Semantics.POSSIBILISTIC``: possibility
+        degrees, max-normalized; an observation is combined by minimum with
+        the possibility of its report, which the noisy model gives as
+        ``q / top`` (the report's probability over that of the likeliest
+        report in the same world, as ``CompiledProblem`` compiles noise);
+        plans minimize the worst-case cost; the probabilistic mode anchors
+        when the necessity ``N(anchor s = x) = 1 - max`` possibility of the
+        worlds where ``s`` is not ``x`` reaches ``confidence``, and observes
+        more otherwise. The report's ``necessity`` holds it (``probability``
+        stays ``None``: a necessity is not a probability; ``record_probability``
+        is still the gtsam record's probability). In the paper mode every
+        observation is trusted, so beliefs only lose worlds and both semantics
+        keep the same support and take the same decisions (``nec`` at
+        confidence 1 means "in every world left" in both); they differ only
+        in the plan they choose, expected against worst-case cost.
+        Anything but a :class:`~belief.worlds.Semantics` member raises
+        :class:`~planning.errors.InvalidConfigError`.
     """
 
     mode: Mode = Mode.PAPER
@@ -117,6 +147,14 @@ class RecoveryConfig:
     time_budget: float | None = None
     cautious: bool = False
     view_radius: float = 3.0
+    semantics: Semantics = Semantics.PROBABILISTIC
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.semantics, Semantics):
+            known = ", ".join(f"Semantics.{s.name}" for s in Semantics)
+            raise InvalidConfigError(
+                f"RecoveryConfig.semantics = {self.semantics!r} is not one of {known}"
+            )
 
 
 @dataclass
@@ -138,9 +176,13 @@ class RecoveryReport:
     log: list[str] = field(default_factory=list)
     reason: str = ""
     probability: float | None = None
-    """The anchor's posterior probability in the executor's compiled belief."""
+    """The anchor's posterior probability in the executor's compiled belief
+    (probabilistic semantics; ``None`` in the possibilistic one)."""
     record_probability: float | None = None
-    """The same probability in the gtsam record of the observations."""
+    """The same probability in the gtsam record of the observations (either semantics)."""
+    necessity: float | None = None
+    """Possibilistic semantics: the anchor's necessity ``N(anchor s = x)`` in the
+    executor's compiled belief (``None`` in the probabilistic semantics)."""
 
     @property
     def recovered(self) -> bool:
@@ -307,14 +349,15 @@ class Recovery:
                     # belief (all the observations so far) does not reach the confidence
                     if functionality == "find" and symbol in self.store:
                         self.store.remove(symbol)  # the Find's anchor is not confirmed
-                    report.status, report.percept, report.probability = "failed", None, p
+                    report.status, report.percept = "failed", None
+                    self._degree(report, p)
                     report.reason = (
                         f"{pid} matches the description, but the recovery's belief gives "
-                        f"P(anchor {symbol} = {pid}) = {p:.3f} < {cfg.confidence}"
+                        f"{self._measure}(anchor {symbol} = {pid}) = {p:.3f} < {cfg.confidence}"
                     )
                     return
                 report.status, report.percept = "anchored", pid
-                report.probability = p  # of this decision (None: the belief has no say on it)
+                self._degree(report, p)  # of this decision (None: the belief has no say on it)
                 report.reason = report.reason or str(outcome.reason)
                 return
             if outcome.status is Status.CONFLICT:
@@ -377,7 +420,7 @@ class Recovery:
         report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"
 
     def _believed(self, symbol: str, pid: str) -> float | None:
-        """Probabilistic mode: ``P(anchor symbol = pid)`` under the recovery's latest belief.
+        """Probabilistic mode: ``P`` (or ``N``) ``(anchor symbol = pid)`` in the latest belief.
 
         ``None`` when no belief was formed in this anchoring yet, or when the percept
         is not one of its candidates (it was first seen after it was formed).
@@ -388,7 +431,23 @@ class Recovery:
         key = ("anchor", (symbol,))
         if not model.table.is_hidden(key) or not model.table.mask(key, pid).any():
             return None
-        return _anchor_probability(model, weights, symbol, pid)
+        return _anchor_degree(model, weights, symbol, pid)
+
+    @property
+    def _measure(self) -> str:
+        """How the decision's degree is written: ``P`` or ``N`` (necessity)."""
+        return "P" if self.config.semantics is Semantics.PROBABILISTIC else "N"
+
+    def _degree(self, report: RecoveryReport, value: float | None) -> None:
+        """Put a decision's degree in the report's field of the configured semantics."""
+        if self.config.semantics is Semantics.PROBABILISTIC:
+            report.probability = value
+        else:
+            report.necessity = value
+
+    def _compile(self, problem: Problem, noise: ObservationNoise | None = None) -> CompiledProblem:
+        """``problem`` compiled in the configured semantics (noise-free unless ``noise``)."""
+        return CompiledProblem(self.domain, problem, self.config.semantics, 1.0, noise=noise)
 
     def _recover_position(self, report: RecoveryReport) -> None:
         """After a move that stopped part-way: drive to the nearest place."""
@@ -412,14 +471,10 @@ class Recovery:
         cfg = self.config
         problem = parse_problem(text, "<recovery>", self.domain)
         report.problems.append(text)
-        plan_model = CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
-        if cfg.mode is Mode.PAPER:
-            belief_model = plan_model
-        else:
-            belief_model = CompiledProblem(
-                self.domain, problem, Semantics.PROBABILISTIC, 1.0, noise=cfg.noise
-            )
-        known, weights = belief_model.initial_known, belief_model.prob_prior
+        plan_model = self._compile(problem)
+        belief_model = plan_model if cfg.mode is Mode.PAPER else self._compile(problem, cfg.noise)
+        # probabilities (sum 1) or possibility degrees (max 1)
+        known, weights = belief_model.initial_known, belief_model.prior
         self._belief = (belief_model, weights)
         key = text
         for _ in range(cfg.max_replans + 1):
@@ -438,13 +493,14 @@ class Recovery:
             self._belief = (belief_model, execution.weights)
             if execution.decision is not None:
                 sym, x = execution.decision
-                p = _anchor_probability(belief_model, execution.weights, sym, x)
-                report.probability = p
+                p = _anchor_degree(belief_model, execution.weights, sym, x)
+                self._degree(report, p)
                 if record is not None:
                     report.record_probability = record.anchor_probability(sym, x)
                 if cfg.mode is Mode.PAPER or p >= cfg.confidence - 1e-12:
                     return execution.decision
-                report.reason = f"P(anchor {sym} = {x}) = {p:.3f} < {cfg.confidence}: observe more"
+                degree = f"{self._measure}(anchor {sym} = {x}) = {p:.3f}"
+                report.reason = f"{degree} < {cfg.confidence}: observe more"
                 self.ctx.decision = None
             elif execution.unforeseen:
                 report.reason = execution.unforeseen
@@ -469,7 +525,8 @@ class Recovery:
     ) -> tuple[str, CompiledProblem] | None:
         """The noise-free planning model of the current posterior (worlds of weight > 1e-6).
 
-        Returned with its problem text (the key of the plan cache).
+        Compiled in the configured semantics (the weights are probabilities or
+        possibility degrees); returned with its problem text (the key of the plan cache).
         """
         at = dict(model.known(known).values).get(("robot-at", ()))
         if at is None or self.robot.at is None:
@@ -494,17 +551,25 @@ class Recovery:
         if text in self._plans:
             return text, model  # planned before: the cached plan is used, no model needed
         problem = parse_problem(text, "<replan>", self.domain)
-        return text, CompiledProblem(self.domain, problem, Semantics.PROBABILISTIC, 1.0)
+        return text, self._compile(problem)
 
 
 def _facts(facts: tuple[object, ...]) -> list[tuple[str, tuple[str, ...], str]]:
     return [(f.fluent, f.args, f.value) for f in facts]  # type: ignore[attr-defined]
 
 
-def _anchor_probability(model: CompiledProblem, weights: np.ndarray, symbol: str, x: str) -> float:
-    """The posterior probability of ``(anchor symbol = x)``."""
+def _anchor_degree(model: CompiledProblem, weights: np.ndarray, symbol: str, x: str) -> float:
+    """The decision's degree: ``P(anchor symbol = x)``, or ``N(anchor symbol = x)``.
+
+    The necessity (possibilistic semantics, paper §4) is ``1 - max`` of the
+    possibility degrees of the worlds where ``symbol`` is not anchored to ``x``.
+    """
     key = ("anchor", (symbol,))
     w = np.asarray(weights, dtype=np.float64)
     if not model.table.is_hidden(key):  # every world has the default value (f)
-        return float(w.sum()) if model.table.value(0, key) == x else 0.0
-    return float(w[model.table.mask(key, x)].sum())
+        mask = np.full(w.shape, model.table.value(0, key) == x)
+    else:
+        mask = model.table.mask(key, x)
+    if model.semantics is Semantics.PROBABILISTIC:
+        return float(w[mask].sum())
+    return necessity(w, mask, Semantics.POSSIBILISTIC)
