@@ -14,7 +14,7 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 .PHONY: reproduce test test-all lint typecheck pytest install clean
 
-# The main job: the paper's Table 1 in simulation (both recovery modes, every row).
+# The main job: the paper's Table 1 in simulation (every run mode, every row).
 reproduce: $(STAMP)
 	$(PY) -m experiments reproduce
 

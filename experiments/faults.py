@@ -48,10 +48,11 @@ from experiments.runner import (
     run_trials,
     write_csv,
 )
-from experiments.table1 import MODES, ROW_BY_KEY, ROWS, TableRow, play_reports
+from experiments.table1 import MODES_BY_SEMANTICS, ROW_BY_KEY, ROWS, TableRow, play_reports
 
 __all__ = [
     "KINDS",
+    "MODES",
     "RATES",
     "TrialTimeout",
     "main",
@@ -75,6 +76,9 @@ KINDS = (
     "wild-position",
 )
 RATES = (0.05, 0.2, 0.5)
+
+MODES = MODES_BY_SEMANTICS["probabilistic"]
+"""The faults run the paper and probabilistic modes (the probabilistic semantics)."""
 QUICK_RATES = (0.3,)
 QUICK_ROWS = ("a2", "c2")
 DEFAULT_TRIALS = 5

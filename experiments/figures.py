@@ -13,35 +13,51 @@ from experiments.table1 import MODES, ROWS, TableRow, play, trial_specs
 
 __all__ = ["map_figures", "plot_success", "success_figure"]
 
-COLORS = {"paper (2005)": "0.6", "paper": "tab:orange", "probabilistic": "tab:blue"}
+COLORS = {
+    "paper (2005)": "0.6",
+    "paper": "tab:orange",
+    "probabilistic": "tab:blue",
+    "possibilistic": "tab:green",
+}
 
 
 def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
-    """Grouped bars: the paper's success, and ours per mode with 95% intervals. Returns ``ax``."""
+    """Grouped bars: the paper's success, and ours per mode with 95% intervals. Returns ``ax``.
+
+    One bar per mode that has rows in ``summary`` (:data:`experiments.table1.MODES` order).
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots(figsize=(11, 4.8))
     keys = [r.key for r in ROWS if any(s["row"] == r.key for s in summary)]
     x = np.arange(len(keys))
-    width = 0.27
+    modes = [m for m in MODES if any(s["mode"] == m for s in summary)]
+    width = 0.8 / (len(modes) + 1)
+    left = x - 0.4 + width / 2  # the bars of a row: the paper's, then one per mode
     paper = [next(s["paper_success"] for s in summary if s["row"] == k) for k in keys]
-    ax.bar(x - width, paper, width, color=COLORS["paper (2005)"], label="paper (Pippi, 2005)")
-    for j, mode in enumerate(MODES):
+    ax.bar(left, paper, width, color=COLORS["paper (2005)"], label="paper (Pippi, 2005)")
+    for j, mode in enumerate(modes, start=1):
         vals, lo, hi = [], [], []
         for k in keys:
             s = next((s for s in summary if s["row"] == k and s["mode"] == mode), None)
             vals.append(np.nan if s is None else s["success"])
             lo.append(0 if s is None else s["success"] - s["ci_low"])
             hi.append(0 if s is None else s["ci_high"] - s["success"])
-        ax.bar(x + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[mode],
+        ax.bar(left + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[mode],
                label=f"simulation, {mode} mode (95% CI)")  # fmt: skip
     labels = [textwrap.fill(next(r.label for r in ROWS if r.key == k), 13) for k in keys]
     ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("correct anchorings")
     ax.set_title("Table 1: success per experiment, paper vs simulation", pad=24)
-    ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, frameon=False)
+    ax.legend(
+        fontsize=8,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        ncols=len(modes) + 1,
+        frameon=False,
+    )
     ax.grid(axis="y", alpha=0.3)
     return ax
 

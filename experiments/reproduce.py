@@ -1,15 +1,20 @@
 """Reproduce the paper's Table 1 in simulation: ``python -m experiments reproduce``.
 
-Runs the ten rows in both recovery modes on randomized layouts and prints the
-paper's numbers beside ours. Writes into ``--out`` (default
-``results/table1/``):
+Runs the ten rows on randomized layouts in the run modes ``paper``,
+``probabilistic`` and ``possibilistic`` (``--semantics probabilistic`` or
+``possibilistic`` runs the paper mode and that one only; the default ``both``
+runs all three) and prints the paper's numbers beside ours. A mode's trials
+are the same whichever other modes run (the seed's spawn key is the row and
+repetition). Writes into ``--out`` (default ``results/table1/``):
 
 * ``config.json``: arguments, seed, versions, git commit;
 * ``trials.csv``: one row per trial and mode (ground truth and what happened);
 * ``summary.csv`` and ``summary.md``: the table (deterministic: same seed,
   same bytes, whatever the backend or interruptions);
 * ``timings.csv`` and ``timing.md``: planning and wall times (machine-dependent);
-* ``success.png``: success per row, paper vs both modes; ``map_<setup>.png``:
+* ``table1.md``: the README's table, one line per row and a column per mode
+  (with planning times, so machine-dependent);
+* ``success.png``: success per row, paper vs every mode; ``map_<setup>.png``:
   one trial per setup with the robot's path.
 
 Every finished trial is persisted as it completes (``trials.jsonl``); run the
@@ -29,10 +34,12 @@ from experiments.provenance import write_config
 from experiments.runner import TrialStore, atomic_write_text, make_executor, run_trials, write_csv
 from experiments.table1 import (
     MODES,
+    MODES_BY_SEMANTICS,
     ROWS,
     markdown,
     run_trial,
     summarize,
+    table_markdown,
     timing_summary,
     trial_specs,
 )
@@ -69,6 +76,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
+    p.add_argument(
+        "--semantics",
+        choices=list(MODES_BY_SEMANTICS),
+        default="both",
+        help="the noisy-sensor mode's belief: probabilistic, possibilistic or both (default); "
+        "the paper mode always runs",
+    )
     return p
 
 
@@ -92,9 +106,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("python -m experiments reproduce: --trials must be at least 1", file=sys.stderr)
         return 2
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
-    specs = trial_specs(args.seed, trials, rows)
+    modes = MODES_BY_SEMANTICS[args.semantics]
+    specs = trial_specs(args.seed, trials, rows, modes)
     out: Path = args.out
-    fingerprint = {"seed": args.seed, "trials": trials, "rows": [r.key for r in rows], "version": 1}
+    fingerprint = {
+        "seed": args.seed,
+        "trials": trials,
+        "rows": [r.key for r in rows],
+        "modes": list(modes),
+        "version": 1,
+    }
     store = TrialStore(out, fingerprint)
     write_config(out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs))
     with make_executor(args.workers, args.dask) as executor:
@@ -124,6 +145,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     timing = timing_summary(timings)
     table = markdown(summary, timing)
     atomic_write_text(out / "timing.md", table)
+    wide = table_markdown(summary, timing)
+    atomic_write_text(out / "table1.md", wide)
     if not args.quick:
         from experiments.figures import map_figures, success_figure
 
@@ -131,7 +154,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         map_figures(args.seed, [r.key for r in rows], out)
     print(f"\nTable 1 in simulation ({trials} trials per row and mode, seed {args.seed}):\n")
     print(table)
-    print(f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, config.json)")
+    print(wide)
+    print(
+        f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, table1.md, "
+        "config.json)"
+    )
     crashes = [r for r in results if r["statuses"] == "crash"]
     print(json.dumps({"trials": len(results), "crashes": len(crashes)}))
     for r in crashes:

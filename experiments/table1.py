@@ -2,10 +2,13 @@
 
 Each of the ten rows (§5: a Find 2-5 odors; b Reacquire 2-4 gas bottles; c can
 near an occluded ball, can near a ball with a mark; d multiple recoveries) is
-run on randomized layouts from ``sensors.scenarios``, in both recovery modes
-(``paper`` and ``probabilistic``), with the same sensor noise for every row
-(``sensors.noise.SensorNoise`` defaults, chosen from physical reasoning and
-documented there, never tuned per row).
+run on randomized layouts from ``sensors.scenarios``, in three run modes
+(:data:`MODES`): ``paper`` (trust every observation), ``probabilistic`` (a
+noisy-sensor belief of probabilities, anchoring at 95% probability) and
+``possibilistic`` (the same with possibility degrees, anchoring at necessity
+0.95; paper §4's planner is possibilistic/probabilistic), with the same sensor
+noise for every row (``sensors.noise.SensorNoise`` defaults, chosen from
+physical reasoning and documented there, never tuned per row).
 
 As in the paper, the measure is the share of *anchoring operations* that
 anchored the right object: one per trial in rows a-c (for b, only the
@@ -31,17 +34,28 @@ from experiments.stats import median, wilson_interval
 __all__ = [
     "AWAY_TIME",
     "MODES",
+    "MODES_BY_SEMANTICS",
     "ROWS",
     "TOP_LEVEL_D",
     "Played",
     "TableRow",
     "play_reports",
+    "recovery_config",
     "run_trial",
     "summarize",
+    "table_markdown",
     "trial_specs",
 ]
 
-MODES = ("paper", "probabilistic")
+MODES = ("paper", "probabilistic", "possibilistic")
+"""The run modes: a recovery mode and a semantics each (see :func:`recovery_config`)."""
+
+MODES_BY_SEMANTICS = {
+    "probabilistic": ("paper", "probabilistic"),
+    "possibilistic": ("paper", "possibilistic"),
+    "both": MODES,
+}
+"""The run modes of ``reproduce --semantics``: the paper mode always runs, as the baseline."""
 
 AWAY_TIME = 300.0
 """Seconds the robot spends on other tasks in setup (b) while the bottles are moved."""
@@ -87,8 +101,9 @@ def trial_specs(
 ) -> list[TrialSpec]:
     """Every (row, repetition, mode) trial, in the order of the result files.
 
-    The seed's spawn key is ``(row index, repetition)``: both modes of a
-    repetition see the same layout and the same robot noise stream.
+    The seed's spawn key is ``(row index, repetition)``: every mode of a
+    repetition sees the same layout and the same robot noise stream, so a
+    mode's results do not depend on which other modes run beside it.
     """
     specs = []
     for ri, row in enumerate(ROWS):
@@ -112,16 +127,43 @@ Wrap = Callable[[Any, Any], Any]
 (the fault runs wrap it in a ``sensors.faults.FaultyRobot``)."""
 
 
+def recovery_config(mode: str) -> Any:
+    """The :class:`planning.recovery.RecoveryConfig` of a run mode of :data:`MODES`.
+
+    ``paper`` and ``probabilistic`` are the recovery modes of that name in the
+    probabilistic semantics; ``possibilistic`` is the probabilistic mode (a
+    noisy-sensor belief, anchoring at the confidence) in the possibilistic
+    semantics. Every other parameter is the default.
+
+    Raises
+    ------
+    ValueError
+        For a name that is not a run mode.
+    """
+    from belief.worlds import Semantics
+    from planning.recovery import Mode, RecoveryConfig
+
+    configs = {
+        "paper": (Mode.PAPER, Semantics.PROBABILISTIC),
+        "probabilistic": (Mode.PROBABILISTIC, Semantics.PROBABILISTIC),
+        "possibilistic": (Mode.PROBABILISTIC, Semantics.POSSIBILISTIC),
+    }
+    if mode not in configs:
+        raise ValueError(f"unknown run mode {mode!r}; expected one of {', '.join(MODES)}")
+    recovery_mode, semantics = configs[mode]
+    return RecoveryConfig(mode=recovery_mode, semantics=semantics)
+
+
 def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     """The scenario and the recovery module of a trial (also used for the figures)."""
-    from planning.recovery import Mode, Recovery, RecoveryConfig
+    from planning.recovery import Recovery
     from sensors.scenarios import make_scenario
 
     row = ROW_BY_KEY[spec.params["row"]]
     rng = spec.rng()
     scenario = make_scenario(row.family, row.n, rng)
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
-    recovery = Recovery(robot, config=RecoveryConfig(mode=Mode(spec.params["mode"])))
+    recovery = Recovery(robot, config=recovery_config(spec.params["mode"]))
     return scenario, recovery
 
 
@@ -240,7 +282,11 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
 
 
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Per row and mode: trials, anchors, successes, rate with a 95% interval, mean actions."""
+    """Per row and mode: trials, anchors, successes, rate with a 95% interval, mean actions.
+
+    Rows come in the order of :data:`ROWS`, then :data:`MODES`; a mode with no
+    trials (``reproduce --semantics probabilistic``) has no rows.
+    """
     out = []
     for row in ROWS:
         for mode in MODES:
@@ -303,4 +349,48 @@ def markdown(
             med, mx = timing.get((s["row"], s["mode"]), (float("nan"), float("nan")))
             line += " - |" if np.isnan(med) else f" {med * 1e3:.0f} / {mx * 1e3:.0f} |"
         lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
+MODE_ABBREVIATIONS = {"paper": "paper", "probabilistic": "prob.", "possibilistic": "poss."}
+
+
+def table_markdown(
+    summary: Sequence[Mapping[str, Any]],
+    timing: Mapping[tuple[str, str], tuple[float, float]] | None = None,
+) -> str:
+    """The README's Table 1: one line per row, a success column per mode that ran.
+
+    Columns: the paper's anchors and success, ours per mode with its 95%
+    interval, the mean actions per mode and (with ``timing``) the planning
+    median and maximum of each mode other than ``paper``.
+    """
+    modes = [m for m in MODES if any(s["mode"] == m for s in summary)]
+    timed = [m for m in modes if m != "paper"] if timing is not None else []
+    abbr = " / ".join(MODE_ABBREVIATIONS[m] for m in modes)
+    head = ["row", "experiment", "paper #anchors", "paper success"]
+    head += [f"ours, {m} mode [95% CI]" for m in modes]
+    head += [f"mean actions ({abbr})"]
+    head += [f"planning median / max, ms ({MODE_ABBREVIATIONS[m]})" for m in timed]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for row in ROWS:
+        by = {s["mode"]: s for s in summary if s["row"] == row.key}
+        if not by:
+            continue
+        cells = [row.key, row.label, str(row.paper_anchors), f"{row.paper_success * 100:g}%"]
+        for m in modes:
+            s = by.get(m)
+            cells.append(
+                "-"
+                if s is None
+                else f"{s['success']:.0%} [{s['ci_low'] * 100:.0f}, {s['ci_high'] * 100:.0f}]"
+            )
+        cells.append(
+            " / ".join("-" if m not in by else f"{by[m]['mean_actions']:.1f}" for m in modes)
+        )
+        for m in timed:
+            assert timing is not None
+            med, mx = timing.get((row.key, m), (float("nan"), float("nan")))
+            cells.append("-" if np.isnan(med) else f"{med * 1e3:.0f} / {mx * 1e3:.0f}")
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from experiments.reproduce import main
-from experiments.table1 import ROWS
+from experiments.table1 import MODES, ROWS
 
 pytestmark = pytest.mark.open3d
 DETERMINISTIC = ("trials.csv", "summary.csv", "summary.md")
@@ -28,10 +28,15 @@ def test_quick_reproduction_writes_every_file_and_row(
     for name in (*DETERMINISTIC, "timings.csv", "timing.md", "config.json", "trials.jsonl"):
         assert (tmp_path / "serial" / name).exists(), name
     trials = list(csv.DictReader((tmp_path / "serial/trials.csv").read_text().splitlines()))
-    assert len(trials) == 2 * len(ROWS)
-    assert {r["mode"] for r in trials} == {"paper", "probabilistic"}
+    assert len(trials) == 3 * len(ROWS)  # the default runs every mode
+    assert [r["mode"] for r in trials[:3]] == ["paper", "probabilistic", "possibilistic"]
     summary = list(csv.DictReader((tmp_path / "serial/summary.csv").read_text().splitlines()))
-    assert [s["row"] for s in summary[::2]] == [r.key for r in ROWS]
+    assert [s["row"] for s in summary[::3]] == [r.key for r in ROWS]
+    assert [s["mode"] for s in summary[:3]] == list(MODES)
+    # the README's table: one line per row, a column per mode
+    table = (tmp_path / "serial/table1.md").read_text().splitlines()
+    assert "ours, possibilistic mode [95% CI]" in table[0] and len(table) == 2 + len(ROWS)
+    assert "(poss.)" in table[0] and "| d | Multiple recoveries | 24 | 79% |" in out
     config = json.loads((tmp_path / "serial/config.json").read_text())
     assert config["arguments"]["seed"] == 2005 and "gtsam" in config["versions"]
     # the same seed on two worker processes gives byte-identical result files
@@ -57,6 +62,28 @@ def test_resume_after_a_partial_run(tmp_path: Path) -> None:
         assert (part / name).read_bytes() == (full / name).read_bytes(), name
 
 
+def test_a_modes_results_do_not_depend_on_the_other_modes_run(tmp_path: Path) -> None:
+    """``--semantics`` picks the run modes; each mode's trials are byte-identical whichever
+    others run beside it (the seed's spawn key is the row and repetition, not the mode)."""
+    rows = ["--workers", "1", "--rows", "a3", "b2", "c2", "--trials", "2"]
+    run(tmp_path / "both", *rows)
+    run(tmp_path / "prob", *rows, "--semantics", "probabilistic")
+    run(tmp_path / "poss", *rows, "--semantics", "possibilistic")
+
+    def lines(name: str) -> list[str]:
+        return (tmp_path / name / "trials.csv").read_text().splitlines()
+
+    both = lines("both")
+    assert len(both) == 1 + 3 * 2 * 3
+    for name, mode in (("prob", "probabilistic"), ("poss", "possibilistic")):
+        got = lines(name)
+        assert got[0] == both[0]
+        assert {line.split(",")[3] for line in got[1:]} == {"paper", mode}
+        assert got[1:] == [line for line in both[1:] if line.split(",")[3] in ("paper", mode)]
+    assert "possibilistic" not in (tmp_path / "prob/summary.md").read_text()
+    assert "possibilistic" not in (tmp_path / "prob/table1.md").read_text()
+
+
 def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["--trials", "0", "--out", str(tmp_path)]) == 2
     assert "--trials must be at least 1" in capsys.readouterr().err
@@ -76,6 +103,22 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
                 "7",
             ]
         )
+    with pytest.raises(ResumeMismatch, match="modes"):  # other run modes, same directory
+        main(
+            [
+                "--quick",
+                "--no-progress",
+                "--out",
+                str(tmp_path / "x"),
+                "--rows",
+                "a2",
+                "--semantics",
+                "possibilistic",
+            ]
+        )
+    with pytest.raises(SystemExit):
+        main(["--semantics", "fuzzy", "--out", str(tmp_path / "y")])
+    assert "invalid choice: 'fuzzy'" in capsys.readouterr().err
 
 
 @pytest.mark.dask
@@ -97,3 +140,81 @@ def test_regression_a4_rep40_probabilistic_does_not_crash() -> None:
     row = next(r for r in ROWS if r.key == "a4")
     spec = next(s for s in trial_specs(2005, 41, [row], ["probabilistic"]) if s.params["rep"] == 40)
     assert trial(spec)["statuses"] != "crash"
+
+
+def test_run_modes_and_their_configurations() -> None:
+    from belief.worlds import Semantics
+    from experiments.table1 import MODES_BY_SEMANTICS, recovery_config
+    from planning.recovery import Mode
+
+    assert MODES == ("paper", "probabilistic", "possibilistic")
+    assert MODES_BY_SEMANTICS["both"] == MODES
+    got = {m: (recovery_config(m).mode, recovery_config(m).semantics) for m in MODES}
+    assert got == {
+        "paper": (Mode.PAPER, Semantics.PROBABILISTIC),
+        "probabilistic": (Mode.PROBABILISTIC, Semantics.PROBABILISTIC),
+        "possibilistic": (Mode.PROBABILISTIC, Semantics.POSSIBILISTIC),
+    }
+    with pytest.raises(ValueError, match="unknown run mode 'fuzzy'"):
+        recovery_config("fuzzy")
+
+
+def _summary(modes: tuple[str, ...]) -> list[dict[str, object]]:
+    from experiments.table1 import summarize
+
+    rows = [
+        {
+            "row": r,
+            "mode": m,
+            "anchors": 1,
+            "correct": int(m != "paper"),
+            "actions": 3 + j,
+            "recoveries": 1,
+        }
+        for r in ("a2", "c1")
+        for j, m in enumerate(modes)
+    ]
+    return summarize(rows)
+
+
+def test_the_readme_table_has_a_column_per_mode() -> None:
+    from experiments.table1 import table_markdown
+
+    timing = {("a2", "probabilistic"): (0.004, 0.011), ("a2", "possibilistic"): (0.003, 0.010)}
+    text = table_markdown(_summary(MODES), timing).splitlines()
+    head = [c.strip() for c in text[0].strip("|").split("|")]
+    assert head[4:] == [
+        "ours, paper mode [95% CI]",
+        "ours, probabilistic mode [95% CI]",
+        "ours, possibilistic mode [95% CI]",
+        "mean actions (paper / prob. / poss.)",
+        "planning median / max, ms (prob.)",
+        "planning median / max, ms (poss.)",
+    ]
+    assert text[1] == "|" + "---|" * len(head)
+    assert text[2] == (
+        "| a2 | Find 2 odors | 11 | 82% | 0% [0, 79] | 100% [21, 100] | 100% [21, 100] "
+        "| 3.0 / 4.0 / 5.0 | 4 / 11 | 3 / 10 |"
+    )
+    assert text[3].endswith("| - | - |")  # c1 has no planning times
+    two = table_markdown(_summary(("paper", "probabilistic"))).splitlines()
+    assert "possibilistic" not in two[0] and "mean actions (paper / prob.)" in two[0]
+
+
+@pytest.mark.parametrize("modes", [MODES, ("paper", "probabilistic")])
+def test_the_success_figure_has_a_bar_per_mode(modes: tuple[str, ...]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from experiments.figures import plot_success
+
+    fig, ax = plt.subplots()
+    plot_success(_summary(modes), ax)
+    assert len(ax.patches) == 2 * (1 + len(modes))  # two rows: the paper's bar, one per mode
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert [lab for lab in labels if "possibilistic" in lab] == (
+        ["simulation, possibilistic mode (95% CI)"] if "possibilistic" in modes else []
+    )
+    plt.close(fig)
