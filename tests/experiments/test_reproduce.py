@@ -52,6 +52,7 @@ def test_resume_after_a_partial_run(tmp_path: Path) -> None:
     run(full, "--workers", "1", "--rows", "a2", "c2")
     run(part, "--workers", "1", "--rows", "a2", "c2")
     lines = (part / "trials.jsonl").read_text().splitlines()
+    assert json.loads(lines[2])["mode"] == "possibilistic"  # the trial killed mid-line
     (part / "trials.jsonl").write_text(
         "\n".join(lines[:2]) + "\n" + lines[2][:17]
     )  # killed mid-line
