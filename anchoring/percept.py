@@ -263,25 +263,49 @@ class Percept:
             props[k] = {v: 1.0} if isinstance(v, str) else v
         return replace(self, properties=props, unobserved=self.unobserved - set(properties))
 
-    def merged(self, other: Percept) -> Percept:
-        """Combine two percepts of the same perceived object from different sensors.
+    def merged(
+        self,
+        other: Percept,
+        *,
+        weights: Mapping[str, float] | None = None,
+        newest: Iterable[str] = (),
+    ) -> Percept:
+        """Combine two percepts of the same perceived object: two sensors, or two looks.
 
-        Observed properties are united (the later observation wins a conflict);
-        the position with the smaller covariance trace is kept; the modality
-        becomes ``"a+b"`` and the time the later one.
+        The library's one merge rule (:class:`anchoring.memory.PerceptMemory` keeps
+        percepts across looks with it):
+
+        * a property both report is the weighted average of the two distributions,
+          ``self``'s with ``weights[name]`` (default 1: the number of observations
+          fused into it), ``other``'s with 1, so one confused colour among three
+          looks no longer rules the object out;
+        * a property in ``newest`` (viewpoint-dependent, such as the mark) takes
+          the later report;
+        * a property only one reports keeps that report;
+        * the later position (with its covariance) wins, since objects move; the
+          earlier is kept when the later has none;
+        * relations are united (the later wins), the modality becomes ``"a+b"``,
+          the viewpoint and the time are the later ones.
         """
         if other.id != self.id:
             raise InvalidPerceptError(
                 f"cannot merge percept {other.id!r} into {self.id!r}: different objects"
             )
         first, last = (self, other) if self.time <= other.time else (other, self)
-        props: dict[str, Mapping[str, float]] = {**first.properties, **last.properties}
+        keep_last = set(newest)
+        w = dict(weights or {})
+        props: dict[str, Mapping[str, float]] = {}
+        for name in dict.fromkeys([*first.properties, *last.properties]):
+            a, b = first.properties.get(name), last.properties.get(name)
+            if a is None or b is None or name in keep_last:
+                props[name] = b if b is not None else a  # type: ignore[assignment]
+                continue
+            # self's accumulated weight goes with self, whichever is earlier
+            wa, wb = (w.get(name, 1.0), 1.0) if first is self else (1.0, w.get(name, 1.0))
+            values = dict.fromkeys([*a, *b])
+            props[name] = {v: (wa * a.get(v, 0.0) + wb * b.get(v, 0.0)) / (wa + wb) for v in values}
         pos, cov = first.position, first.covariance
-        if last.position is not None and (
-            pos is None
-            or cov is None
-            or (last.covariance is not None and np.trace(last.covariance) <= np.trace(cov))
-        ):
+        if last.position is not None:
             pos, cov = last.position, last.covariance
         mods = list(dict.fromkeys([*first.modality.split("+"), *last.modality.split("+")]))
         return Percept(

@@ -14,6 +14,13 @@ A :class:`Fact` is one literal ``(mark pi2 = t)``; with several values,
 conjunction, ``false`` from a disjunction). :func:`models` enumerates the
 assignments that satisfy a formula (a hypothesis *as worlds*, which the
 planner needs).
+
+Why not :mod:`planning.formulas`: these are *world-level* formulas over
+value sets, which :func:`models` enumerates; the planner's are *belief-level*
+formulas with variables, quantifiers and the modalities ``nec``/``poss``,
+evaluated on weighted worlds. ``belief`` may not import ``planning`` (DESIGN.md),
+and neither language needs the other's features; both print in the paper's
+syntax, and a hypothesis reaches the planner as worlds, never as a formula.
 """
 
 from __future__ import annotations

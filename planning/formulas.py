@@ -13,6 +13,10 @@ reads as ``(nec F)``.
 
 Terms are strings: a variable starts with ``?``, anything else is a constant.
 All values are frozen dataclasses and print back in the paper's syntax.
+
+:mod:`belief.formula` is the other formula language of the library, on
+purpose: world-level formulas over value sets (the hypotheses' D+ and D-),
+enumerated into worlds before they reach the planner (see its docstring).
 """
 
 from __future__ import annotations

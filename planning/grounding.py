@@ -65,6 +65,7 @@ from planning.formulas import (
     literal_text,
 )
 from planning.problem import BUILTIN_CONSTANTS, Problem
+from planning.reader import number
 
 __all__ = ["CompiledProblem", "GroundAction", "KnownState"]
 
@@ -652,7 +653,7 @@ def _check_names(domain: Domain, problem: Problem) -> None:
                 f.fluent,
             )
         for t in (*f.args, f.value):
-            if t not in objs and not _is_number(t):
+            if t not in objs and number(t) is None:
                 raise UndefinedNameError(
                     f"{problem.source}: undefined object '{t}' in {f}", "object", t
                 )
@@ -663,11 +664,3 @@ def _check_names(domain: Domain, problem: Problem) -> None:
                 "fluent",
                 lit.fluent,
             )
-
-
-def _is_number(t: str) -> bool:
-    try:
-        float(t)
-    except ValueError:
-        return False
-    return True

@@ -33,6 +33,7 @@ _CONNECTIVES = ("and", "or", "not", "exists", "forall", "nec", "poss", "=")
 
 
 def number(text: str) -> float | None:
+    """The finite number ``text`` spells, or ``None`` (the one number check of the ptl language)."""
     try:
         x = float(text)
     except ValueError:

@@ -34,6 +34,7 @@ import numpy as np
 
 from anchoring.anchors import AnchorStore
 from anchoring.description import ObjectDescription
+from anchoring.memory import PerceptMemory
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
@@ -51,6 +52,7 @@ __all__ = [
     "ExecutionContext",
     "ExecutionResult",
     "Executor",
+    "RecoveryRound",
     "TaskRegistry",
     "Unforeseen",
     "default_registry",
@@ -64,9 +66,34 @@ class ExecutionError(PlanningError):
     """A plan action that the executor cannot carry out (no task for a form)."""
 
 
+@dataclass(frozen=True)
+class RecoveryRound:
+    """What one recovery round knows when its plan starts: set by the loop, read by the tasks.
+
+    Attributes
+    ----------
+    watch : mapping of str to ObjectDescription
+        Descriptions whose new matching percepts interrupt the plan (a
+        candidate it did not know of came into view).
+    candidates : frozenset of str
+        The perceived objects the plan knows of.
+    mismatched : frozenset of str
+        Perceived objects that did not match when the round was formulated: if
+        more looks make one match, it interrupts the plan like a new candidate.
+    searched : mapping of str to (str, tuple of str)
+        For a secondary object not seen yet: its relation to the primary and
+        the primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``).
+    """
+
+    watch: Mapping[str, ObjectDescription] = field(default_factory=dict)
+    candidates: frozenset[str] = frozenset()
+    mismatched: frozenset[str] = frozenset()
+    searched: Mapping[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
+
+
 @dataclass
 class ExecutionContext:
-    """What the tasks share while a recovery runs.
+    """What the tasks share while a recovery runs: the robot, the anchoring module, memory.
 
     Attributes
     ----------
@@ -76,12 +103,19 @@ class ExecutionContext:
         The anchoring module (the ``anchor`` decision informs it).
     descriptions : dict of str to ObjectDescription
         The description of every symbol involved (primary and secondary).
-    percepts : dict of str to Percept
-        The latest percept of every perceived object (all modalities merged).
     vocabulary : Vocabulary
         For matching percepts against descriptions.
     near_threshold : float
         Degree at or above which a found object counts as near a candidate.
+    sensor_retries : int
+        Looks repeated when the camera reports nothing at all, before the plan
+        is interrupted.
+    sensor_model : SensorModel
+        Which sensor observes what, from where (how a ``sense`` task reads a report).
+    percepts : PerceptMemory
+        Every perceived object seen so far, fused across looks (one merge rule).
+    round : RecoveryRound
+        The current round's frozen knowledge (the loop replaces it each round).
     log : list of str
         One line per task, for reports.
     cost : float
@@ -93,89 +127,41 @@ class ExecutionContext:
     robot: Robot
     store: AnchorStore
     descriptions: dict[str, ObjectDescription]
-    percepts: dict[str, Percept] = field(default_factory=dict)
     vocabulary: Vocabulary = DEFAULT_VOCABULARY
     near_threshold: float = 0.5
+    sensor_retries: int = 2
+    sensor_model: SensorModel = field(default_factory=SensorModel.default)
+    percepts: PerceptMemory = field(init=False)
+    round: RecoveryRound = field(default_factory=RecoveryRound)
     log: list[str] = field(default_factory=list)
     cost: float = 0.0
     decision: tuple[str, str] | None = None
     aim: str | None = None
+    """The percept the next look is aimed at (set by ``aiming-at``)."""
     last_view: list[Percept] = field(default_factory=list)
-    watch: dict[str, ObjectDescription] = field(default_factory=dict)
-    """Descriptions whose new matching percepts interrupt the plan (a candidate it
-    did not know of came into view)."""
-    candidates: set[str] = field(default_factory=set)
-    """The perceived objects the current plan knows of."""
     fresh: set[str] = field(default_factory=set)
     """Ids first seen in the latest look."""
-    mismatched: set[str] = field(default_factory=set)
-    """Perceived objects that did not match when the recovery was formulated: if
-    more looks make one match, it interrupts the plan like a new candidate."""
-    counts: dict[tuple[str, str], int] = field(default_factory=dict)
-    """How many observations of (percept, property) are fused so far."""
-    sensor_retries: int = 2
-    """Looks repeated when the camera reports nothing at all, before the plan is interrupted."""
-    sensor_model: SensorModel = field(default_factory=SensorModel.default)
-    """Which sensor observes what, from where (how a generated ``sense`` task reads a report)."""
-    searched: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
-    """For a secondary object not seen yet: its relation to the primary and the
-    primary's candidate percepts (``{"b1": ("near", ("pi1", "pi2"))}``)."""
+
+    def __post_init__(self) -> None:
+        self.percepts = PerceptMemory(self.vocabulary)
 
     def see(self, percepts: list[Percept]) -> None:
         """Record what the camera (or e-nose) reported, fused with earlier looks."""
-        self.fresh = {p.id for p in percepts if p.id not in self.percepts}
-        for p in merge_percepts(percepts):
-            old = self.percepts.get(p.id)
-            self.percepts[p.id] = p if old is None else self._fuse(old, p)
-            for name in p.properties:
-                key = (p.id, name)
-                self.counts[key] = self.counts.get(key, 0) + 1
-
-    def _fuse(self, old: Percept, new: Percept) -> Percept:
-        """The object's percept after one more observation.
-
-        Each property's distribution is the average over the looks that
-        observed it (one confused colour among three looks no longer rules
-        the object out); a viewpoint-dependent property (the mark) keeps the
-        newest observation, and one that the new look does not show keeps its
-        earlier value. The newest position wins.
-        """
-        props: dict[str, Mapping[str, float]] = {}
-        for name in dict.fromkeys([*old.properties, *new.properties]):
-            a, b = old.properties.get(name), new.properties.get(name)
-            spec = self.vocabulary.properties.get(name)
-            if a is None or b is None or (spec is not None and spec.viewpoint_dependent):
-                props[name] = b if b is not None else a  # type: ignore[assignment]
-                continue
-            n = self.counts.get((old.id, name), 1)
-            values = dict.fromkeys([*a, *b])
-            props[name] = {v: (n * a.get(v, 0.0) + b.get(v, 0.0)) / (n + 1) for v in values}
-        mods = list(dict.fromkeys([*old.modality.split("+"), *new.modality.split("+")]))
-        return Percept(
-            new.id,
-            "+".join(mods),
-            props,
-            new.position if new.position is not None else old.position,
-            new.covariance if new.position is not None else old.covariance,
-            (old.unobserved | new.unobserved) - set(props),
-            new.viewpoint or old.viewpoint,
-            max(old.time, new.time),
-            {**old.relations, **new.relations},
-        )
+        self.fresh = self.percepts.see(percepts)
 
     def check_new_candidates(self, view: list[Percept]) -> None:
         """Raise :class:`Unforeseen` when an unknown percept matches a watched description."""
         from anchoring.matching import MatchKind, match
 
+        rnd = self.round
         for seen in view:
-            if seen.id in self.candidates or (
-                seen.id not in self.fresh and seen.id not in self.mismatched
+            if seen.id in rnd.candidates or (
+                seen.id not in self.fresh and seen.id not in rnd.mismatched
             ):
                 continue
             p = self.percepts.get(seen.id, seen)
-            for desc in self.watch.values():
+            for desc in rnd.watch.values():
                 if match(desc.own(), p, self.vocabulary).kind is not MatchKind.NONE:
-                    self.candidates.add(p.id)
                     raise Unforeseen(
                         f"a new candidate for {desc.symbol} came into view: {p.id}", "new-candidate"
                     )
@@ -282,7 +268,7 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
 
 def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     """Look around: toward every candidate a searched object should be near, or straight ahead."""
-    targets = list(dict.fromkeys(c for _, cands in ctx.searched.values() for c in cands))
+    targets = list(dict.fromkeys(c for _, cands in ctx.round.searched.values() for c in cands))
     views = [ctx.robot.look(target=t) for t in targets] if targets else [ctx.robot.look()]
     view = merge_percepts([p for v in views for p in v])
     ctx.see(view)
@@ -296,7 +282,7 @@ def _find_missing(ctx: ExecutionContext, symbol: str) -> Observations:
     from anchoring.matching import MatchKind, match, relation_degree
 
     desc = ctx.descriptions[symbol].own()
-    parent_rel = ctx.searched.get(symbol)
+    parent_rel = ctx.round.searched.get(symbol)
     found = [p for p in ctx.last_view if match(desc, p, ctx.vocabulary).kind is MatchKind.FULL]
     if not found:
         ctx.log.append(f"search {symbol} from {ctx.robot.at}: not seen")

@@ -62,7 +62,7 @@ from planning.domain import Domain
 from planning.errors import InvalidConfigError, PlanningError
 from planning.grounding import CompiledProblem
 from planning.problem import Problem, format_problem
-from planning.recovery.executor import ExecutionContext, Executor, TaskRegistry
+from planning.recovery.executor import ExecutionContext, Executor, RecoveryRound, TaskRegistry
 from planning.recovery.formulation import (
     MapInfo,
     recovery_domain,
@@ -234,6 +234,8 @@ class Recovery:
             robot, self.store, {}, vocabulary=vocabulary, sensor_model=self.config.noise
         )
         self._belief: tuple[CompiledProblem, np.ndarray] | None = None
+        self._searched_for: dict[str, tuple[str, tuple[str, ...]]] = {}
+        """For each secondary symbol not seen yet: its relation and the primaries searched for."""
         self._plans: dict[Problem, PlanResult] = {}
         """Plans by problem: replanning after a failed sensing action from the same
         belief asks the same question again (bounded: one entry per distinct problem)."""
@@ -265,7 +267,7 @@ class Recovery:
         self._describe(desc)
         # what was seen before the object went out of view may no longer hold
         self.ctx.percepts.clear()
-        self.ctx.searched.clear()
+        self._searched_for.clear()
         view = self.look()
         outcome = self.store.reacquire(symbol, view)
         return self._resolve(symbol, desc, outcome, "reacquire", view)
@@ -309,13 +311,14 @@ class Recovery:
         return MapInfo(places, self.robot.distance, smell)
 
     def _searched(self, situation: Situation) -> None:
+        """Remember, for each secondary not seen yet, its relation and the primaries it is for."""
         for cand in situation.candidates:
             for sec in cand.secondaries:
                 if not sec.candidates:
                     rel = sec.relations[0].name
-                    prev = self.ctx.searched.get(sec.symbol, (rel, ()))[1]
+                    prev = self._searched_for.get(sec.symbol, (rel, ()))[1]
                     ids = tuple(dict.fromkeys([*prev, cand.percept.id]))
-                    self.ctx.searched[sec.symbol] = (rel, ids)
+                    self._searched_for[sec.symbol] = (rel, ids)
 
     def _resolve(
         self,
@@ -381,15 +384,19 @@ class Recovery:
             assert here is not None
             visited.add(here)
             self._searched(situation)
-            self.ctx.watch = {symbol: desc}
-            self.ctx.candidates = {p for c in situation.candidates for p in c.percepts()}
+            candidates = frozenset(p for c in situation.candidates for p in c.percepts())
             own = desc.own()
-            self.ctx.mismatched = {
-                pid
-                for pid, p in self.ctx.percepts.items()
-                if pid not in self.ctx.candidates
-                and match(own, p, self.vocabulary).kind is MatchKind.NONE
-            }
+            self.ctx.round = RecoveryRound(
+                watch={symbol: desc},
+                candidates=candidates,
+                mismatched=frozenset(
+                    pid
+                    for pid, p in self.ctx.percepts.items()
+                    if pid not in candidates
+                    and match(own, p, self.vocabulary).kind is MatchKind.NONE
+                ),
+                searched=dict(self._searched_for),
+            )
             nearby = self._nearby(situation)
             views = list(nearby)
             if cfg.mode is Mode.PAPER:

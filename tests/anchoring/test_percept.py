@@ -88,3 +88,31 @@ def test_distance_on_the_floor_between_2d_and_3d() -> None:
     b = Percept("b", position=[3.0, 4.0, 1.0])
     assert a.distance_to(b) == pytest.approx(5.0)
     assert a.distance_to(Percept("c")) is None
+
+
+def test_one_merge_rule_for_sensors_and_looks() -> None:
+    """PerceptMemory fuses looks with Percept.merged: averages, the newest mark, the newest position."""
+    from anchoring.memory import PerceptMemory
+
+    mem = PerceptMemory()
+    assert mem.see(
+        [Percept("pi1", properties={"color": "green", "mark": "t"}, position=[1.0, 1.0], time=1)]
+    ) == {"pi1"}
+    assert (
+        mem.see([Percept("pi1", properties={"color": "olive"}, position=[1.2, 1.0], time=2)])
+        == set()
+    )
+    mem.see([Percept("pi1", properties={"color": "green", "mark": "f"}, time=3)])
+    p = mem["pi1"]
+    assert dict(p.properties["color"]) == pytest.approx({"green": 2 / 3, "olive": 1 / 3})
+    assert p.most_likely("mark") == "f"  # viewpoint-dependent: the newest report
+    assert p.position is not None and p.position.tolist() == [1.2, 1.0]  # the newest position
+    assert mem.observations("pi1", "color") == 3
+    # two sensors at one moment merge by the same rule
+    a = Percept("pi1", "vision", {"color": "green"}, position=[1.0, 1.0], time=5)
+    b = Percept("pi1", "olfaction", {"odor": "ethanol"}, time=5)
+    m = a.merged(b)
+    assert m.modality == "vision+olfaction" and m.most_likely("odor") == "ethanol"
+    assert m.position is not None and m.position.tolist() == [1.0, 1.0]
+    mem.clear()
+    assert len(mem) == 0
