@@ -28,15 +28,15 @@ from sensors.errors import InvalidWorldError
 __all__ = ["SensorNoise"]
 
 
-def _rates(name: str) -> Detection:
-    lik = SensorModel.default()[name].likelihood
+def _rates(name: str, model: SensorModel | None = None) -> Detection:
+    lik = (model or SensorModel.default())[name].likelihood
     if not isinstance(lik, Detection):
         raise InvalidWorldError(f"the sensor model's {name} must be a t/f detection")
     return lik
 
 
-def _accuracy(name: str) -> float:
-    lik = SensorModel.default()[name].likelihood
+def _accuracy(name: str, model: SensorModel | None = None) -> float:
+    lik = (model or SensorModel.default())[name].likelihood
     if not isinstance(lik, Accuracy):
         raise InvalidWorldError(f"the sensor model's {name} must be given as an accuracy")
     return lik.accuracy
@@ -178,6 +178,24 @@ class SensorNoise:
                 raise InvalidWorldError(f"SensorNoise.{name} must be in [0, 1]")
         if self.max_range <= 0 or self.enose_range <= 0:
             raise InvalidWorldError("SensorNoise.max_range and enose_range must be > 0")
+
+    @classmethod
+    def from_model(cls, model: SensorModel, **overrides: Any) -> SensorNoise:
+        """The simulator's noise with a sensor model's rates (mark, presence, shape, colour, odour).
+
+        ``SensorNoise()`` is ``SensorNoise.from_model(SensorModel.default())``; another
+        model simulates sensors whose true noise differs from what the belief assumes.
+        """
+        mark, presence = _rates("mark", model), _rates("presence", model)
+        rates: dict[str, Any] = {
+            "shape_confusion": 1 - _accuracy("shape", model),
+            "color_confusion": 1 - _accuracy("color", model),
+            "miss_rate": 1 - presence.detection,
+            "mark_detect_prob": mark.detection,
+            "false_mark_rate": mark.false_alarm,
+            "enose_accuracy": _accuracy("odor", model),
+        }
+        return cls(**{**rates, **overrides})
 
     @classmethod
     def perfect(cls, **overrides: Any) -> SensorNoise:

@@ -204,6 +204,13 @@ def test_planner_record_and_simulator_read_the_same_numbers() -> None:
     assert isinstance(presence, Detection) and sim.miss_rate == pytest.approx(
         1 - presence.detection
     )
+    assert SensorNoise.from_model(default) == sim
+    worse = SensorNoise.from_model(model)  # a simulator whose true noise is another model's
+    assert (worse.mark_detect_prob, worse.false_mark_rate, worse.enose_accuracy) == (
+        0.8,
+        0.05,
+        0.85,
+    )
     # the planner's noisy outcome weights for a look at a mark that faces the robot
     reports = dict(model.reports(("(mark! pi2 = t)",), {}))
     assert reports == {("(mark! pi2 = t)",): 0.8, ("(mark! pi2 = f)",): pytest.approx(0.2)}
