@@ -28,7 +28,8 @@ from belief.dense import CompiledObservation, DenseBelief, Layout
 from belief.discrete import AnchorBelief, Evidence
 from belief.errors import BeliefError, BeliefTooLarge, InconsistentEvidence, UnknownFluentError
 from belief.formula import FALSE, TRUE, And, Fact, Formula, Not, Or, conj, disj, models, neg
-from belief.hypotheses import (
+from belief.hypotheses import formulate
+from belief.hypothesis_set import (
     CandidateExtensions,
     Coupling,
     FluentSpec,
@@ -37,7 +38,6 @@ from belief.hypotheses import (
     HypothesisKind,
     HypothesisSet,
     Viewpoints,
-    formulate,
 )
 from belief.keys import Atom, KeyRegistry, Variable
 from belief.landmarks import LandmarkMap, near_degree

@@ -32,7 +32,7 @@ import numpy as np
 from belief.discrete import AnchorBelief
 from belief.errors import BeliefError, BeliefTooLarge
 from belief.formula import atoms_of, holds, models
-from belief.hypotheses import GoalKind, HypothesisKind, HypothesisSet
+from belief.hypothesis_set import GoalKind, HypothesisKind, HypothesisSet
 from belief.keys import Atom, KeyRegistry
 from belief.relational_percepts import percepts_of
 from belief.sensor_models import ObservationModel, mark_detector

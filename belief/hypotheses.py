@@ -56,19 +56,7 @@ from belief.hypothesis_set import (
 from belief.keys import Atom
 from belief.weighted import WeightedWorld
 
-__all__ = [
-    "NOWHERE",
-    "CandidateExtensions",
-    "Coupling",
-    "FluentSpec",
-    "GoalKind",
-    "Hypothesis",
-    "HypothesisKind",
-    "HypothesisSet",
-    "Viewpoints",
-    "formulate",
-    "iter_formulas",
-]
+__all__ = ["formulate", "iter_formulas"]
 
 
 # --------------------------------------------------------------------------- building

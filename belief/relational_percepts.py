@@ -9,7 +9,7 @@ from anchoring.percept import Percept
 from anchoring.relational import RelationalCandidate
 
 if TYPE_CHECKING:
-    from belief.hypotheses import HypothesisSet
+    from belief.hypothesis_set import HypothesisSet
 
 __all__ = ["percepts_of"]
 

@@ -45,7 +45,8 @@ from belief.construct import belief_from_hypotheses
 from belief.dense import DenseBelief
 from belief.discrete import AnchorBelief
 from belief.errors import BeliefTooLarge
-from belief.hypotheses import HypothesisSet, Viewpoints, formulate
+from belief.hypotheses import formulate
+from belief.hypothesis_set import HypothesisSet, Viewpoints
 from belief.sensor_models import ObservationModel, mark_detector
 from experiments.runner import atomic_write_text
 

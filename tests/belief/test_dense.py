@@ -7,7 +7,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from anchoring import Percept, find_situation, parse_description
 from belief import (
     AnchorBelief,
     BeliefTooLarge,
@@ -16,10 +15,11 @@ from belief import (
     ObservationModel,
     Viewpoints,
     belief_from_hypotheses,
-    formulate,
     mark_detector,
 )
 from belief.formula import Fact, disj
+
+from .paper import paper_hset
 
 TOL = 1e-9
 
@@ -131,16 +131,7 @@ def test_compiled_observation_outcomes_and_posterior(rng: np.random.Generator) -
 
 
 def test_paper_worlds_and_formula_probability() -> None:
-    d_ = parse_description(
-        "(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball) (mark b1 = t))"
-    )
-    ps = [
-        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
-        Percept("pi2", properties={"shape": "ball"}, position=[0.4, 0.0]),
-        Percept("pi3", properties={"shape": "garbage-can"}, position=[4.0, 0.0]),
-        Percept("pi4", properties={"shape": "ball"}, position=[4.4, 0.0]),
-    ]
-    hs = formulate(find_situation(d_, ps), viewpoints=("r1_2", "r1_3", "r1_4"))
+    hs = paper_hset(("r1_2", "r1_3", "r1_4"))
     d = belief_from_hypotheses(hs).to_dense()
     h1 = hs.hypotheses[0].formula
     assert d.probability(h1) == pytest.approx(0.45)

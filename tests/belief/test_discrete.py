@@ -29,21 +29,14 @@ from belief import (
 )
 from belief.formula import Fact, conj
 
+from .paper import paper_hset
+
 PLACES = ("r1_2", "r1_3", "r1_4")
 VIEW = Viewpoints(PLACES)
 
 
 def paper_belief(**kw):
-    d = parse_description(
-        "(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball) (mark b1 = t))"
-    )
-    ps = [
-        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
-        Percept("pi2", properties={"shape": "ball"}, position=[0.4, 0.0]),
-        Percept("pi3", properties={"shape": "garbage-can"}, position=[4.0, 0.0]),
-        Percept("pi4", properties={"shape": "ball"}, position=[4.4, 0.0]),
-    ]
-    hs = formulate(find_situation(d, ps), viewpoints=VIEW, **kw)
+    hs = paper_hset(VIEW, **kw)
     return hs, belief_from_hypotheses(hs)
 
 

@@ -5,33 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from anchoring import Percept, find_situation, parse_description
 from belief import (
     InconsistentEvidence,
     PossibilisticBelief,
     Viewpoints,
     belief_from_hypotheses,
-    formulate,
     mark_detector,
     possibilistic_likelihood,
 )
 from belief.formula import Fact
 
+from .paper import paper_hset
+
 PLACES = ("r1_2", "r1_3", "r1_4")
 VIEW = Viewpoints(PLACES)
-
-
-def paper_hset():
-    d = parse_description(
-        "(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball) (mark b1 = t))"
-    )
-    ps = [
-        Percept("pi1", properties={"shape": "garbage-can"}, position=[0.0, 0.0]),
-        Percept("pi2", properties={"shape": "ball"}, position=[0.4, 0.0]),
-        Percept("pi3", properties={"shape": "garbage-can"}, position=[4.0, 0.0]),
-        Percept("pi4", properties={"shape": "ball"}, position=[4.4, 0.0]),
-    ]
-    return formulate(find_situation(d, ps), viewpoints=VIEW)
 
 
 def pi1() -> Fact:
