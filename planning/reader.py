@@ -131,6 +131,8 @@ class Reader:
     def literal(self, node: Node) -> Literal:
         lst = self.slist(node, "a fluent literal (f args = value)")
         texts = [self.atom(x, "a fluent name, argument or value") for x in lst]
+        if not texts:
+            raise self.fail(node, "expected a fluent literal (f args = value), found ()")
         name = texts[0]
         if name in _CONNECTIVES:
             raise self.fail(node, f"'{name}' cannot be used as a fluent name")

@@ -106,6 +106,7 @@ def problem(body: str) -> str:
         (":goal (exists (?x) (nec (seen ?y = t)))", PlanningParseError, "not bound"),
         (":init ((thing a)) :goal (nec (seen a t = t))", PlanningParseError, "takes 1 argument"),
         (":init ((thing a))", PlanningParseError, "expected :goal"),
+        (":init (() (thing a)) :goal true", PlanningParseError, "expected a fluent literal"),
     ],
 )
 def test_problem_errors(body, exc, words):
