@@ -23,13 +23,21 @@ so a planning problem is compiled once into numpy data:
   observation outcome in each world; an update is an elementwise product (or
   minimum) and a normalization, a few microseconds.
 
+* a :class:`Transition` per outcome of an action with causal effects on
+  hidden fluents (``(rotate pi2)`` turning the mark towards the robot): the
+  joint weight ``P(o, j | i)`` of the outcome and the destination world ``j``
+  for each world ``i``, as sparse entries; progressing a belief through it is
+  a ``bincount`` (or a ``maximum.at`` of minima) over the entries.
+
 Limits
 ------
-Hidden fluents are static: no action changes them (the anchoring domain's
-actions only observe them). Effects on dynamic fluents may not depend on
-hidden fluents, except through an observation that tells the outcomes apart,
-so the known part stays known in every branch. Worlds are enumerated
-explicitly: the table is exactly the hypothesis list, which is what the
+Effects on known fluents may not depend on hidden fluents, except through an
+observation that tells the outcomes apart, so the known part stays known in
+every branch. Effects on hidden fluents move weight between worlds of the
+table: the planner adds every world such effects can reach to the table, with
+weight 0, when it compiles a problem (:mod:`planning.grounding`), so the table
+never grows during a search. Worlds are enumerated explicitly: the table is
+the hypothesis list (and its closure under the effects), which is what the
 paper's recovery module produces (tens of hypotheses, not millions).
 """
 
@@ -47,6 +55,7 @@ __all__ = [
     "FluentKey",
     "OutcomeTable",
     "Semantics",
+    "Transition",
     "WorldTable",
     "belief_key",
     "condition",
@@ -116,6 +125,8 @@ class WorldTable:
         weights: Sequence[float] | FloatArray,
         names: Sequence[str] | None = None,
         default: str = "f",
+        *,
+        allow_zero: bool = False,
     ) -> WorldTable:
         """Build the table from weighted situations (hidden-fluent assignments).
 
@@ -128,11 +139,15 @@ class WorldTable:
             Positive weights, one per situation.
         names : sequence of str, optional
             Hypothesis names (default ``h1, h2, ...``).
+        allow_zero : bool
+            Accept weights of 0 (worlds that no hypothesis asserts but that
+            actions can lead to); at least one weight must still be positive.
 
         Raises
         ------
         ValueError
-            On a count mismatch, or a weight that is not finite and positive.
+            On a count mismatch, or a weight that is not finite and positive
+            (``>= 0``, and not all 0, with ``allow_zero``).
         """
         w = np.asarray(weights, dtype=np.float64).reshape(-1)
         if w.shape[0] != len(situations) or not situations:
@@ -140,7 +155,12 @@ class WorldTable:
                 f"expected one weight per situation (and at least one), got {w.shape[0]} "
                 f"weights for {len(situations)} situations"
             )
-        if not np.all(np.isfinite(w)) or np.any(w <= 0):
+        if allow_zero:
+            if not np.all(np.isfinite(w)) or np.any(w < 0) or not np.any(w > 0):
+                raise ValueError(
+                    f"situation weights must be finite and >= 0, some > 0, got {w.tolist()}"
+                )
+        elif not np.all(np.isfinite(w)) or np.any(w <= 0):
             raise ValueError(f"situation weights must be finite and > 0, got {w.tolist()}")
         fl: dict[FluentKey, int] = {}
         vals: dict[str, int] = {default: 0}
@@ -259,9 +279,11 @@ def condition(
 def belief_key(known: int, weights: FloatArray) -> tuple[int, bytes]:
     """A hashable key of a belief: the known state and the rounded weights.
 
-    Noise-free observations only zero out worlds, so two beliefs with the
-    same support get the same key; rounding to 12 decimals merges beliefs
-    that differ by floating-point noise only.
+    The world table is fixed for a compiled problem (effects on hidden
+    fluents only move weight between its worlds), so the known state and the
+    weight vector are the whole belief. Noise-free observations only zero out
+    worlds, so two beliefs with the same support get the same key; rounding
+    to 12 decimals merges beliefs that differ by floating-point noise only.
     """
     return known, np.round(weights, 12).tobytes()
 
@@ -340,3 +362,69 @@ class OutcomeTable:
     def deterministic(self) -> bool:
         """True when every world has exactly one outcome (noise-free sensing)."""
         return bool(np.all((self.table > _EPS).sum(axis=0) <= 1))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Transition:
+    """How one outcome of an action moves weight between worlds (causal effects on hidden fluents).
+
+    The entries are the non-zero joint weights ``M[i, j]`` of "this outcome,
+    and the world becomes ``j``" in world ``i``: ``P(o, j | i)`` in the
+    probabilistic reading, ``Pi(o, j | i)`` in the possibilistic one. Summed
+    (or maximized) over ``j`` they give the outcome's likelihood in ``i``.
+    Several entries with the same ``(src, dst)`` add up (take the maximum).
+
+    Attributes
+    ----------
+    src, dst : ndarray of int64, shape (n_entries,)
+        Source and destination worlds.
+    prob : ndarray of float64, shape (n_entries,)
+        Probabilities ``P(o, dst | src)``.
+    poss : ndarray of float64, shape (n_entries,)
+        Possibility degrees ``Pi(o, dst | src)``.
+    n_worlds : int
+        Number of worlds of the table.
+    """
+
+    src: npt.NDArray[np.int64]
+    dst: npt.NDArray[np.int64]
+    prob: FloatArray
+    poss: FloatArray
+    n_worlds: int
+
+    def __post_init__(self) -> None:
+        n = self.src.shape[0]
+        if not (self.dst.shape[0] == self.prob.shape[0] == self.poss.shape[0] == n):
+            raise ValueError("a transition needs as many destinations and weights as sources")
+        for a in (self.src, self.dst):
+            if n and (int(a.min()) < 0 or int(a.max()) >= self.n_worlds):
+                raise ValueError(f"transition worlds must be in [0, {self.n_worlds})")
+
+    def apply(self, weights: FloatArray, semantics: Semantics) -> FloatArray:
+        """The unnormalized weights after the outcome: ``sum_i w_i M[i, j]`` (or ``max_i min``).
+
+        Parameters
+        ----------
+        weights : ndarray, shape (n_worlds,)
+            The belief before the action.
+        semantics : Semantics
+            Sum of products (probabilities) or maximum of minima (possibilities).
+
+        Returns
+        -------
+        ndarray, shape (n_worlds,)
+            Its total (maximum) is the outcome's probability (possibility).
+        """
+        if semantics is Semantics.PROBABILISTIC:
+            out: FloatArray = np.bincount(
+                self.dst, weights=weights[self.src] * self.prob, minlength=self.n_worlds
+            ).astype(np.float64)
+            return out
+        res = np.zeros(self.n_worlds)
+        np.maximum.at(res, self.dst, np.minimum(weights[self.src], self.poss))
+        return res
+
+    def successors(self, world: int) -> tuple[npt.NDArray[np.int64], FloatArray]:
+        """The destinations of ``world`` and their probabilities ``P(o, j | world)``."""
+        sel = self.src == world
+        return self.dst[sel], self.prob[sel]

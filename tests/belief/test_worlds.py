@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from belief.worlds import (
     OutcomeTable,
     Semantics,
+    Transition,
     WorldTable,
     belief_key,
     condition,
@@ -103,3 +104,35 @@ def test_belief_key_merges_noise():
     w = np.array([0.5, 0.5, 0.0])
     assert belief_key(3, w) == belief_key(3, w + 1e-15)
     assert belief_key(3, w) != belief_key(4, w)
+
+
+def test_zero_weights_only_when_allowed():
+    with pytest.raises(ValueError, match="> 0"):
+        WorldTable.from_situations([{M: "t"}, {}], [1.0, 0.0])
+    t = WorldTable.from_situations([{M: "t"}, {}], [1.0, 0.0], allow_zero=True)
+    assert t.prior.tolist() == [1.0, 0.0]
+    with pytest.raises(ValueError, match="some > 0"):
+        WorldTable.from_situations([{M: "t"}, {}], [0.0, 0.0], allow_zero=True)
+    with pytest.raises(ValueError, match=">= 0"):
+        WorldTable.from_situations([{M: "t"}, {}], [1.0, -1.0], allow_zero=True)
+
+
+def test_transition_moves_weight_by_sum_or_max_min():
+    # world 1 goes to world 0 with 0.8 (possibility 1) and stays with 0.2 (0.25); 0 and 2 stay
+    tr = Transition(
+        np.array([0, 1, 1, 2]),
+        np.array([0, 0, 1, 2]),
+        np.array([1.0, 0.8, 0.2, 1.0]),
+        np.array([1.0, 1.0, 0.25, 1.0]),
+        3,
+    )
+    w = np.array([0.2, 0.5, 0.3])
+    np.testing.assert_allclose(tr.apply(w, Semantics.PROBABILISTIC), [0.6, 0.1, 0.3])
+    pi = np.array([0.4, 1.0, 0.7])
+    np.testing.assert_allclose(tr.apply(pi, Semantics.POSSIBILISTIC), [1.0, 0.25, 0.7])
+    dst, p = tr.successors(1)
+    assert dst.tolist() == [0, 1] and p.tolist() == [0.8, 0.2]
+    with pytest.raises(ValueError, match="worlds must be in"):
+        Transition(np.array([0]), np.array([3]), np.ones(1), np.ones(1), 3)
+    with pytest.raises(ValueError, match="as many"):
+        Transition(np.array([0, 1]), np.array([0]), np.ones(1), np.ones(1), 3)
