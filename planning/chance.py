@@ -20,7 +20,16 @@ from belief.worlds import FloatArray, Semantics, belief_key
 from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
-from planning.search import _GIVE_UP, PlanResult, SearchStats, _leaf_of, _Node, build_plan
+from planning.progression import successors
+from planning.search import (
+    _GIVE_UP,
+    PlanResult,
+    SearchStats,
+    _leaf_of,
+    _Node,
+    _unchanged,
+    build_plan,
+)
 
 __all__ = ["chance_constrained_plan", "pareto_front"]
 
@@ -51,7 +60,7 @@ def pareto_front(
     if compiled.semantics is not Semantics.PROBABILISTIC:
         raise InvalidProblemError("chance-constrained planning needs the probabilistic semantics")
     t0 = time.perf_counter()
-    depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
+    depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
     memo: dict[tuple[int, bytes, int], list[Point]] = {}
     count = [0]
 
@@ -72,8 +81,8 @@ def pareto_front(
             for ga in ks.actions:
                 if not all(t.holds(w) for t in ga.tests):
                     continue
-                outs = ga.outcomes.split(w, compiled.semantics)
-                if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+                outs = successors(w, ga, compiled.semantics)
+                if _unchanged(ga, outs, k, key[1]):
                     continue
                 acc: list[tuple[float, float, tuple[tuple[int, _Node], ...]]] = [(ga.cost, 0.0, ())]
                 for o, p, post in outs:

@@ -66,8 +66,10 @@ class InvalidProblemError(PlanningError, ValueError):
     """A problem that parses but cannot be planned for.
 
     For example a hypothesis with a non-positive weight, a hypothesis that
-    contradicts the initial facts, or an effect on a dynamic fluent that
-    depends on a hidden fluent (the compiled belief keeps dynamic fluents known).
+    contradicts the initial facts, an effect on a known fluent that depends on
+    a hidden fluent without an observation telling the cases apart, or
+    effects on hidden fluents whose reachable worlds cannot be enumerated
+    (see :mod:`planning.grounding`).
     """
 
 

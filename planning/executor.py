@@ -10,8 +10,10 @@ user extends for other robots and sensors.
 After each action the executor
 
 * conditions the compiled belief (worlds and weights) on the real
-  observation, with the same outcome tables the planner used, so the belief
-  that replanning starts from is exact;
+  observation and moves it through the action's effects on hidden fluents,
+  with the same outcome tables and transitions the planner used
+  (:func:`planning.progression.progress`), so the belief that replanning
+  starts from is exact;
 * follows the branch of the plan that the observation selects;
 * stops with an :class:`Unforeseen` event when the world does something the
   plan did not foresee (an observation no world explains, a move that ended
@@ -36,10 +38,11 @@ from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
-from belief.worlds import Semantics, condition
+from belief.worlds import Semantics
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem
 from planning.plan import ConditionalPlan
+from planning.progression import progress
 from planning.record import BeliefRecord
 from planning.robot import Robot
 
@@ -477,7 +480,7 @@ class Executor:
                         f"observation {observed} was not foreseen",
                         observations=history,
                     )
-                p, post = condition(w, ga.prob_table[o], Semantics.PROBABILISTIC)
+                p, post = progress(w, ga, o, Semantics.PROBABILISTIC)
                 if p <= 0.0:
                     return ExecutionResult(
                         None,

@@ -1,17 +1,49 @@
 """Grounding: a domain and a problem compiled into numpy tables, once per problem.
 
 Paper §4. The hypotheses become a :class:`belief.worlds.WorldTable`; the
-fluents that actions assign (``robot-at``) form the *known state*, interned
-as integers; for each known state the planner reaches, every ground action
-is compiled once into its cost, its belief-level preconditions
-(:mod:`planning.conditions`), an outcome table ``(n_outcomes, n_worlds)``
-with the observed literals of each outcome and the known state it leads to.
-The search then works on weight vectors only.
+fluents that actions assign and that every hypothesis agrees on
+(``robot-at``) form the *known state*, interned as integers; for each known
+state the planner reaches, every ground action is compiled once into its
+cost, its belief-level preconditions (:mod:`planning.conditions`), an outcome
+table ``(n_outcomes, n_worlds)`` with the observed literals of each outcome
+and the known state it leads to. The search then works on weight vectors only.
 
-Static checks made here: a hidden fluent that an action assigns, an effect
-on a known fluent that depends on hidden ones without an observation that
-tells the cases apart, a cost fluent without a value, and two groundings of
-one printed action in one state are all reported as typed errors.
+Causal effects on hidden fluents (PTLplan's actions that change the world,
+e.g. ``(rotate ?y)`` turning a bottle so that its mark, if it has one, faces
+the robot) are compiled into a :class:`belief.worlds.Transition` per outcome:
+an assignment to a hidden fluent maps world ``i`` to the world ``j`` whose
+situation is ``i``'s with that fluent changed; weighted alternatives with
+different effects give a stochastic transition. Their meaning, as in
+PTLplan, where a clause's effects and its observations are one result:
+
+* the clause conditions (and the values generator conditions bind) are
+  evaluated in the situation *before* the action;
+* all effects of the chosen alternative happen together: the assignments
+  change the situation, and the observations report the situation *after*
+  the action (write them in terms of the new values, e.g. a clause that
+  assigns ``(mark-visible-from ?y = ?p)`` may observe ``(mark! ?y = t)``);
+* so an outcome ``o`` has, in world ``i``, the joint weight ``P(o, j | i)``
+  of "``o`` is observed and the world becomes ``j``", and a belief progresses
+  by the likelihood and then the transition (:func:`planning.progression.progress`).
+
+An action that changes no hidden fluent has no transition (``None``: the
+search's fast path). A fluent that actions assign is hidden when some
+hypothesis gives it a value, or when an unobserved clause assigns it under a
+condition on hidden fluents (as ``rotate`` does); it is then hidden in every
+instance an action assigns (an instance no hypothesis mentions takes its
+``:init`` value, or ``f``, in every world), and it may not be the source of
+an auxiliary precondition variable (``((?from) (robot-at = ?from))``).
+The world table must contain every destination, and it must not change during
+a search: when the problem is compiled, every reachable known state is
+grounded and the worlds that effects reach are added to the table with weight
+0, until nothing new appears (:meth:`CompiledProblem._close`); past
+``max_worlds`` worlds this is an :class:`~planning.errors.InvalidProblemError`
+naming the action.
+
+Static checks made here: an effect on a known fluent that depends on hidden
+ones without an observation that tells the cases apart, a cost fluent
+without a value, and two groundings of one printed action in one state are
+all reported as typed errors.
 """
 
 from __future__ import annotations
@@ -29,6 +61,7 @@ from belief.worlds import (
     FluentKey,
     OutcomeTable,
     Semantics,
+    Transition,
     WorldTable,
     normalize,
 )
@@ -58,6 +91,7 @@ from planning.formulas import (
     Not,
     Or,
     Poss,
+    free_variables,
     has_modality,
     is_var,
     iter_literals,
@@ -66,10 +100,19 @@ from planning.formulas import (
 from planning.noise import ObservationNoise, noisy_outcomes
 from planning.problem import BUILTIN_CONSTANTS, Problem
 
-__all__ = ["CompiledProblem", "GroundAction", "KnownState"]
+__all__ = ["MAX_KNOWN_STATES", "MAX_WORLDS", "CompiledProblem", "GroundAction", "KnownState"]
+
+MAX_WORLDS = 4096
+"""Default bound on the worlds of a compiled problem (hypotheses plus those effects reach)."""
+MAX_KNOWN_STATES = 2000
+"""Most known states explored when computing the worlds that hidden effects reach."""
 
 Binding = Mapping[str, str]
 Mask = bool | BoolArray
+_SitKey = tuple[tuple[FluentKey, str], ...]
+IntVec = npt.NDArray[np.int64]
+_Entries = list[tuple[IntVec, IntVec, float, float]]
+"""Transition entries of one outcome: (sources, destinations, probability, possibility)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,6 +153,11 @@ class GroundAction:
         Decision actions close a branch; ``fails`` prints the leaf ``:fail``.
     controls : tuple of ControlCheck
         Control rules that may forbid this action.
+    transitions : tuple of (Transition or None), or None
+        The causal effects on hidden fluents: for each outcome, how it moves
+        weight between worlds (``None`` for an outcome that changes no hidden
+        fluent). ``None`` altogether when no outcome does (the fast path).
+        Progress beliefs with :func:`planning.progression.progress`.
     """
 
     name: tuple[str, ...]
@@ -125,6 +173,7 @@ class GroundAction:
     decision: bool = False
     fails: bool = False
     controls: tuple[ControlCheck, ...] = ()
+    transitions: tuple[Transition | None, ...] | None = None
 
     @property
     def sensing(self) -> bool:
@@ -138,7 +187,25 @@ class GroundAction:
 
 @dataclass(eq=False, slots=True)
 class KnownState:
-    """Everything compiled for one known state."""
+    """Everything compiled for one known state.
+
+    Attributes
+    ----------
+    index : int
+        The interned known state.
+    values : mapping FluentKey -> str
+        Its dynamic known fluents (``robot-at``).
+    actions : tuple of GroundAction
+        The ground non-decision actions that can change some belief, in rank
+        order (an action that never can, such as rotating an object that has
+        no mark in any world, is only in ``by_name``).
+    decisions : tuple of GroundAction
+        The ground decision actions.
+    goal : BeliefTest
+        The goal, compiled for this state.
+    by_name : dict
+        Every ground action by its printed name.
+    """
 
     index: int
     values: Mapping[FluentKey, str]
@@ -167,10 +234,14 @@ class CompiledProblem:
         semantics: Semantics = Semantics.PROBABILISTIC,
         confidence: float = 1.0,
         noise: ObservationNoise | None = None,
+        *,
+        max_worlds: int = MAX_WORLDS,
     ) -> None:
         self.noise = noise
         if not 0.0 < confidence <= 1.0:
             raise InvalidProblemError(f"confidence must be in (0, 1], got {confidence}")
+        if isinstance(max_worlds, bool) or not isinstance(max_worlds, int) or max_worlds < 1:
+            raise InvalidProblemError(f"max_worlds must be an integer >= 1, got {max_worlds!r}")
         self.domain = domain
         self.problem = problem
         self.semantics = semantics
@@ -185,39 +256,137 @@ class CompiledProblem:
             for e in alt.effects
             if isinstance(e, Assign)
         )
-        hidden: set[FluentKey] = set()
+        given: set[FluentKey] = set()
         for h in problem.hypotheses:
-            hidden |= {f.key for f in h.facts}
-        for k in sorted(hidden):
-            if k[0] in self.dynamic:
-                raise InvalidProblemError(
-                    f"fluent ({' '.join((k[0], *k[1]))}) differs between hypotheses, but actions "
-                    "assign it; dynamic fluents must be known (give them in :init only)"
-                )
+            given |= {f.key for f in h.facts}
+        self.effect_fluents = _effect_fluents(domain, self.dynamic, {k[0] for k in given})
+        """Fluents whose assignments are hidden effects (see :func:`_effect_fluents`)."""
+        self.known_dynamic = self.dynamic - self.effect_fluents
+        """Fluents that actions assign and that every hypothesis agrees on: the known state."""
+        _check_effect_bindings(domain, self.effect_fluents)
+        self._hidden: set[FluentKey] = given
+        self._extra: list[tuple[str, dict[FluentKey, str]]] = []
+        self._pending: dict[_SitKey, tuple[str, dict[FluentKey, str]]] = {}
+        self._pending_by: str | None = None
+        self._promote: dict[FluentKey, str] = {}
+        self._closed = False
+        self._setup()
+        self.has_hidden_effects = False
+        """True when some ground action changes hidden fluents (see :meth:`_close`)."""
+        if self.effect_fluents:
+            self._close(max_worlds)
+
+    def _setup(self) -> None:
+        """(Re)build the world table from the hypotheses and the closure worlds found so far."""
+        problem = self.problem
+        hidden = self._hidden
         common = {f.key: f.value for f in problem.init if f.key in hidden}
-        situations = []
+        situations: list[Mapping[FluentKey, str]] = []
         for h in problem.hypotheses:
             s = dict(common)
             for f in h.facts:
                 s[f.key] = f.value
             situations.append(s)
-        self.table = WorldTable.from_situations(
-            situations, [h.weight for h in problem.hypotheses], [h.name for h in problem.hypotheses]
-        )
+        weights = [h.weight for h in problem.hypotheses]
+        names = [h.name for h in problem.hypotheses]
+        for name, sit in self._extra:
+            situations.append(sit)
+            weights.append(0.0)
+            names.append(name)
+        self.n_hypotheses = len(problem.hypotheses)
+        """The worlds the problem gives; the table's later worlds are reached by effects only."""
+        self.table = WorldTable.from_situations(situations, weights, names, allow_zero=True)
         self.n_worlds = self.table.n_worlds
-        self.prior = normalize(np.asarray(self.table.prior, dtype=np.float64), semantics)
-        self.prob_prior = normalize(
-            np.asarray(self.table.prior, dtype=np.float64), Semantics.PROBABILISTIC
-        )
+        self._row_index: dict[bytes, int] = {}
+        for i in range(self.n_worlds):
+            self._row_index.setdefault(self.table.matrix[i].tobytes(), i)
+        prior = np.asarray(self.table.prior, dtype=np.float64)
+        self.prior = normalize(prior, self.semantics)
+        self.prob_prior = normalize(prior, Semantics.PROBABILISTIC)
         known = {f.key: f.value for f in problem.init if f.key not in hidden}
-        self.static = {k: v for k, v in known.items() if k[0] not in self.dynamic}
+        self.static = {k: v for k, v in known.items() if k[0] not in self.known_dynamic}
         self._known_index: dict[tuple[tuple[FluentKey, str], ...], int] = {}
         self._known: list[KnownState] = []
         self._compiled: set[int] = set()
-        self.initial_known = self._intern({k: v for k, v in known.items() if k[0] in self.dynamic})
-        self.goal_uses_known = any(
-            lit.fluent in self.dynamic for lit in iter_literals(problem.goal)
+        self.initial_known = self._intern(
+            {k: v for k, v in known.items() if k[0] in self.known_dynamic}
         )
+        self.goal_uses_known = any(
+            lit.fluent in self.known_dynamic for lit in iter_literals(problem.goal)
+        )
+
+    def _close(self, max_worlds: int) -> None:
+        """Add to the table every world that effects on hidden fluents can reach (weight 0).
+
+        Every known state reachable from the initial one is compiled (ground
+        actions in it, ignoring belief preconditions: a superset of what a
+        plan can reach); an effect whose destination world is not in the
+        table, or that assigns an instance of a hidden fluent no hypothesis
+        mentions (it becomes hidden too, with its ``:init`` value in every
+        world), is recorded; then the table is rebuilt and the pass repeated
+        until nothing new appears. The result is the closure of the
+        hypotheses under the effects, so the table never changes during a
+        search and every transition is a map between its worlds.
+
+        Raises
+        ------
+        InvalidProblemError
+            Naming the action whose effects lead past ``max_worlds`` worlds,
+            or when more than :data:`MAX_KNOWN_STATES` known states are reachable.
+        """
+        while True:
+            self._pending, self._pending_by, self._promote = {}, None, {}
+            order = [self.initial_known]
+            seen = {self.initial_known}
+            i = 0
+            while i < len(order):
+                ks = self.known(order[i])
+                i += 1
+                for ga in (*ks.actions, *ks.decisions):
+                    for nk in ga.next_known:
+                        if nk not in seen:
+                            if len(seen) >= MAX_KNOWN_STATES:
+                                raise InvalidProblemError(
+                                    "cannot compute the worlds that the effects of "
+                                    f"{self._effect_actions()} on hidden fluents reach: more than "
+                                    f"{MAX_KNOWN_STATES} known states are reachable"
+                                )
+                            seen.add(nk)
+                            order.append(nk)
+            if self._promote:
+                self._hidden |= set(self._promote)
+                self._extra = []  # worlds found so far lack the new columns: start again
+                self._setup()
+                continue
+            if not self._pending:
+                break
+            if self.n_worlds + len(self._pending) > max_worlds:
+                raise InvalidProblemError(
+                    f"the effects of action {self._pending_by} on hidden fluents lead to more than "
+                    f"{max_worlds} worlds (from {self.n_hypotheses} hypotheses): the closure of "
+                    "the hypotheses under the domain's effects cannot be built; bound the effects "
+                    "(preconditions, fewer values) or raise max_worlds"
+                )
+            self._extra += list(self._pending.values())
+            self._setup()
+        self._closed = True
+        self.has_hidden_effects = any(
+            ga.transitions is not None for k in range(self.n_known) for ga in self.known(k).actions
+        )
+
+    def _effect_actions(self) -> str:
+        """The names of the schemas that assign hidden fluents, for messages."""
+        names = [
+            a.name
+            for a in self.domain.actions
+            if any(
+                isinstance(e, Assign) and e.fluent in self.effect_fluents
+                for c in a.results
+                for alt in c.alternatives
+                for e in alt.effects
+            )
+        ]
+        return ", ".join(f"({n} ...)" for n in names)
 
     # -------------------------------------------------------------- known states
     def _intern(self, values: Mapping[FluentKey, str]) -> int:
@@ -248,7 +417,7 @@ class CompiledProblem:
         return " ".join(literal_text(k[0], k[1], v) for k, v in vals.items())
 
     def _value(self, ks: KnownState, key: FluentKey) -> str:
-        if key[0] in self.dynamic:
+        if key[0] in self.known_dynamic:
             return ks.values.get(key, "f")
         return self.static.get(key, "f")
 
@@ -360,8 +529,10 @@ class CompiledProblem:
                 seen[name] = binding
                 ga = self._ground(schema, binding, tests, ks, rank)
                 rank += 1
-                (decisions if schema.decision else actions).append(ga)
                 ks.by_name[name] = ga
+                if not schema.decision and _no_op(ga, ks.index):
+                    continue  # e.g. (rotate cup1) of an object without a mark: never a candidate
+                (decisions if schema.decision else actions).append(ga)
         ks.actions = tuple(actions)
         ks.decisions = tuple(decisions)
 
@@ -437,16 +608,25 @@ class CompiledProblem:
         keys: dict[tuple[tuple[str, ...], int], int] = {}
         rows: list[FloatArray] = []
         prows: list[FloatArray] = []
+        ents: list[_Entries] = []
         order: list[tuple[tuple[str, ...], int]] = []
+        moves = False  # some effect changes a hidden fluent in some world
 
         def add(
-            obs: tuple[str, ...], nxt: int, worlds: BoolArray, weight: float, poss: float
+            obs: tuple[str, ...],
+            nxt: int,
+            worlds: BoolArray,
+            weight: float,
+            poss: float,
+            src: IntVec,
+            dst: IntVec,
         ) -> None:
             k = (obs, nxt)
             if k not in keys:
                 keys[k] = len(rows)
                 rows.append(np.zeros(n))
                 prows.append(np.zeros(n))
+                ents.append([])
                 order.append(k)
             i = keys[k]
             prows[i][worlds] += weight
@@ -454,6 +634,7 @@ class CompiledProblem:
                 rows[i][worlds] += weight
             else:
                 rows[i][worlds] = np.maximum(rows[i][worlds], poss)
+            ents[i].append((src, dst, weight, poss))
 
         for clause in schema.results:
             combos = product(self.constants, repeat=len(clause.variables))
@@ -468,22 +649,36 @@ class CompiledProblem:
                 if not sel.any():
                     continue
                 assigned |= sel
+                src = np.flatnonzero(sel)
                 top = max(a.weight for a in clause.alternatives)
                 for alt in clause.alternatives:
                     obs = []
                     vals = dict(ks.values)
+                    hidden: list[tuple[FluentKey, str]] = []
                     for e in alt.effects:
                         args = tuple(_ground(a, bc) for a in e.args)
                         val = _ground(e.value, bc)
                         if isinstance(e, Observe):
                             obs.append(literal_text(e.name, args, val))
+                        elif self.table.is_hidden((e.fluent, args)):
+                            hidden.append(((e.fluent, args), val))
+                        elif e.fluent in self.effect_fluents:
+                            if self._closed:
+                                raise InvalidProblemError(
+                                    f"action {text} assigns a hidden fluent outside the closure"
+                                )
+                            self._promote.setdefault((e.fluent, args), text)
                         else:
                             vals[(e.fluent, args)] = val
-                    add(tuple(obs), self._intern(vals), sel, alt.weight, alt.weight / top)
+                    dst = self._destinations(src, hidden, text) if hidden else src
+                    moves = moves or dst is not src
+                    add(tuple(obs), self._intern(vals), sel, alt.weight, alt.weight / top, src, dst)
         if not assigned.all():
-            add((), ks.index, ~assigned, 1.0, 1.0)
+            rest = np.flatnonzero(~assigned)
+            add((), ks.index, ~assigned, 1.0, 1.0, rest, rest)
         if self.noise is not None and any(obs for obs, _ in order):
-            order, rows, prows = self._with_noise(order, rows, prows)
+            order, rows, prows, ents = self._with_noise(order, rows, prows, ents)
+        transitions = _transitions(ents, n) if moves else None
         by_obs: dict[tuple[str, ...], int] = {}
         for seen_obs, nxt in order:
             if seen_obs in by_obs and by_obs[seen_obs] != nxt:
@@ -524,6 +719,7 @@ class CompiledProblem:
             schema.decision,
             fails,
             controls,
+            transitions,
         )
 
     def _with_noise(
@@ -531,8 +727,16 @@ class CompiledProblem:
         order: list[tuple[tuple[str, ...], int]],
         rows: list[FloatArray],
         prows: list[FloatArray],
-    ) -> tuple[list[tuple[tuple[str, ...], int]], list[FloatArray], list[FloatArray]]:
-        """Spread each outcome over what a noisy sensor reports (:mod:`planning.noise`)."""
+        ents: list[_Entries],
+    ) -> tuple[
+        list[tuple[tuple[str, ...], int]], list[FloatArray], list[FloatArray], list[_Entries]
+    ]:
+        """Spread each outcome over what a noisy sensor reports (:mod:`planning.noise`).
+
+        The report depends on the observed literals only, so a report's
+        transition is the reported outcomes' transitions, scaled by its
+        probability (capped at its relative possibility).
+        """
         assert self.noise is not None
         values: dict[str, list[str]] = {}
         for obs, _ in order:
@@ -545,7 +749,8 @@ class CompiledProblem:
         index: dict[tuple[tuple[str, ...], int], int] = {}
         n_rows: list[FloatArray] = []
         n_prows: list[FloatArray] = []
-        for (obs, nxt), row, prow in zip(order, rows, prows, strict=True):
+        n_ents: list[_Entries] = []
+        for (obs, nxt), row, prow, ent in zip(order, rows, prows, ents, strict=True):
             reports = noisy_outcomes(obs, values, self.noise)
             top = max(q for _, q in reports)
             for lits, q in reports:
@@ -555,13 +760,51 @@ class CompiledProblem:
                     n_order.append(k)
                     n_rows.append(np.zeros_like(row))
                     n_prows.append(np.zeros_like(prow))
+                    n_ents.append([])
                 i = index[k]
                 n_prows[i] += q * prow
                 if self.semantics is Semantics.PROBABILISTIC:
                     n_rows[i] += q * row
                 else:
                     n_rows[i] = np.maximum(n_rows[i], np.minimum(row, q / top))
-        return n_order, n_rows, n_prows
+                n_ents[i] += [(src, dst, q * p, min(pi, q / top)) for src, dst, p, pi in ent]
+        return n_order, n_rows, n_prows, n_ents
+
+    def _destinations(self, src: IntVec, hidden: list[tuple[FluentKey, str]], text: str) -> IntVec:
+        """The world each world of ``src`` becomes when the hidden assignments are applied.
+
+        ``src`` itself when nothing changes. A destination missing from the
+        table is recorded for :meth:`_close` (and mapped to its source until
+        the table is rebuilt).
+        """
+        t = self.table
+        cols = [t.columns[k] for k, _ in hidden]
+        codes = [t.values.index(v) if v in t.values else -1 for _, v in hidden]
+        before = t.matrix[src]
+        after = before.copy()
+        after[:, cols] = codes
+        changed = np.flatnonzero((after != before).any(axis=1))
+        if changed.size == 0:
+            return src
+        dst = src.copy()
+        for r in changed:
+            j = self._row_index.get(after[r].tobytes()) if min(codes) >= 0 else None
+            if j is None:
+                if self._closed:  # every reachable known state was grounded by _close
+                    raise InvalidProblemError(
+                        f"action {text} leads to a world outside the closure of the hypotheses"
+                    )
+                world = int(src[r])
+                sit = t.situation(world)
+                for k, v in hidden:
+                    sit[k] = v
+                skey = tuple(sorted((k, v) for k, v in sit.items() if v != t.values[0]))
+                if skey not in self._pending:
+                    self._pending[skey] = (f"{t.names[world]} after {text}", sit)
+                    self._pending_by = self._pending_by or text
+                j = world
+            dst[r] = j
+        return dst
 
     def _controls(self, name: tuple[str, ...], ks: KnownState) -> list[ControlCheck]:
         out = []
@@ -575,6 +818,87 @@ class CompiledProblem:
             )
             out.append(ControlCheck(rule.name, hist, self.belief_test(rule.formula, b, ks)))
         return out
+
+
+def _no_op(ga: GroundAction, known: int) -> bool:
+    """Whether ``ga`` leaves every belief as it is.
+
+    One certain outcome that observes nothing, in the same known state, with
+    no hidden effect: it costs and never helps, so no planner needs to try
+    it (a plan that uses it still evaluates and executes, through ``by_name``).
+    """
+    return (
+        len(ga.observations) == 1
+        and not ga.observations[0]
+        and ga.next_known[0] == known
+        and ga.transitions is None
+    )
+
+
+def _effect_fluents(
+    domain: Domain, dynamic: frozenset[str], hidden_names: set[str]
+) -> frozenset[str]:
+    """The assigned fluents that must be hidden: their assignments are tracked by the belief.
+
+    A fluent that actions assign is hidden when some hypothesis gives one of
+    its instances a value, or when an action assigns it in a clause whose
+    condition reads a fluent that hypotheses give and whose alternatives
+    observe nothing (``(rotate ?y)`` sets ``(mark-visible-from ?y)`` only if
+    ``(mark ?y = t)``, unobserved: only the belief can follow it). Other
+    assigned fluents (``robot-at``) are known.
+    """
+    out = {f for f in hidden_names if f in dynamic}
+    for a in domain.actions:
+        for clause in a.results:
+            reads = {lit.fluent for lit in iter_literals(clause.condition)}
+            blind = not any(
+                isinstance(e, Observe) for alt in clause.alternatives for e in alt.effects
+            )
+            if blind and reads & hidden_names:
+                out |= {
+                    e.fluent
+                    for alt in clause.alternatives
+                    for e in alt.effects
+                    if isinstance(e, Assign)
+                }
+    return frozenset(out)
+
+
+def _check_effect_bindings(domain: Domain, effect_fluents: frozenset[str]) -> None:
+    """A fluent that hypotheses disagree on and actions assign may not bind auxiliary variables.
+
+    A precondition ``((?from) (robot-at = ?from))`` of ``(move ?to)`` reads
+    where the robot is to ground the action (its cost, its effects); with
+    ``robot-at`` hidden, one printed action would have one grounding per
+    world. Such a fluent must be known.
+    """
+    for a in domain.actions:
+        for g in a.precond:
+            aux = set(g.variables) - set(a.params)
+            for lit in iter_literals(g.formula):
+                bound = sorted(aux & free_variables(lit))
+                if lit.fluent in effect_fluents and bound:
+                    raise InvalidProblemError(
+                        f"fluent ({lit.fluent} ...) differs between hypotheses, but actions assign "
+                        f"it and action ({a.name} ...) binds {bound[0]} from it in :precond; a "
+                        "fluent that preconditions bind auxiliary variables from must be known "
+                        "(give it in :init only)"
+                    )
+
+
+def _transitions(ents: list[_Entries], n: int) -> tuple[Transition | None, ...]:
+    """Each outcome's transition, ``None`` for an outcome that leaves every world as it is."""
+    out: list[Transition | None] = []
+    for ent in ents:
+        if all(src is dst for src, dst, _, _ in ent):
+            out.append(None)
+            continue
+        src = np.concatenate([e[0] for e in ent])
+        dst = np.concatenate([e[1] for e in ent])
+        prob = np.concatenate([np.full(e[0].shape[0], e[2]) for e in ent])
+        poss = np.concatenate([np.full(e[0].shape[0], e[3]) for e in ent])
+        out.append(Transition(src, dst, prob, poss, n))
+    return tuple(out)
 
 
 def _match(rule: ControlRule, name: tuple[str, ...]) -> dict[str, str] | None:

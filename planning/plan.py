@@ -18,11 +18,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 
-import numpy as np
-
-from belief.worlds import FloatArray
+from belief.worlds import FloatArray, Semantics
 from planning.errors import PlanningError
-from planning.grounding import CompiledProblem
+from planning.grounding import CompiledProblem, GroundAction
+from planning.progression import progress, successors
 
 __all__ = ["Branch", "ConditionalPlan", "InvalidPlanError", "PlanEvaluation", "evaluate"]
 
@@ -184,7 +183,7 @@ def _walk(
         if ga is None or not all(t.holds(w) for t in ga.tests):
             raise InvalidPlanError(f"action {text} is not applicable where the plan uses it")
         cost += ga.cost
-        outs = ga.outcomes.split(w, c.semantics)
+        outs = successors(w, ga, c.semantics)
         if len(outs) > 1:
             if i != len(plan.actions) - 1 or not plan.branches:
                 raise InvalidPlanError(f"action {text} has several outcomes: the plan must branch")
@@ -193,7 +192,7 @@ def _walk(
         o = outs[0][0]
         w = outs[0][2]
         k = ga.next_known[o]
-        pw = _post(ga.prob_table[o], pw)
+        pw = progress(pw, ga, o, Semantics.PROBABILISTIC)[1]
     if plan.branches:
         raise InvalidPlanError("a cond must follow an action with several outcomes")
     ks = c.known(k)
@@ -206,16 +205,9 @@ def _walk(
     acc["ok"] = bool(acc["ok"]) and ok
 
 
-def _post(likelihood: FloatArray, pw: FloatArray) -> FloatArray:
-    joint = likelihood * pw
-    s = float(joint.sum())
-    out: FloatArray = joint / s if s > 0 else joint
-    return out
-
-
 def _branch(
     plan: ConditionalPlan,
-    ga: object,
+    ga: GroundAction,
     outs: list[tuple[int, float, FloatArray]],
     c: CompiledProblem,
     pw: FloatArray,
@@ -223,9 +215,6 @@ def _branch(
     cost: float,
     acc: dict[str, float | bool],
 ) -> None:
-    from planning.grounding import GroundAction
-
-    assert isinstance(ga, GroundAction)
     by_obs = {frozenset(b.observations): b for b in plan.branches}
     used = set()
     for o, _, w2 in outs:
@@ -236,10 +225,10 @@ def _branch(
                 f"no branch for the observation {' '.join(ga.observations[o])} of {ga.text()}"
             )
         used.add(key)
-        p_o = float(np.dot(ga.prob_table[o], pw))
+        p_o, pw2 = progress(pw, ga, o, Semantics.PROBABILISTIC)
         if p_o <= 0:
             continue
-        _walk(b.plan, c, ga.next_known[o], w2, _post(ga.prob_table[o], pw), prob * p_o, cost, acc)
+        _walk(b.plan, c, ga.next_known[o], w2, pw2, prob * p_o, cost, acc)
     extra = set(by_obs) - used
     if extra:
         raise InvalidPlanError(

@@ -22,6 +22,7 @@ from belief.worlds import FloatArray, Semantics, belief_key
 from planning.errors import NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
+from planning.progression import successors
 from planning.search import (
     _GIVE_UP,
     PlanResult,
@@ -58,7 +59,7 @@ def reference_plan(
     """
     lam = check_failure_cost(failure_cost, compiled.semantics)
     t0 = time.perf_counter()
-    depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
+    depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
     memo: dict[tuple[int, bytes, int], tuple[float, _Node | None]] = {}
     prob = compiled.semantics is Semantics.PROBABILISTIC
     counter = [0]
@@ -80,7 +81,7 @@ def reference_plan(
                 continue
             total = 0.0
             kids = []
-            for o, p, post in ga.outcomes.split(w, compiled.semantics):
+            for o, p, post in successors(w, ga, compiled.semantics):
                 v, node = value(ga.next_known[o], post, d - 1)
                 if node is None:
                     total = _INF

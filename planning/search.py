@@ -19,13 +19,18 @@ returned plan is at least the confidence.
 
 Search. Depth-first branch and bound over the AND-OR graph of beliefs
 (AO*-style bounds, without an explicit graph): beliefs are memoized by
-their hash (known state and rounded weights; noise-free beliefs hash by
-their support), values are bounded below by the admissible bounds of
+their hash (known state and rounded weights: the world table is fixed for a
+compiled problem, hidden effects only move weight inside it, so this is the
+whole belief; noise-free beliefs without hidden effects hash by their
+support), values are bounded below by the admissible bounds of
 :mod:`planning.heuristics`, actions are tried best bound first, each
 outcome's sub-search receives the budget its siblings leave, and a greedy
-information-per-cost plan gives the first upper bound. Actions that cannot
-change the belief (one possible outcome, same known state) are pruned; the
-domain's control rules (:class:`planning.domain.ControlRule`) prune more.
+information-per-cost plan gives the first upper bound. Beliefs progress
+through :mod:`planning.progression` (likelihood, then the transition of
+effects on hidden fluents). Actions that cannot change the belief (one
+possible outcome, same known state, no hidden effect that moves weight) are
+pruned; the domain's control rules (:class:`planning.domain.ControlRule`)
+prune more.
 An anytime mode stops at a node or time budget and returns the best plan
 found with a lower bound on the optimum.
 
@@ -56,6 +61,7 @@ from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.heuristics import Bounds
 from planning.plan import Branch, ConditionalPlan, PlanEvaluation, evaluate
 from planning.problem import Problem
+from planning.progression import progress, successors
 
 __all__ = ["PlanResult", "Planner", "SearchStats", "plan", "solve"]
 
@@ -202,7 +208,8 @@ class Planner:
     compiled : CompiledProblem
     max_depth : int, optional
         Most actions (decisions excepted) on a branch; default ``2 n + 2``
-        for ``n`` hypotheses.
+        for ``n`` hypotheses (the problem's own: ``compiled.n_hypotheses``,
+        without the worlds that hidden effects add).
     use_control : bool
         Apply the domain's control rules.
     use_bounds : bool
@@ -229,7 +236,7 @@ class Planner:
         self.failure_cost = check_failure_cost(failure_cost, compiled.semantics)
         self.c = compiled
         self.sem = compiled.semantics
-        self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_worlds + 2
+        self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
         self.use_control = use_control and bool(compiled.domain.controls)
         self.use_bounds = use_bounds
         self.node_budget = node_budget
@@ -394,9 +401,9 @@ class Planner:
         for ga in self.c.known(k).actions:
             if ga.tests and not all(t.holds(w) for t in ga.tests):
                 continue
-            outs = ga.outcomes.split(w, self.sem)
-            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
-                continue  # cannot change the belief
+            outs = successors(w, ga, self.sem)
+            if _unchanged(ga, outs, k, wkey):
+                continue
             kids = []
             for o, p, post in outs:
                 nk = ga.next_known[o]
@@ -432,8 +439,8 @@ class Planner:
                 continue
             if self.use_control and ga.controls and self._forbidden(ga, hist, w):
                 continue
-            outs = ga.outcomes.split(w, self.sem)
-            if len(outs) == 1 and ga.next_known[outs[0][0]] == k:
+            outs = successors(w, ga, self.sem)
+            if _unchanged(ga, outs, k, None if ga.transitions is None else belief_key(k, w)[1]):
                 continue
             score = self._score(ga, w, outs, k)
             if best is None or score > best[0] + 1e-12:
@@ -460,12 +467,14 @@ class Planner:
     ) -> float:
         if len(outs) > 1:
             return _info(ga, w) / max(ga.cost, 1e-9)
-        # A move: the best information per cost of what it leads to.
+        # A move (or an effect on hidden fluents): the best information per cost of
+        # what it leads to.
         nk = ga.next_known[outs[0][0]]
+        after = w if ga.transitions is None else outs[0][2]
         best = 0.0
         for a2 in self.c.known(nk).actions:
             if a2.sensing and not a2.tests:
-                best = max(best, _info(a2, w) / max(ga.cost + a2.cost, 1e-9))
+                best = max(best, _info(a2, after) / max(ga.cost + a2.cost, 1e-9))
         return best * 0.999  # ties go to observing here
 
     # -------------------------------------------------------------------- entry
@@ -549,6 +558,21 @@ class Planner:
         )
 
 
+def _unchanged(
+    ga: GroundAction, outs: list[tuple[int, float, FloatArray]], k: int, wkey: bytes | None
+) -> bool:
+    """Whether applying ``ga`` cannot change the belief ``(k, w)`` (``wkey``: its weights' key).
+
+    One possible outcome, the same known state, and no hidden effect that
+    moves weight (``wkey`` is only read for actions with hidden effects).
+    """
+    if len(outs) != 1 or ga.next_known[outs[0][0]] != k:
+        return False
+    if ga.transitions is None:
+        return True
+    return wkey is not None and belief_key(k, outs[0][2])[1] == wkey
+
+
 def _hist_holds(h: HistoryAtom, hist: _Hist) -> bool:
     if h.kind == "last":
         return hist.last is not None and _matches(h, hist.last)
@@ -583,11 +607,12 @@ def build_plan(c: CompiledProblem, node: _Node) -> ConditionalPlan:
 
 def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
     actions: list[tuple[str, ...]] = []
+    prob = Semantics.PROBABILISTIC
     while node.action is not None and len(node.children) == 1:
         ga = node.action
         o, child = node.children[0]
         actions.append(ga.name)
-        pw = _post(ga.prob_table[o], pw)
+        pw = progress(pw, ga, o, prob)[1]
         node = child
     if node.action is None:
         actions += [d.name for d in node.decisions]
@@ -597,19 +622,10 @@ def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
     actions.append(ga.name)
     kids = []
     for o, child in node.children:
-        p = float(ga.prob_table[o] @ pw)
-        kids.append(
-            (-p, o, Branch(ga.observations[o], _build(c, child, _post(ga.prob_table[o], pw))))
-        )
+        p, post = progress(pw, ga, o, prob)
+        kids.append((-round(p, 12), o, Branch(ga.observations[o], _build(c, child, post))))
     kids.sort(key=lambda x: (x[0], x[1]))
     return ConditionalPlan(tuple(actions), tuple(b for _, _, b in kids), None)
-
-
-def _post(lik: FloatArray, pw: FloatArray) -> FloatArray:
-    j = lik * pw
-    s = float(j.sum())
-    out: FloatArray = j / s if s > 0 else j
-    return out
 
 
 def solve(compiled: CompiledProblem, **options: object) -> PlanResult:
