@@ -25,6 +25,30 @@ Valid lower bounds on the cost still to pay (the search takes their maximum):
 ``D`` is the all-pairs cheapest-cost matrix of the known-state graph, built
 from every ground action's effect on the known state, ignoring belief
 preconditions (a relaxation, so distances are lower bounds).
+
+Hidden effects. All three bounds were first argued for static hidden state;
+on a problem whose actions change hidden fluents
+(:attr:`planning.grounding.CompiledProblem.has_hidden_effects`) the first two
+still hold once every action with hidden effects is counted as one that
+"tells every pair of worlds apart", and the third is not used:
+
+* with the goal independent of known fluents, a belief changes only through
+  an observation that tells worlds of its support apart or through a
+  transition, so the first such action on any path costs at least
+  ``min_a D[k, k_a] + c_a`` over informative sensing actions *and* all
+  actions with hidden effects (always counted informative, also on a single
+  world);
+* on the path that the true world ``w`` follows, until the first action with
+  hidden effects the belief evolves as in a static problem, so a world ``w'``
+  that no action on the way separates from ``w`` stays in the support and a
+  goal leaf is impossible while they conflict: the path pays a separating
+  action *or* an action with hidden effects, whichever comes first, and that
+  is what the clairvoyant bound charges when hidden-effect actions separate
+  every pair;
+* Smith's and Sidney's rules schedule the detections of a fixed true world,
+  which effects move: for problems with hidden effects the detector structure
+  is switched off (the other two bounds remain), for static problems nothing
+  changes.
 """
 
 from __future__ import annotations
@@ -87,12 +111,25 @@ class Bounds:
         for m in range(n):  # Floyd-Warshall, vectorized per pivot
             d = np.minimum(d, d[:, m : m + 1] + d[m : m + 1, :])
         self.dist = d
-        sense = [ga for k in order[:i] for ga in c.known(k).actions if ga.sensing]
+        # Actions with hidden effects join the sensing actions as if they told every pair of
+        # worlds apart (classes 0..n-1): see the module docstring for why the bounds then hold.
+        sense = [
+            ga
+            for k in order[:i]
+            for ga in c.known(k).actions
+            if ga.sensing or ga.transitions is not None
+        ]
         self._sense = sense
+        self.sense_effect = np.array([ga.transitions is not None for ga in sense], dtype=bool)
+        self.effects = bool(self.sense_effect.any())
         self.sense_known = np.array([ga.known for ga in sense], dtype=np.int64)
         self.sense_cost = np.array([ga.cost for ga in sense], dtype=np.float64)
+        every = np.arange(c.n_worlds, dtype=np.int64)
         self.sense_class = (
-            np.array([ga.classes for ga in sense], dtype=np.int64)
+            np.array(
+                [every if ga.transitions is not None else ga.classes for ga in sense],
+                dtype=np.int64,
+            )
             if sense
             else np.zeros((0, c.n_worlds), dtype=np.int64)
         )
@@ -110,8 +147,8 @@ class Bounds:
         """
         c = self.c
         self.detector = False
-        if not self.strict or self.sense_class.shape[0] == 0:
-            return
+        if not self.strict or self.sense_class.shape[0] == 0 or self.effects:
+            return  # with hidden effects the true world moves: no fixed detections to schedule
         n = c.n_worlds
         det = np.zeros((self.sense_class.shape[0], n), dtype=bool)
         for i, cls in enumerate(self.sense_class):
@@ -329,7 +366,8 @@ class Bounds:
         if self.sense_class.shape[0] == 0:
             return _INF
         cls = self.sense_class[:, supp]
-        informative = cls.max(axis=1) != cls.min(axis=1)
+        # an action with hidden effects may change even a single world's belief
+        informative = (cls.max(axis=1) != cls.min(axis=1)) | self.sense_effect
         if not informative.any():
             return _INF
         h1 = float(self._costs(k)[informative].min())
