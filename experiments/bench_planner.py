@@ -181,7 +181,7 @@ def _pouct_rows(
             for ro in rollouts:
                 t0 = time.perf_counter()
                 run = pouct.run_pouct(
-                    c, eps, budget_s=budget, rollout=ro, seed=seed, step_cap=2 * c.n_worlds + 5
+                    c, eps, budget_s=budget, rollout=ro, seed=seed, step_cap=2 * c.n_hypotheses + 5
                 )
                 costs = [r.cost for r in run.results]
                 m, hw = mean_ci(costs)

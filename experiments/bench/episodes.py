@@ -29,6 +29,7 @@ __all__ = [
     "run_plan",
     "sample_episodes",
     "sample_outcome",
+    "sample_step",
 ]
 
 WRONG_ANCHOR_PENALTY = 100.0
@@ -66,8 +67,30 @@ def sample_episodes(c: CompiledProblem, n: int, seed: int, horizon: int = 64) ->
 
 def sample_outcome(ga: GroundAction, world: int, u: float) -> int:
     """The outcome of ``ga`` in ``world`` for the uniform number ``u`` (inverse CDF)."""
-    col = np.cumsum(ga.prob_table[:, world])
-    return int(min(np.searchsorted(col, u * col[-1], side="right"), len(col) - 1))
+    return sample_step(ga, world, u)[0]
+
+
+def sample_step(ga: GroundAction, world: int, u: float) -> tuple[int, int]:
+    """The outcome of ``ga`` in ``world`` and the world it leads to, for one uniform ``u``.
+
+    The outcome is the inverse CDF of ``u`` over the outcomes (as
+    :func:`sample_outcome`); when that outcome changes hidden fluents, the
+    position of ``u`` inside the outcome's interval, rescaled to ``[0, 1)``,
+    picks the destination by the inverse CDF of ``P(o, j | world)``. Without
+    hidden effects the world stays and the draw is the same as before.
+    """
+    probs = ga.prob_table[:, world]
+    col = np.cumsum(probs)
+    o = int(min(np.searchsorted(col, u * col[-1], side="right"), len(col) - 1))
+    tr = None if ga.transitions is None else ga.transitions[o]
+    if tr is None:
+        return o, world
+    lo = float(col[o - 1]) if o > 0 else 0.0
+    v = (u * float(col[-1]) - lo) / float(probs[o]) if probs[o] > 0 else 0.0
+    dst, p = tr.successors(world)
+    cp = np.cumsum(p)
+    j = int(min(np.searchsorted(cp, min(max(v, 0.0), 1.0) * cp[-1], side="right"), len(cp) - 1))
+    return o, int(dst[j])
 
 
 def anchor_correct(c: CompiledProblem, world: int, decision: tuple[str, ...]) -> bool:
@@ -81,8 +104,9 @@ def anchor_correct(c: CompiledProblem, world: int, decision: tuple[str, ...]) ->
 
 
 def run_plan(c: CompiledProblem, plan: ConditionalPlan, ep: Episode) -> EpisodeResult:
-    """Execute a conditional plan in the episode's world."""
+    """Execute a conditional plan in the episode's world (which effects on hidden fluents move)."""
     k = c.initial_known
+    world = ep.world
     cost = 0.0
     t = 0
     steps = 0
@@ -92,10 +116,10 @@ def run_plan(c: CompiledProblem, plan: ConditionalPlan, ep: Episode) -> EpisodeR
             ga = c.known(k).by_name[name]
             steps += 1
             if ga.decision:
-                ok = anchor_correct(c, ep.world, name)
+                ok = anchor_correct(c, world, name)
                 return EpisodeResult(cost + (0.0 if ok else WRONG_ANCHOR_PENALTY), ok, steps)
             cost += ga.cost
-            o = sample_outcome(ga, ep.world, ep.uniforms[t % len(ep.uniforms)])
+            o, world = sample_step(ga, world, ep.uniforms[t % len(ep.uniforms)])
             if len(ga.observations) > 1:
                 t += 1
             k = ga.next_known[o]

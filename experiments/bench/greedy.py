@@ -20,6 +20,7 @@ from belief.worlds import FloatArray, belief_key
 from planning.errors import NoPlanError
 from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import evaluate
+from planning.progression import progress, successors
 from planning.search import PlanResult, SearchStats, _info, _Node, build_plan
 
 __all__ = ["greedy_index_plan"]
@@ -38,12 +39,12 @@ def greedy_index_plan(compiled: CompiledProblem, max_depth: int | None = None) -
     t0 = time.perf_counter()
     c = compiled
     sem = c.semantics
-    depth0 = max_depth if max_depth is not None else 2 * c.n_worlds + 2
+    depth0 = max_depth if max_depth is not None else 2 * c.n_hypotheses + 2
     memo: dict[tuple[int, bytes, int], _Node | None] = {}
     count = [0]
 
     def score(ga: GroundAction, w: FloatArray, extra: float) -> tuple[int, float, float] | None:
-        outs = ga.outcomes.split(w, sem)
+        outs = successors(w, ga, sem)
         if len(outs) < 2:
             return None
         cost = max(ga.cost + extra, 1e-9)
@@ -72,17 +73,20 @@ def greedy_index_plan(compiled: CompiledProblem, max_depth: int | None = None) -
                 best = (s, None, ga)
             nxt = ga.next_known
             if len(nxt) == 1 and nxt[0] != k:  # a move: then the best sensing action there
+                wm = w if ga.transitions is None else progress(w, ga, 0, sem)[1]
                 for g2 in c.known(nxt[0]).actions:
-                    if g2.tests and not all(t.holds(w) for t in g2.tests):
+                    if g2.tests and not all(t.holds(wm) for t in g2.tests):
                         continue
-                    s2 = score(g2, w, ga.cost)
+                    s2 = score(g2, wm, ga.cost)
                     if s2 is not None and (best is None or s2 > best[0]):
                         best = (s2, ga, g2)
         node: _Node | None = None
         if best is not None:
             _, move, sense = best
+            if move is not None and move.transitions is not None:
+                w = progress(w, move, 0, sem)[1]
             kids: list[tuple[int, _Node]] = []
-            for o, _p, post in sense.outcomes.split(w, sem):
+            for o, _p, post in successors(w, sense, sem):
                 sub = go(sense.next_known[o], post, d - (2 if move else 1))
                 if sub is None:
                     kids = []

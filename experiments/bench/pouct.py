@@ -3,15 +3,17 @@
 The POMDP is built from the same :class:`planning.grounding.CompiledProblem`
 outcome tables the planner searches, so both solve the same model:
 
-* state: the true world (which hypothesis), the known state (robot position,
-  observable) and the last observation; a terminal flag;
+* state: the true world (which hypothesis; actions with effects on hidden
+  fluents move it, :func:`experiments.bench.episodes.sample_step`), the known
+  state (robot position, observable) and the last observation; a terminal flag;
 * actions: the ground non-decision actions of the known state, plus every
   ``(anchor s x)`` decision, which is terminal (absorbing, reward 0 after);
 * observation: the observed literals of the outcome, and the known state;
 * reward: minus the action's cost; a wrong anchor costs
   :data:`experiments.bench.episodes.WRONG_ANCHOR_PENALTY`.
 
-The belief is updated exactly (Bayes' rule on the outcome table), not with
+The belief is updated exactly (Bayes' rule on the outcome table, then the
+transition: :func:`planning.progression.progress`), not with
 ``pomdp_py.update_histogram_belief`` (which keeps the old state space when the
 robot moves). Two rollout policies: pomdp_py's uniform random rollout over all
 actions (the default), and a domain-aware one that never anchors in rollouts
@@ -27,14 +29,16 @@ from typing import Any
 
 import numpy as np
 
+from belief.worlds import Semantics
 from experiments.bench.episodes import (
     WRONG_ANCHOR_PENALTY,
     Episode,
     EpisodeResult,
     anchor_correct,
-    sample_outcome,
+    sample_step,
 )
 from planning.grounding import CompiledProblem
+from planning.progression import progress
 
 __all__ = ["PouctRun", "available", "run_pouct"]
 
@@ -121,8 +125,8 @@ def _build(c: CompiledProblem, rollout: str) -> Any:
             if action.anchor:
                 return S(state.world, state.known, (), True)
             ga = c.known(state.known).by_name[action.label]
-            o = sample_outcome(ga, state.world, random.random())
-            return S(state.world, ga.next_known[o], ga.observations[o], False)
+            o, world = sample_step(ga, state.world, random.random())
+            return S(world, ga.next_known[o], ga.observations[o], False)
 
     class Z(pomdp_py.ObservationModel):  # type: ignore[misc]
         def sample(self, next_state: S, action: A) -> Obs:
@@ -180,7 +184,7 @@ def run_pouct(
     uses Python's ``random``, seeded per episode.
     """
     pomdp_py, S, Obs, tm, zm, rm, policy = _build(c, rollout)
-    n = c.n_worlds
+    n = c.n_hypotheses
     depth = max_depth if max_depth is not None else min(2 * n + 2, 15)
     cap = step_cap if step_cap is not None else 2 * n + 5
     results: list[EpisodeResult] = []
@@ -202,6 +206,7 @@ def run_pouct(
             rollout_policy=policy,
         )
         cost, ok, t, steps, etime = 0.0, False, 0, 0, 0.0
+        world = ep.world
         while True:
             if steps >= cap:
                 cost += WRONG_ANCHOR_PENALTY
@@ -214,17 +219,16 @@ def run_pouct(
             sims.append(int(planner.last_num_sims))
             steps += 1
             if a.anchor:
-                ok = anchor_correct(c, ep.world, a.label)
+                ok = anchor_correct(c, world, a.label)
                 cost += 0.0 if ok else WRONG_ANCHOR_PENALTY
                 break
             ga = c.known(k).by_name[a.label]
             cost += ga.cost
-            o = sample_outcome(ga, ep.world, ep.uniforms[t % len(ep.uniforms)])
+            o, world = sample_step(ga, world, ep.uniforms[t % len(ep.uniforms)])
             if len(ga.observations) > 1:
                 t += 1
             k = ga.next_known[o]
-            w = w * ga.prob_table[o]
-            w = w / w.sum()
+            w = progress(w, ga, o, Semantics.PROBABILISTIC)[1]
             obs = ga.observations[o]
             belief = pomdp_py.Histogram(
                 {S(i, k, obs, False): float(w[i]) for i in np.flatnonzero(w > 1e-15)}
