@@ -566,6 +566,21 @@ class CompiledProblem:
             key = (f.fluent, tuple(_ground(a, b) for a in f.args))
             if not self.table.is_hidden(key):
                 return [(self._value(ks, key),)]
+        # Fast path: (fluent ... ?v ... = value) keeps the constants for which it can hold,
+        # in declaration order (a pre-filter: the caller still compiles the test).
+        if (
+            len(fresh) == 1
+            and isinstance(f, Literal)
+            and fresh[0] in f.args
+            and not is_var(f.value)
+            and all(not is_var(a) or a in b or a == fresh[0] for a in f.args)
+        ):
+            out: list[tuple[str, ...]] = []
+            for c in self.constants:
+                key = (f.fluent, tuple(c if a == fresh[0] else _ground(a, b) for a in f.args))
+                if self.table.is_hidden(key) or self._value(ks, key) == f.value:
+                    out.append((c,))
+            return out
         return list(product(self.constants, repeat=len(fresh)))
 
     def _cost(self, schema: ActionSchema, b: Binding, ks: KnownState) -> float:
