@@ -16,7 +16,14 @@ PROBLEMS = sorted((ROOT / "planning" / "problems").glob("*.ptl"))
 
 
 def test_domain_declares_the_paper_actions(domain):
-    assert [a.name for a in domain.actions] == ["move", "look-at", "smell", "search", "anchor"]
+    assert [a.name for a in domain.actions] == [
+        "move",
+        "look-at",
+        "smell",
+        "search",
+        "rotate",
+        "anchor",
+    ]
     assert domain.action("anchor").decision
     assert [r.name for r in domain.controls] == ["no-double-move"]
 
