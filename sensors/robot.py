@@ -12,6 +12,9 @@ perceived object and runs the vision system, the e-nose samples an object.
 * :meth:`SimulatedRobot.look` casts the camera from the true pose and reports
   percepts whose positions are computed from the believed pose;
 * :meth:`SimulatedRobot.smell` samples a perceived object with the e-nose;
+* :meth:`SimulatedRobot.turn_object` turns a perceived object within reach so
+  that its mark faces the robot (the domain's ``(rotate ?y)``, whose
+  executor task is ``turn-object``);
 * everything advances :attr:`SimulatedRobot.clock` (seconds).
 
 Percept ids ``"pi1"``, ``"pi2"``, ... are assigned to physical objects in the
@@ -57,6 +60,8 @@ class RobotConfig:
         The camera.
     enose : ElectronicNose
         The e-nose (its ``sample_time`` is the cost of a sniff).
+    handle_time : float
+        Seconds to grasp and turn an object (:meth:`SimulatedRobot.turn_object`).
     """
 
     speed: float = 0.3
@@ -64,10 +69,15 @@ class RobotConfig:
     look_time: float = 1.0
     camera: CameraModel = field(default_factory=CameraModel)
     enose: ElectronicNose = field(default_factory=ElectronicNose)
+    handle_time: float = 15.0
 
     def __post_init__(self) -> None:
         if not (self.speed > 0 and self.turn_rate > 0 and self.look_time >= 0):
             raise InvalidWorldError("robot speed and turn_rate must be > 0, look_time >= 0")
+        if not (math.isfinite(self.handle_time) and self.handle_time >= 0):
+            raise InvalidWorldError(
+                f"robot handle_time must be finite and >= 0, got {self.handle_time}"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -383,3 +393,58 @@ class SimulatedRobot:
         return Percept(
             target, "olfaction", {"odor": {s.reported: 1.0}}, viewpoint=self._at, time=self._clock
         )
+
+    def within_reach(self, target: str) -> bool:
+        """Whether a perceived object's surface is within ``enose_range`` of the robot.
+
+        The e-nose's rule (:meth:`smell`), measured from the robot's true pose;
+        it is also the reach of :meth:`turn_object`.
+        """
+        obj = self._seen(target, "reach")
+        dist = float(np.linalg.norm(obj.xy - np.array(self._true[:2]))) - obj.kind.footprint_radius
+        return max(dist, 0.0) <= self.noise.enose_range
+
+    def turn_object(self, target: str) -> bool:
+        """Turn a perceived object about its centre so that its mark faces the robot.
+
+        The domain's ``(rotate ?y)``: within reach (:meth:`within_reach`, the
+        rule of :meth:`smell`) the object's yaw is set (:meth:`World.set_pose`)
+        so that its mark's outward normal points at the robot's true position;
+        a look from here then sees the mark if there is one. An object without
+        a mark keeps its pose. Handling takes ``RobotConfig.handle_time``
+        seconds; out of reach nothing happens and no time passes.
+
+        Parameters
+        ----------
+        target : str
+            A percept id seen before.
+
+        Returns
+        -------
+        bool
+            True when the object was within reach (and handled), False otherwise.
+
+        Raises
+        ------
+        UnknownPerceptIdError
+            ``target`` was never seen.
+        """
+        if not self.within_reach(target):
+            return False
+        obj = self.truth(target)
+        self._clock += self.config.handle_time
+        if obj.mark is not None:
+            rx, ry, _ = self._true
+            facing = math.atan2(ry - float(obj.y), rx - float(obj.x))
+            self.world.set_pose(
+                obj.name, float(obj.x), float(obj.y), _wrap(facing - obj.mark.angle)
+            )
+        return True
+
+    def _seen(self, target: str, what: str) -> WorldObject:
+        if target not in self._names:
+            raise UnknownPerceptIdError(
+                f"cannot {what} {target!r}: not a percept seen before "
+                f"({', '.join(self._names) or 'nothing seen yet'})"
+            )
+        return self.truth(target)

@@ -9,6 +9,7 @@ from sensors import (
     ElectronicNose,
     InvalidWorldError,
     Place,
+    RobotConfig,
     SensorNoise,
     SimulatedRobot,
     UnknownPerceptIdError,
@@ -105,3 +106,48 @@ def test_localization_error_shifts_percepts(small_world: World) -> None:
     # the percept is shifted roughly like the pose error (plus a rotation about the robot)
     assert np.linalg.norm(p.position - can.xy) > 0.05
     assert np.linalg.norm((p.position - can.xy) - err) < 0.1 + 3.0 * abs(bel[2] - true[2])
+
+
+def test_turn_object_faces_the_mark_to_the_robot_within_reach(small_world: World) -> None:
+    small_world.add_place(Place("r1_9", 3.6, 3.4, np.pi))  # 0.28 m from the bottle's surface
+    robot = SimulatedRobot(small_world, np.random.default_rng(0), SensorNoise.perfect())
+    ids = {robot.truth(p.id).name: p.id for p in robot.look()}
+    bottle = ids["bottle"]
+    before = small_world.object("bottle")
+    assert small_world.mark_visible_from("bottle", "r1_4")
+    # out of reach from r1_1: nothing turns and no time passes
+    t0 = robot.clock
+    assert not robot.within_reach(bottle)
+    assert robot.turn_object(bottle) is False
+    assert small_world.object("bottle").yaw == before.yaw
+    assert robot.clock == t0
+    robot.move_to("r1_9")
+    assert robot.within_reach(bottle)
+    assert not small_world.mark_visible_from("bottle", "r1_9")
+    assert "mark" not in {p.id: p for p in robot.look(target=bottle)}[bottle].properties
+    t1 = robot.clock
+    assert robot.turn_object(bottle) is True
+    assert robot.clock - t1 == pytest.approx(robot.config.handle_time)
+    after = small_world.object("bottle")
+    assert (after.x, after.y) == (before.x, before.y)  # turned about its centre
+    rx, ry, _ = robot.true_pose()
+    direction = after.mark_direction()
+    assert direction is not None
+    assert np.cos(direction - np.arctan2(ry - after.y, rx - after.x)) == pytest.approx(1.0)
+    assert small_world.mark_visible_from("bottle", "r1_9")
+    assert not small_world.mark_visible_from("bottle", "r1_4")
+    seen = {p.id: p for p in robot.look(target=bottle)}
+    assert dict(seen[bottle].properties["mark"]) == {"t": 1.0}  # the camera sees it now
+
+
+def test_turn_object_without_a_mark_or_unseen(small_world: World) -> None:
+    robot = SimulatedRobot(small_world, np.random.default_rng(0), SensorNoise.perfect())
+    ids = {robot.truth(p.id).name: p.id for p in robot.look()}
+    robot.move_to("r1_5")  # within the e-nose's reach of the cup
+    cup = small_world.object("cup")
+    assert robot.turn_object(ids["cup"]) is True  # within reach, but no mark to turn
+    assert small_world.object("cup").yaw == cup.yaw
+    with pytest.raises(UnknownPerceptIdError, match="pi7"):
+        robot.turn_object("pi7")
+    with pytest.raises(InvalidWorldError, match="handle_time"):
+        RobotConfig(handle_time=-1.0)
