@@ -29,7 +29,8 @@ PTLplan, where a clause's effects and its observations are one result:
 An action that changes no hidden fluent has no transition (``None``: the
 search's fast path). A fluent that actions assign is hidden when some
 hypothesis gives it a value, or when an unobserved clause assigns it under a
-condition on hidden fluents (as ``rotate`` does); it is then hidden in every
+condition on hidden fluents (as ``rotate`` does; actions that cannot apply
+in the problem do not count); it is then hidden in every
 instance an action assigns (an instance no hypothesis mentions takes its
 ``:init`` value, or ``f``, in every world), and it may not be the source of
 an auxiliary precondition variable (``((?from) (robot-at = ?from))``).
@@ -259,7 +260,7 @@ class CompiledProblem:
         given: set[FluentKey] = set()
         for h in problem.hypotheses:
             given |= {f.key for f in h.facts}
-        self.effect_fluents = _effect_fluents(domain, self.dynamic, {k[0] for k in given})
+        self.effect_fluents = _effect_fluents(domain, problem, self.dynamic, {k[0] for k in given})
         """Fluents whose assignments are hidden effects (see :func:`_effect_fluents`)."""
         self.known_dynamic = self.dynamic - self.effect_fluents
         """Fluents that actions assign and that every hypothesis agrees on: the known state."""
@@ -851,7 +852,7 @@ def _no_op(ga: GroundAction, known: int) -> bool:
 
 
 def _effect_fluents(
-    domain: Domain, dynamic: frozenset[str], hidden_names: set[str]
+    domain: Domain, problem: Problem, dynamic: frozenset[str], hidden_names: set[str]
 ) -> frozenset[str]:
     """The assigned fluents that must be hidden: their assignments are tracked by the belief.
 
@@ -860,23 +861,49 @@ def _effect_fluents(
     condition reads a fluent that hypotheses give and whose alternatives
     observe nothing (``(rotate ?y)`` sets ``(mark-visible-from ?y)`` only if
     ``(mark ?y = t)``, unobserved: only the belief can follow it). Other
-    assigned fluents (``robot-at``) are known.
+    assigned fluents (``robot-at``) are known. Actions that cannot apply in
+    the problem at all (:func:`_may_apply`) do not count, so such a problem
+    keeps the static fast path.
     """
-    out = {f for f in hidden_names if f in dynamic}
+    out: set[str] = set()
     for a in domain.actions:
+        if not _may_apply(a, problem, dynamic | hidden_names):
+            continue
         for clause in a.results:
             reads = {lit.fluent for lit in iter_literals(clause.condition)}
             blind = not any(
                 isinstance(e, Observe) for alt in clause.alternatives for e in alt.effects
             )
-            if blind and reads & hidden_names:
-                out |= {
-                    e.fluent
-                    for alt in clause.alternatives
-                    for e in alt.effects
-                    if isinstance(e, Assign)
-                }
+            for alt in clause.alternatives:
+                for e in alt.effects:
+                    if isinstance(e, Assign) and (
+                        e.fluent in hidden_names or (blind and reads & hidden_names)
+                    ):
+                        out.add(e.fluent)
     return frozenset(out)
+
+
+def _may_apply(schema: ActionSchema, problem: Problem, varying: set[str] | frozenset[str]) -> bool:
+    """False when a precondition needs a fixed fact the problem does not have.
+
+    A precondition generator that is a literal (or a conjunction of literals)
+    on a fluent no action assigns and no hypothesis gives, with a constant
+    value other than ``f``, such as ``((?y) (turnable ?y))``, needs some
+    ``:init`` fact of that fluent with that value.
+    """
+    facts = {(f.fluent, f.value) for f in problem.init}
+    for g in schema.precond:
+        items = g.formula.items if isinstance(g.formula, And) else (g.formula,)
+        for lit in items:
+            if (
+                isinstance(lit, Literal)
+                and lit.fluent not in varying
+                and not is_var(lit.value)
+                and lit.value != "f"
+                and (lit.fluent, lit.value) not in facts
+            ):
+                return False
+    return True
 
 
 def _check_effect_bindings(domain: Domain, effect_fluents: frozenset[str]) -> None:

@@ -160,6 +160,7 @@ def exact_values(
 # ------------------------------------------------------------------------ (a), (b)
 def test_rotating_is_cheaper_than_touring(domain):
     c = CompiledProblem(domain, bottle(domain))
+    assert c.effect_fluents == {"mark-visible-from"}
     assert c.has_hidden_effects
     res = Planner(c).run()
     assert res.plan == parse_plan(ROTATE_THEN_LOOK)
@@ -194,6 +195,7 @@ def test_rotate_needs_a_turnable_object(domain):
     # place; without (turnable b1) the problem stays static and is planned as before
     p = bottle(domain, turnable=False)
     c = CompiledProblem(domain, p)
+    assert not c.effect_fluents  # no (turnable ...) fact: rotate cannot apply, no closure
     assert not c.has_hidden_effects
     assert ("rotate", "b1") not in c.known(c.initial_known).by_name
     assert Bounds(c).detector
@@ -202,7 +204,7 @@ def test_rotate_needs_a_turnable_object(domain):
 
 def test_static_problems_keep_the_fast_path_and_the_strong_bounds(domain, mark_problem):
     c = CompiledProblem(domain, mark_problem)
-    assert not c.has_hidden_effects
+    assert not c.effect_fluents and not c.has_hidden_effects
     assert c.n_worlds == len(mark_problem.hypotheses)
     for k in range(c.n_known):
         assert all(ga.transitions is None for ga in c.known(k).actions)
