@@ -47,6 +47,19 @@ class BeliefRecord:
         self.viewpoints = Viewpoints(tuple(viewpoints))
         self.belief: AnchorBelief = belief_from_hypotheses(hset)
         self.entered = 0
+        self.stale: str | None = None
+        """Why the record stopped: an action changed hidden state it holds as static."""
+
+    def moved(self, action: str) -> None:
+        """An action changed hidden fluents (``(rotate b1)``): the record stops here.
+
+        Its variables are the hypotheses' hidden fluents at the start of the
+        recovery; after an effect on them later observations concern another
+        state, which this graph cannot hold, so they are no longer entered and
+        :meth:`anchor_probability` is ``None`` (the executor's compiled belief,
+        which progresses through effects, goes on deciding).
+        """
+        self.stale = self.stale or f"{action} changed hidden state"
 
     def factor(self, obs: Observation, place: str | None) -> tuple[ObservationModel, str] | None:
         """The observation model and outcome that ``obs`` (seen from ``place``) enters.
@@ -108,6 +121,8 @@ class BeliefRecord:
 
     def observe(self, observations: Sequence[Observation], place: str | None) -> None:
         """Enter one action's observations (``(mark! pi2 = t)``...) seen from ``place``."""
+        if self.stale is not None:
+            return
         for obs in observations:
             if obs.name == "near!" and obs.args:
                 # the found object is near candidate `value` (and, so, near no other one)
@@ -128,8 +143,8 @@ class BeliefRecord:
             self.entered += 1
 
     def anchor_probability(self, symbol: str, x: str) -> float | None:
-        """``P(anchor symbol = x)`` in the gtsam record (``None`` when it is inconsistent)."""
-        if not self.belief.consistent:
+        """``P(anchor symbol = x)`` in the gtsam record (``None``: inconsistent or stale)."""
+        if not self.belief.consistent or self.stale is not None:
             return None
         atom = ("anchor", symbol)
         if atom not in self.belief.registry:

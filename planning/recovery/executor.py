@@ -10,10 +10,11 @@ user extends for other robots and sensors.
 After each action the executor
 
 * conditions the compiled belief (worlds and weights) on the real
-  observation, with the same outcome tables the planner used, so the belief
-  that replanning starts from is exact (probabilities by Bayes' rule, or
-  possibility degrees by minimum and max-normalization, as the compiled
-  problem's semantics says);
+  observation and moves it through the action's effects on hidden fluents,
+  with the same outcome tables and transitions the planner used
+  (:func:`planning.progression.progress`), so the belief that replanning
+  starts from is exact (probabilities by Bayes' rule, or possibility degrees
+  by minimum and max-normalization, as the compiled problem's semantics says);
 * follows the branch of the plan that the observation selects;
 * stops with an :class:`Unforeseen` event when the world does something the
   plan did not foresee (an observation no world explains, a move that ended
@@ -42,10 +43,11 @@ from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.observation import Observation
 from belief.record import BeliefRecord
 from belief.sensor_model import From, SensorModel
-from belief.worlds import Semantics, condition
+from belief.worlds import Semantics
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem
 from planning.plan import ConditionalPlan
+from planning.progression import progress
 from planning.recovery.robot import Robot
 
 __all__ = [
@@ -355,6 +357,16 @@ def _sense(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     return [Observation(f"{name}!", targets, value)]
 
 
+def _turn_object(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
+    """``(turn-object y)``: the robot turns ``y`` so that its mark, if any, faces it."""
+    (what,) = args
+    if not ctx.robot.turn_object(what):
+        ctx.log.append(f"turn {what} from {ctx.robot.at}: out of reach")
+        raise Unforeseen(f"the robot could not turn {what} from {ctx.robot.at}", "sensor")
+    ctx.log.append(f"turn {what} from {ctx.robot.at}: done")
+    return []
+
+
 def _anchor_symbol(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     symbol, x = args
     ctx.decision = (symbol, x)
@@ -373,6 +385,7 @@ def default_registry() -> TaskRegistry:
             "scan-around": _scan,
             "e-nose-sample": _smell,
             "sense": _sense,
+            "turn-object": _turn_object,
             "anchor-symbol": _anchor_symbol,
         }
     )
@@ -510,10 +523,7 @@ class Executor:
                         f"observation {' '.join(map(str, observed))} was not foreseen",
                         observations=history,
                     )
-                if c.semantics is Semantics.PROBABILISTIC:
-                    p, post = condition(w, ga.prob_table[o], Semantics.PROBABILISTIC)
-                else:  # possibility degrees: min-combination, max-normalized
-                    p, post = condition(w, ga.outcomes.table[o], Semantics.POSSIBILISTIC)
+                p, post = progress(w, ga, o, c.semantics)
                 if p <= 0.0:
                     return ExecutionResult(
                         None,
@@ -524,6 +534,9 @@ class Executor:
                         observations=history,
                     )
                 w, k = post, ga.next_known[o]
+                moved = ga.transitions is not None and any(tr is not None for tr in ga.transitions)
+                if self.record is not None and moved:
+                    self.record.moved(ga.text())
                 if self.record is not None and observed:
                     self.record.observe(observed, self.ctx.robot.at)
                 last_obs = ga.observations[o]

@@ -62,11 +62,15 @@ class MapInfo:
     smell_places : mapping of str to str
         For a perceived object, the place close enough to sense it from up
         close (the e-nose, a scale): objects with no such place cannot be.
+    turnable : frozenset of str
+        Perceived objects the robot may turn (the domain's ``(rotate ?y)``, from
+        their close place) so that their mark faces it.
     """
 
     places: tuple[str, ...]
     distance: Callable[[str, str], float]
     smell_places: Mapping[str, str] = field(default_factory=dict)
+    turnable: frozenset[str] = frozenset()
 
 
 World = Mapping[tuple[str, ...], str]
@@ -135,6 +139,11 @@ def worlds_problem(
         Fact("near-place", (y,), world_map.smell_places[y])
         for y in percepts
         if y in world_map.smell_places
+    ]
+    init += [
+        Fact("turnable", (y,), "t")
+        for y in percepts
+        if y in world_map.turnable and y in world_map.smell_places
     ]
     init += [Fact("symbol", (s,), "t") for s in symbols]
     init += [Fact("searched-object", (s,), "t") for s in searched]

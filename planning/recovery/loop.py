@@ -114,6 +114,10 @@ class RecoveryConfig:
         Planner time per call (seconds), off by default for that reason.
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
+    turn_objects : bool
+        Let the plans turn objects (the domain's ``(rotate ?y)``, executed by the
+        robot's ``turn_object``) that have a close place, so that a mark, if any,
+        faces the robot. Off by default: the paper's robot turns nothing.
     view_radius : float
         A recovery moves among the robot's place and the places within this
         distance (metres) of its candidates: a mark is looked for from nearby,
@@ -152,6 +156,7 @@ class RecoveryConfig:
     time_budget: float | None = None
     cautious: bool = False
     view_radius: float = 3.0
+    turn_objects: bool = False
     semantics: Semantics = Semantics.PROBABILISTIC
 
     def __post_init__(self) -> None:
@@ -308,7 +313,8 @@ class Recovery:
                     best, best_d = name, d
             if best is not None:
                 smell[pid] = best
-        return MapInfo(places, self.robot.distance, smell)
+        turnable = frozenset(smell) if self.config.turn_objects else frozenset()
+        return MapInfo(places, self.robot.distance, smell, turnable)
 
     def _searched(self, situation: Situation) -> None:
         """Remember, for each secondary not seen yet, its relation and the primaries it is for."""

@@ -97,6 +97,15 @@ class Robot(Protocol):
         """
         ...
 
+    def turn_object(self, target: str) -> bool:
+        """Turn a perceived object in reach so that its mark, if any, faces the robot.
+
+        The ``(rotate ?y)`` action's task (only planned with
+        ``RecoveryConfig(turn_objects=True)``); a robot that cannot manipulate
+        returns False. True when the object was turned.
+        """
+        ...
+
     def distance(self, a: str, b: str) -> float:
         """The cost of moving between two places on the robot's map (metres)."""
         ...

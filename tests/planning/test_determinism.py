@@ -53,6 +53,9 @@ class _FakeRobot:
     def sense(self, sensor: str, name: str, targets: tuple[str, ...]) -> None:
         return None
 
+    def turn_object(self, target: str) -> bool:
+        return False
+
     def distance(self, a: str, b: str) -> float:
         return 0.0 if a == b else 1.0
 
