@@ -281,3 +281,39 @@ def test_c_touching_seen_only_side_on_tells_two_cans_apart(first_touches: bool) 
     assert _truth(robot, rep.percept) == ("can_1" if first_touches else "can_2")
     assert any("(observe-touching " in p for p in rep.plans)
     assert rep.probability is not None and rep.probability >= 0.95
+
+
+def _bottles_facing_the_wall(marked: int) -> World:
+    """Two red gas bottles whose mark (on one of them) faces the wall: no place sees it."""
+    from sensors import Mark
+
+    w = World([Room("r1", 0.0, 0.0, 6.0, 5.0)], [Place("r1_1", 0.6, 2.5, 0.0)])
+    for i, y in enumerate((1.5, 3.5)):
+        mark = Mark(0.0) if i == marked else None
+        w.add_object(WorldObject(f"bottle_{i + 1}", "gas-bottle", 3.0, y, 0.0, "red", mark))
+        w.add_place(Place(f"r1_{i + 2}", 2.62, y, 0.0))
+    return w
+
+
+@pytest.mark.open3d
+@pytest.mark.parametrize("marked", [0, 1])
+def test_turning_a_bottle_exposes_a_mark_no_place_sees(marked: int) -> None:
+    """A causal effect on hidden state, planned and executed in the simulator: (rotate ?y)."""
+    desc = "(and (shape b1 = gas-bottle) (color b1 = red) (mark b1 = t))"
+    reports = {}
+    for turn in (False, True):
+        robot = SimulatedRobot(
+            _bottles_facing_the_wall(marked),
+            np.random.default_rng(3),
+            SensorNoise.perfect(),
+            "r1_1",
+        )
+        rec = Recovery(robot, config=RecoveryConfig(Mode.PROBABILISTIC, turn_objects=turn))
+        reports[turn] = (robot, rec.find("b1", desc))
+    robot, still = reports[False]
+    assert still.status == "not-found"  # touring cannot see a mark that faces the wall
+    robot, turned = reports[True]
+    assert turned.status == "anchored", turned.reason
+    assert _truth(robot, turned.percept) == f"bottle_{marked + 1}"
+    assert any(line.startswith("turn ") for line in turned.log)
+    assert any("(rotate " in p for p in turned.plans)
