@@ -2,19 +2,23 @@
 
 Runs every fault kind of :mod:`sensors.faults` at several rates over the
 Table 1 setups (:mod:`experiments.table1`), in both recovery modes, and counts
-per kind, rate and mode: trials, faults injected, anchorings that still
-anchored the right object, clean failures (the recovery ended with a stated
-reason), wrong anchors, anchors below the confidence threshold (probabilistic
-mode), crashes and hangs. Writes into ``--out`` (default ``results/faults/``):
+per kind, rate and mode: trials, faults injected, and the anchorings of each
+outcome class (:func:`experiments.table1.classify`): correct, wrong, clean
+failures (the system decided it cannot anchor, with its reason), internal
+errors (an exception of the library, also one the recovery loop caught on a
+problem it generated) and hangs; and the anchors below the confidence
+threshold (probabilistic mode). Writes into ``--out`` (default ``results/faults/``):
 
 * ``config.json``: arguments, seed, versions, git commit;
 * ``trials.csv``: one row per trial (deterministic: same seed, same bytes);
 * ``summary.csv`` and ``summary.md``: the table (deterministic);
 * ``timings.csv``: wall time per trial (machine-dependent).
 
-A trial that raises is a *crash*; one that runs longer than ``--hang-limit``
-seconds (wall clock, enforced by an alarm in the process that runs it) is a
-*hang*. The command exits 1 if there is either. Every finished trial is
+A trial that raises is an *internal error*; one that runs longer than
+``--hang-limit`` seconds (wall clock, enforced by an alarm in the process that
+runs it) is a *hang*. Exit codes: 0 every trial ran without an internal error
+or a hang; 1 at least one trial ended in an internal error; 2 usage error; 3 at
+least one trial hung (and none ended in an internal error). Every finished trial is
 persisted as it completes (``trials.jsonl``): run the same command again
 after an interruption and it resumes.
 
@@ -40,21 +44,38 @@ import numpy as np
 
 from experiments.provenance import write_config
 from experiments.runner import (
+    CORRECT,
+    EXIT_CODES_HELP,
+    HANG,
+    INTERNAL_ERROR,
+    OUTCOMES,
     Row,
+    TrialFailure,
     TrialSpec,
     TrialStore,
     atomic_write_text,
+    exit_code,
     make_executor,
     run_trials,
     write_csv,
 )
-from experiments.table1 import MODES_BY_SEMANTICS, ROW_BY_KEY, ROWS, TableRow, play_reports
+from experiments.table1 import (
+    COUNT_COLUMNS,
+    MODES_BY_SEMANTICS,
+    ROWS,
+    TableRow,
+    anchorings,
+    classify,
+    play_reports,
+    trial_outcome,
+)
 
 __all__ = [
     "KINDS",
     "MODES",
     "RATES",
     "TrialTimeout",
+    "failure_row",
     "main",
     "markdown",
     "run_fault_trial",
@@ -87,7 +108,7 @@ CONFIDENCE_SLACK = 1e-9
 
 TRIAL_COLUMNS = [
     "trial_id", "kind", "rate", "row", "rep", "mode", "outcome", "anchors", "injected",
-    "correct", "clean", "wrong", "unconfident", "unexplained", "statuses", "reason",
+    "correct", "wrong", "clean", "internal", "hang", "unconfident", "statuses", "reason",
 ]  # fmt: skip
 
 
@@ -175,113 +196,125 @@ def _wrapper(spec: TrialSpec) -> Any:
 
 
 def run_fault_trial(spec: TrialSpec) -> Row:
-    """Run one trial under its fault; never raises (crashes and hangs are recorded)."""
+    """Run one trial under its fault; a hang is recorded (and an exception propagates).
+
+    The runner records an exception out of the trial with :func:`failure_row`.
+    """
     from planning.recovery import RecoveryConfig
 
     p = spec.params
-    row = ROW_BY_KEY[p["row"]]
-    anchors = 3 if row.family == "d" else 1
-    base: Row = {
-        "kind": p["kind"], "rate": p["rate"], "row": row.key, "rep": p["rep"], "mode": p["mode"],
-        "anchors": anchors, "injected": 0, "correct": 0, "clean": 0, "wrong": 0,
-        "unconfident": 0, "unexplained": 0, "statuses": "", "reason": "",
-    }  # fmt: skip
     t0 = time.perf_counter()
     try:
         with _alarm(float(p.get("hang_limit", HANG_LIMIT))):
             played = play_reports(spec, _wrapper(spec))
     except TrialTimeout as e:
-        return {**base, "outcome": "hang", "reason": f"hang: {e}", "timing": _t(t0)}
-    except Exception as e:
-        reason = f"crash: {type(e).__name__}: {e}"[:200]
-        return {**base, "outcome": "crash", "reason": reason, "timing": _t(t0)}
+        return failure_row(spec, TrialFailure(HANG, str(e), time.perf_counter() - t0))
     scenario, robot = played.scenario, played.robot
     confidence = RecoveryConfig().confidence
-    out = {**base, "outcome": "ok", "injected": int(robot.total_injected)}
-    reasons = []
-    for target in scenario.targets:
-        rep = next((r for r in played.reports if r.symbol == target.symbol), None)
-        if rep is None:  # not reached: the top-level plan halted earlier (its reason)
-            status, reason = "not-reached", played.halted
-        else:
-            status, reason = rep.status, rep.reason
-        if status in ("anchored", "not-found"):
-            if scenario.is_correct(rep.percept if rep else None, target.symbol):
-                out["correct"] += 1
-            else:
-                out["wrong"] += 1
-                reasons.append(f"{target.symbol}: wrong ({status} {rep.percept if rep else ''})")
-            if (
-                p["mode"] == "probabilistic"
-                and rep is not None
-                and status == "anchored"
-                and rep.probability is not None
-                and rep.probability < confidence - CONFIDENCE_SLACK
-            ):
-                out["unconfident"] += 1
-        elif reason.strip():
-            out["clean"] += 1
-            reasons.append(f"{target.symbol}: {status}: {reason}")
-        else:
-            out["unexplained"] += 1
-            reasons.append(f"{target.symbol}: {status} without a reason")
-    out["statuses"] = "|".join(
-        next((r.status for r in played.reports if r.symbol == t.symbol), "not-reached")
-        for t in scenario.targets
-    )
+    classes = classify(scenario, played.reports, played.halted)
+    out = {
+        **_base(spec),
+        "outcome": trial_outcome(classes),
+        "injected": int(robot.total_injected),
+        **{c: sum(a.outcome == o for a in classes) for o, c in COUNT_COLUMNS.items()},
+    }
+    for a in classes:
+        rep = next((r for r in played.reports if r.symbol == a.symbol), None)
+        if (
+            p["mode"] == "probabilistic"
+            and rep is not None
+            and a.status == "anchored"
+            and rep.probability is not None
+            and rep.probability < confidence - CONFIDENCE_SLACK
+        ):
+            out["unconfident"] += 1
+    out["statuses"] = "|".join(a.status for a in classes)
+    reasons = [f"{a.symbol}: {a.status}: {a.reason}" for a in classes if a.outcome != CORRECT]
     out["reason"] = "; ".join(reasons)[:200]
     out["timing"] = _t(t0)
     return out
+
+
+def _base(spec: TrialSpec) -> Row:
+    p = spec.params
+    counts = dict.fromkeys(COUNT_COLUMNS.values(), 0)
+    return {
+        "kind": p["kind"], "rate": p["rate"], "row": p["row"], "rep": p["rep"], "mode": p["mode"],
+        "anchors": anchorings(spec), "injected": 0, **counts, "unconfident": 0, "statuses": "",
+        "reason": "",
+    }  # fmt: skip
+
+
+def failure_row(spec: TrialSpec, failure: TrialFailure) -> Row:
+    """The row of a trial that gave none: every anchoring counts as ``failure.outcome``."""
+    base = _base(spec)
+    return {
+        **base,
+        "outcome": failure.outcome,
+        COUNT_COLUMNS[failure.outcome]: base["anchors"],
+        "statuses": failure.outcome,
+        "reason": f"{failure.outcome}: {failure.reason}"[:200],
+        "timing": {"wall_s": failure.wall_s},
+    }
 
 
 def _t(t0: float) -> dict[str, float]:
     return {"wall_s": time.perf_counter() - t0}
 
 
+SUMMED = ("anchors", "injected", *COUNT_COLUMNS.values(), "unconfident")
+
+
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Per kind, rate and mode: trials, injected faults and what became of the anchorings."""
+    """Per kind, rate and mode: trials, injected faults and what became of the anchorings.
+
+    The anchorings of each outcome class (``correct``, ``wrong``, ``clean``,
+    ``internal``, ``hang``: they add up to ``anchors``), the anchors below the
+    confidence, and the trials that ended in an internal error or a hang
+    (``internal_trials``, ``hang_trials``).
+    """
     keys = list(dict.fromkeys((r["kind"], float(r["rate"]), r["mode"]) for r in rows))
     out = []
     for kind, rate, mode in keys:
         sel = [r for r in rows if (r["kind"], float(r["rate"]), r["mode"]) == (kind, rate, mode)]
-        n = {c: sum(int(r[c]) for r in sel) for c in ("anchors", "injected", "correct", "clean")}
-        m = {c: sum(int(r[c]) for r in sel) for c in ("wrong", "unconfident", "unexplained")}
         out.append(
             {
                 "kind": kind,
                 "rate": rate,
                 "mode": mode,
                 "trials": len(sel),
-                **n,
-                **m,
-                "crashes": sum(r["outcome"] == "crash" for r in sel),
-                "hangs": sum(r["outcome"] == "hang" for r in sel),
+                **{c: sum(int(r[c]) for r in sel) for c in SUMMED},
+                "internal_trials": sum(r["outcome"] == INTERNAL_ERROR for r in sel),
+                "hang_trials": sum(r["outcome"] == HANG for r in sel),
             }
         )
     return out
 
 
 def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
-    """The faults table in Markdown."""
+    """The faults table in Markdown: a column per outcome class of the anchorings."""
     lines = [
-        "| fault | rate | mode | trials | injected | anchorings | correct | clean failures "
-        "| wrong | below threshold | crashes | hangs |",
+        "| fault | rate | mode | trials | injected | anchorings | correct | wrong "
+        "| clean failures | internal errors | hangs | below threshold |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summary:
         a = max(int(s["anchors"]), 1)
+        cells = " | ".join(
+            f"{s[c]} ({s[c] / a:.0%})" for c in ("correct", "wrong", "clean", "internal", "hang")
+        )
         lines.append(
             f"| {s['kind']} | {s['rate']:g} | {s['mode']} | {s['trials']} | {s['injected']} "
-            f"| {s['anchors']} | {s['correct']} ({s['correct'] / a:.0%}) "
-            f"| {s['clean']} ({s['clean'] / a:.0%}) | {s['wrong']} ({s['wrong'] / a:.0%}) "
-            f"| {s['unconfident']} | {s['crashes']} | {s['hangs']} |"
+            f"| {s['anchors']} | {cells} | {s['unconfident']} |"
         )
     return "\n".join(lines) + "\n"
 
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="python -m experiments faults", description=__doc__.split("\n")[0]
+        prog="python -m experiments faults",
+        description=__doc__.split("\n")[0],
+        epilog=EXIT_CODES_HELP,
     )
     p.add_argument(
         "--trials", type=int, default=None, help=f"trials per setup, kind, rate and mode "
@@ -355,6 +388,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             executor=executor,
             progress=not args.no_progress,
             describe=_running,
+            on_failure=failure_row,
         )
     write_csv(out / "trials.csv", results, ["trial_id", *TRIAL_COLUMNS[1:]])
     summary = summarize(results)
@@ -368,21 +402,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"\nRecovery under faults ({trials} trials per setup, kind, rate and mode):\n")
     print(table)
     print(f"results in {out}/ (trials.csv, summary.csv, summary.md, timings.csv, config.json)")
-    bad = [r for r in results if r["outcome"] != "ok"]
-    totals = {
-        "trials": len(results),
-        "crashes": sum(r["outcome"] == "crash" for r in results),
-        "hangs": sum(r["outcome"] == "hang" for r in results),
-        "unconfident": sum(int(r["unconfident"]) for r in results),
-    }
+    totals: dict[str, int] = {"trials": len(results)}
+    totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
+    totals["unconfident"] = sum(int(r["unconfident"]) for r in results)
     print(json.dumps(totals))
-    for r in bad:
-        print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
-    return 1 if bad else 0
+    for r in results:
+        if r["outcome"] in (INTERNAL_ERROR, HANG):
+            print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    return exit_code(r["outcome"] for r in results)
 
 
 def _running(rows: list[Row]) -> str:
     a = sum(int(r["anchors"]) for r in rows)
-    bad = sum(r["outcome"] != "ok" for r in rows)
+    bad = sum(r["outcome"] in (INTERNAL_ERROR, HANG) for r in rows)
     ok = sum(int(r["correct"]) for r in rows)
-    return f"correct {ok / a:.0%}, crashes+hangs {bad}" if a else ""
+    return f"correct {ok / a:.0%}, internal errors+hangs {bad}" if a else ""

@@ -19,6 +19,15 @@ repetition). Writes into ``--out`` (default ``results/table1/``):
 
 Every finished trial is persisted as it completes (``trials.jsonl``); run the
 same command again after an interruption and it resumes where it stopped.
+
+Every anchoring, and every trial, has an outcome class: correct, wrong, clean
+failure (the system decided it cannot anchor, with its reason), internal error
+(an exception of the library's own code, also one the recovery loop caught on a
+problem it generated) or hang; the summary tables have a column for each.
+
+Exit codes: 0 every trial ran without an internal error or a hang; 1 at least
+one trial ended in an internal error; 2 usage error; 3 at least one trial hung
+(and none ended in an internal error).
 """
 
 from __future__ import annotations
@@ -31,11 +40,23 @@ from pathlib import Path
 from typing import Any
 
 from experiments.provenance import write_config
-from experiments.runner import TrialStore, atomic_write_text, make_executor, run_trials, write_csv
+from experiments.runner import (
+    EXIT_CODES_HELP,
+    HANG,
+    INTERNAL_ERROR,
+    OUTCOMES,
+    TrialStore,
+    atomic_write_text,
+    exit_code,
+    make_executor,
+    run_trials,
+    write_csv,
+)
 from experiments.table1 import (
     MODES,
     MODES_BY_SEMANTICS,
     ROWS,
+    failure_row,
     markdown,
     run_trial,
     summarize,
@@ -50,14 +71,17 @@ DEFAULT_TRIALS = 50
 QUICK_TRIALS = 1
 
 TRIAL_COLUMNS = [
-    "trial_id", "row", "rep", "mode", "n", "setup", "anchors", "correct", "truth", "anchored",
-    "statuses", "cases", "recoveries", "replans", "actions", "reason",
+    "trial_id", "row", "rep", "mode", "n", "setup", "anchors", "outcome", "correct", "wrong",
+    "clean", "internal", "hang", "truth", "anchored", "statuses", "cases", "recoveries",
+    "replans", "actions", "reason",
 ]  # fmt: skip
 
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="python -m experiments reproduce", description=__doc__.split("\n")[0]
+        prog="python -m experiments reproduce",
+        description=__doc__.split("\n")[0],
+        epilog=EXIT_CODES_HELP,
     )
     p.add_argument(
         "--trials",
@@ -126,6 +150,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             executor=executor,
             progress=not args.no_progress,
             describe=_running,
+            on_failure=failure_row,
         )
     timings = [
         {"trial_id": r["trial_id"], "row": r["row"], "mode": r["mode"], **r["timing"]}
@@ -159,8 +184,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, table1.md, "
         "config.json)"
     )
-    crashes = [r for r in results if r["statuses"] == "crash"]
-    print(json.dumps({"trials": len(results), "crashes": len(crashes)}))
-    for r in crashes:
-        print(f"CRASH {r['trial_id']}: {r['reason']}", file=sys.stderr)
-    return 1 if crashes else 0
+    totals = {"trials": len(results)}
+    totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
+    print(json.dumps(totals))
+    for r in results:
+        if r["outcome"] in (INTERNAL_ERROR, HANG):
+            print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    return exit_code(r["outcome"] for r in results)

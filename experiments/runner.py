@@ -36,6 +36,7 @@ import io
 import json
 import os
 import tempfile
+import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,16 +45,69 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "CLEAN_FAILURE",
+    "CORRECT",
+    "EXIT_CODES_HELP",
+    "EXIT_HANG",
+    "EXIT_INTERNAL_ERROR",
+    "EXIT_OK",
+    "EXIT_USAGE",
+    "HANG",
+    "INTERNAL_ERROR",
+    "OUTCOMES",
+    "WRONG",
     "ResumeMismatch",
+    "TrialFailure",
     "TrialSpec",
     "TrialStore",
     "atomic_write_text",
+    "describe_error",
+    "exit_code",
     "make_executor",
     "run_trials",
     "write_csv",
 ]
 
 Row = dict[str, Any]
+
+CORRECT = "correct"
+"""The right object was anchored (or ``not-found`` decided where no object matches)."""
+WRONG = "wrong"
+"""An object was anchored (or ``not-found`` decided) that is not the ground truth."""
+CLEAN_FAILURE = "clean-failure"
+"""The system decided that it cannot anchor, and said why."""
+INTERNAL_ERROR = "internal-error"
+"""An exception of the library's own code (out of the trial, or a planning error that the
+recovery loop caught on a problem it generated itself), or a failure without a reason."""
+HANG = "hang"
+"""The trial ran past its wall-clock limit and was stopped."""
+OUTCOMES = (CORRECT, WRONG, CLEAN_FAILURE, INTERNAL_ERROR, HANG)
+"""The outcome classes of an anchoring and of a trial, from best to worst: a trial's outcome
+is the worst of its anchorings'."""
+
+EXIT_OK = 0
+"""Every trial ran, none ended in an internal error or a hang."""
+EXIT_INTERNAL_ERROR = 1
+"""At least one trial ended in an internal error (whether or not others hung)."""
+EXIT_USAGE = 2
+"""A usage error: the run did not start."""
+EXIT_HANG = 3
+"""At least one trial hung, none ended in an internal error."""
+
+EXIT_CODES_HELP = (
+    "exit codes: 0 every trial ran without an internal error or a hang; "
+    "1 at least one trial ended in an internal error; 2 usage error; "
+    "3 at least one trial hung (and none ended in an internal error)"
+)
+"""The exit codes, as the commands' ``--help`` prints them."""
+
+
+def exit_code(outcomes: Iterable[str]) -> int:
+    """The exit code of a finished run from its trials' outcomes (see ``EXIT_*``)."""
+    seen = set(outcomes)
+    if INTERNAL_ERROR in seen:
+        return EXIT_INTERNAL_ERROR
+    return EXIT_HANG if HANG in seen else EXIT_OK
 
 
 class ResumeMismatch(RuntimeError):
@@ -85,6 +139,30 @@ class TrialSpec:
     def rng(self) -> np.random.Generator:
         """The trial's own generator."""
         return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=self.key))
+
+
+@dataclass(frozen=True, slots=True)
+class TrialFailure:
+    """Why a trial gave no row of its own.
+
+    Attributes
+    ----------
+    outcome : str
+        :data:`INTERNAL_ERROR` (the trial function raised, or its worker died) or
+        :data:`HANG` (stopped at its time limit).
+    reason : str
+        ``"Type: message"`` of the exception, or what the runner saw.
+    wall_s : float
+        Seconds from the trial's start to its end.
+    """
+
+    outcome: str
+    reason: str
+    wall_s: float
+
+
+OnFailure = Callable[[TrialSpec, TrialFailure], Row]
+"""``on_failure(spec, failure) -> row``: the row recorded for a trial that gave none."""
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -199,10 +277,23 @@ def _diff(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
     return "; ".join(diffs[:3])
 
 
-def _call(fn: Callable[[TrialSpec], Row], spec: TrialSpec) -> Row:
-    row = dict(fn(spec))
+def _call(fn: Callable[[TrialSpec], Row], spec: TrialSpec, on_failure: OnFailure | None) -> Row:
+    t0 = time.perf_counter()
+    try:
+        row = dict(fn(spec))
+    except Exception as e:
+        if on_failure is None:
+            raise
+        failure = TrialFailure(INTERNAL_ERROR, describe_error(e), time.perf_counter() - t0)
+        row = dict(on_failure(spec, failure))
     row["trial_id"] = spec.trial_id
     return row
+
+
+def describe_error(e: BaseException, limit: int = 200) -> str:
+    """``"Type: message"`` of an exception, on one line, at most ``limit`` characters."""
+    text = " ".join(f"{type(e).__name__}: {e}".split())
+    return text[:limit]
 
 
 def run_trials(
@@ -213,6 +304,7 @@ def run_trials(
     executor: cf.Executor | None = None,
     progress: bool = False,
     describe: Callable[[list[Row]], str] | None = None,
+    on_failure: OnFailure | None = None,
 ) -> list[Row]:
     """Run the trials not yet in ``store`` and return every row in ``specs`` order.
 
@@ -231,6 +323,11 @@ def run_trials(
         Show a tqdm bar (trials done, time left, and ``describe(rows)``).
     describe : callable, optional
         A short running summary for the bar, e.g. the success rate so far.
+    on_failure : callable, optional
+        ``on_failure(spec, failure) -> row``: the row recorded for a trial whose
+        function raised (a :class:`TrialFailure` of outcome
+        :data:`INTERNAL_ERROR`), so that one bug does not stop the experiment.
+        Without it the exception propagates.
     """
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
@@ -255,9 +352,9 @@ def run_trials(
     try:
         if executor is None:
             for s in todo:
-                record(_call(fn, s))
+                record(_call(fn, s, on_failure))
         else:
-            for fut in _as_completed(executor, fn, todo):
+            for fut in _as_completed(executor, fn, todo, on_failure):
                 record(fut.result())
     finally:
         if bar is not None:
@@ -266,9 +363,12 @@ def run_trials(
 
 
 def _as_completed(
-    executor: cf.Executor, fn: Callable[[TrialSpec], Row], todo: Sequence[TrialSpec]
+    executor: cf.Executor,
+    fn: Callable[[TrialSpec], Row],
+    todo: Sequence[TrialSpec],
+    on_failure: OnFailure | None,
 ) -> Iterator[cf.Future[Row]]:
-    futures = [executor.submit(_call, fn, s) for s in todo]
+    futures = [executor.submit(_call, fn, s, on_failure) for s in todo]
     try:
         yield from cf.as_completed(futures)
     finally:

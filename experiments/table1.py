@@ -16,6 +16,12 @@ Reacquire counts, as the paper counts it), three per trial in row d, where an
 anchoring that is not reached because an earlier one failed counts as a
 failure. A trial's deterministic record goes to ``trials.csv``; its planning
 and wall times, which depend on the machine, go to ``timings.csv``.
+
+Every anchoring has one outcome class of :data:`experiments.runner.OUTCOMES`
+(:func:`classify`): ``correct``, ``wrong``, ``clean-failure`` (the system
+decided it cannot anchor and said why), ``internal-error`` (an exception of the
+library, caught by the recovery loop or out of the trial, or a failure without
+a reason) or ``hang``; a trial's outcome is the worst of its anchorings'.
 """
 
 from __future__ import annotations
@@ -28,22 +34,38 @@ from typing import Any
 
 import numpy as np
 
-from experiments.runner import Row, TrialSpec
+from experiments.runner import (
+    CLEAN_FAILURE,
+    CORRECT,
+    HANG,
+    INTERNAL_ERROR,
+    OUTCOMES,
+    WRONG,
+    Row,
+    TrialFailure,
+    TrialSpec,
+)
 from experiments.stats import median, wilson_interval
 
 __all__ = [
     "AWAY_TIME",
+    "COUNT_COLUMNS",
     "MODES",
     "MODES_BY_SEMANTICS",
     "ROWS",
     "TOP_LEVEL_D",
+    "Anchoring",
     "Played",
     "TableRow",
+    "anchorings",
+    "classify",
+    "failure_row",
     "play_reports",
     "recovery_config",
     "run_trial",
     "summarize",
     "table_markdown",
+    "trial_outcome",
     "trial_specs",
 ]
 
@@ -167,25 +189,43 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     return scenario, recovery
 
 
+COUNT_COLUMNS = {
+    CORRECT: "correct",
+    WRONG: "wrong",
+    CLEAN_FAILURE: "clean",
+    INTERNAL_ERROR: "internal",
+    HANG: "hang",
+}
+"""The column of a trial's row that counts its anchorings of each outcome class."""
+
+
+def anchorings(spec: TrialSpec) -> int:
+    """The number of anchoring operations a trial counts (3 in row d, 1 elsewhere)."""
+    return 3 if ROW_BY_KEY[spec.params["row"]].family == "d" else 1
+
+
 def run_trial(spec: TrialSpec) -> Row:
     """Run one trial; the row has a ``timing`` entry that the caller moves to ``timings.csv``.
 
-    A trial that raises is recorded as a ``crash`` with the error (its anchorings count as
-    failures) instead of stopping the experiment; the command reports crashes and exits 1.
+    An exception out of the trial propagates: the runner records it with
+    :func:`failure_row` (``run_trials(..., on_failure=failure_row)``).
     """
-    try:
-        return play(spec)[0]
-    except Exception as e:
-        row = ROW_BY_KEY[spec.params["row"]]
-        anchors = 3 if row.family == "d" else 1
-        return {
-            "row": row.key, "rep": spec.params["rep"], "mode": spec.params["mode"],
-            "n": row.n if row.n is not None else "", "setup": "", "anchors": anchors,
-            "correct": 0, "truth": "", "anchored": "", "statuses": "crash", "cases": "",
-            "recoveries": 0, "replans": 0, "actions": 0,
-            "reason": f"crash: {type(e).__name__}: {e}"[:160],
-            "timing": {"planning_s": [], "wall_s": 0.0},
-        }  # fmt: skip
+    return play(spec)[0]
+
+
+def failure_row(spec: TrialSpec, failure: TrialFailure) -> Row:
+    """The row of a trial that gave none: every anchoring counts as ``failure.outcome``."""
+    row = ROW_BY_KEY[spec.params["row"]]
+    n = anchorings(spec)
+    counts = {c: n if o == failure.outcome else 0 for o, c in COUNT_COLUMNS.items()}
+    return {
+        "row": row.key, "rep": spec.params["rep"], "mode": spec.params["mode"],
+        "n": row.n if row.n is not None else "", "setup": "", "anchors": n,
+        "outcome": failure.outcome, **counts, "truth": "", "anchored": "",
+        "statuses": failure.outcome, "cases": "", "recoveries": 0, "replans": 0, "actions": 0,
+        "reason": f"{failure.outcome}: {failure.reason}"[:160],
+        "timing": {"planning_s": [], "wall_s": failure.wall_s},
+    }  # fmt: skip
 
 
 def play(spec: TrialSpec) -> tuple[Row, Any]:
@@ -238,14 +278,8 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
         reports = [recovery.find(scenario.symbol, scenario.description)]
         actions = reports[0].actions
     symbols = [t.symbol for t in scenario.targets]
-    correct = []
-    for sym in symbols:
-        rep = next((r for r in reports if r.symbol == sym), None)
-        correct.append(
-            rep is not None
-            and rep.status in ("anchored", "not-found")
-            and scenario.is_correct(rep.percept, sym)
-        )
+    classes = classify(scenario, reports, halted)
+    internal = next((a.reason for a in classes if a.outcome == INTERNAL_ERROR), "")
     truth = [scenario.targets[i].answer or "f" for i in range(len(symbols))]
     got = []
     for r in reports:
@@ -264,7 +298,8 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
             sort_keys=True,
         ),
         "anchors": len(symbols),
-        "correct": sum(correct),
+        "outcome": trial_outcome(classes),
+        **{c: sum(a.outcome == o for a in classes) for o, c in COUNT_COLUMNS.items()},
         "truth": "|".join(truth),
         "anchored": "|".join(got),
         "statuses": "|".join(r.status for r in reports),
@@ -272,7 +307,9 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
         "recoveries": sum(r.recovered for r in reports),
         "replans": sum(r.replans for r in reports),
         "actions": actions,
-        "reason": next((r.reason for r in reports if r.status not in ("anchored",)), "")[:160],
+        "reason": (
+            internal or next((r.reason for r in reports if r.status not in ("anchored",)), "")
+        )[:160],
         "timing": {
             "planning_s": plan_times,
             "wall_s": time.perf_counter() - t0,
@@ -281,8 +318,65 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
     return Played(result, scenario, recovery.robot, reports, halted)
 
 
+@dataclass(frozen=True, slots=True)
+class Anchoring:
+    """One anchoring operation of a trial: its symbol, status, outcome class and why."""
+
+    symbol: str
+    status: str
+    outcome: str
+    reason: str
+
+
+def classify(scenario: Any, reports: Sequence[Any], halted: str = "") -> list[Anchoring]:
+    """The outcome class of every target's anchoring (in the scenario's target order).
+
+    * ``correct`` / ``wrong``: an object was anchored, or ``not-found`` decided, and it
+      is (or is not) the ground truth;
+    * ``internal-error``: the recovery loop caught an exception
+      (``RecoveryReport.error``), or the anchoring failed without a reason, or it was
+      not reached because an earlier anchoring ended in an internal error;
+    * ``clean-failure``: any other failure (``failed``, ``conflict``), with its
+      reason; an anchoring not reached because the top-level plan halted (row d)
+      is one, with the halt's reason.
+    """
+    errors = [r for r in reports if getattr(r, "error", None)]
+    out = []
+    for target in scenario.targets:
+        sym = target.symbol
+        rep = next((r for r in reports if r.symbol == sym), None)
+        if rep is None:
+            if errors:
+                out.append(
+                    Anchoring(sym, "not-reached", INTERNAL_ERROR, f"after {errors[0].error}")
+                )
+            elif halted.strip():
+                out.append(Anchoring(sym, "not-reached", CLEAN_FAILURE, halted))
+            else:
+                out.append(Anchoring(sym, "not-reached", INTERNAL_ERROR, "not reached, no reason"))
+        elif rep.error:
+            out.append(Anchoring(sym, rep.status, INTERNAL_ERROR, rep.error))
+        elif rep.status in ("anchored", "not-found"):
+            ok = scenario.is_correct(rep.percept, sym)
+            why = "" if ok else f"wrong ({rep.status} {rep.percept or ''})".strip()
+            out.append(Anchoring(sym, rep.status, CORRECT if ok else WRONG, why))
+        elif rep.reason.strip():
+            out.append(Anchoring(sym, rep.status, CLEAN_FAILURE, rep.reason))
+        else:
+            out.append(Anchoring(sym, rep.status, INTERNAL_ERROR, f"{rep.status} without a reason"))
+    return out
+
+
+def trial_outcome(classes: Sequence[Anchoring]) -> str:
+    """A trial's outcome: the worst of its anchorings' (in the order of ``OUTCOMES``)."""
+    return max((a.outcome for a in classes), key=OUTCOMES.index, default=CORRECT)
+
+
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Per row and mode: trials, anchors, successes, rate with a 95% interval, mean actions.
+
+    With the anchorings of every outcome class (``correct``, ``wrong``, ``clean``,
+    ``internal``, ``hang``; see :data:`COUNT_COLUMNS`).
 
     Rows come in the order of :data:`ROWS`, then :data:`MODES`; a mode with no
     trials (``reproduce --semantics probabilistic``) has no rows.
@@ -308,6 +402,10 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                     "success": ok / anchors if anchors else float("nan"),
                     "ci_low": lo,
                     "ci_high": hi,
+                    **{
+                        c: sum(int(r.get(c, 0)) for r in sel)
+                        for c in list(COUNT_COLUMNS.values())[1:]
+                    },
                     "mean_actions": float(np.mean([int(r["actions"]) for r in sel])),
                     "recoveries": sum(int(r["recoveries"]) for r in sel),
                 }
@@ -329,12 +427,16 @@ def markdown(
     summary: Sequence[Mapping[str, Any]],
     timing: Mapping[tuple[str, str], tuple[float, float]] | None = None,
 ) -> str:
-    """The table in Markdown: the paper's numbers beside ours, per mode."""
+    """The table in Markdown: the paper's numbers beside ours, per mode.
+
+    Beside the success (correct anchorings), the anchorings of the other outcome
+    classes: wrong, clean failures, internal errors and hangs.
+    """
     head = (
         "| row | experiment | paper #anchors | paper success | mode | trials | #anchors "
-        "| success [95% CI] | mean actions |"
+        "| success [95% CI] | wrong | clean failures | internal errors | hangs | mean actions |"
     )
-    sep = "|---|---|---|---|---|---|---|---|---|"
+    sep = "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     if timing is not None:
         head += " planning median / max (ms) |"
         sep += "---|"
@@ -343,7 +445,8 @@ def markdown(
         line = (
             f"| {s['row']} | {s['experiment']} | {s['paper_anchors']} | {s['paper_success']:.1%} | "
             f"{s['mode']} | {s['trials']} | {s['anchors']} | {s['success']:.1%} "
-            f"[{s['ci_low']:.0%}, {s['ci_high']:.0%}] | {s['mean_actions']:.1f} |"
+            f"[{s['ci_low']:.0%}, {s['ci_high']:.0%}] | {s['wrong']} | {s['clean']} "
+            f"| {s['internal']} | {s['hang']} | {s['mean_actions']:.1f} |"
         )
         if timing is not None:
             med, mx = timing.get((s["row"], s["mode"]), (float("nan"), float("nan")))

@@ -75,6 +75,10 @@ from planning.search import PlanResult, solve
 __all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
 
 
+class _CannotGoOn(PlanningError):
+    """The robot cannot carry on with the recovery: a failure with its reason, not a bug."""
+
+
 class Mode(Enum):
     """How observations are trusted (see the module docstring)."""
 
@@ -188,6 +192,11 @@ class RecoveryReport:
     necessity: float | None = None
     """Possibilistic semantics: the anchor's necessity ``N(anchor s = x)`` in the
     executor's compiled belief (``None`` in the probabilistic semantics)."""
+    error: str | None = None
+    """``"Type: message"`` of an exception the loop caught (status ``failed``): the failure
+    is an internal error of the library (a planning error raised on a problem the loop itself
+    generated), not a decision. ``None`` when the status is a decision: an anchor, not-found,
+    a conflict, no decision after the recovery rounds, or a robot that could not go on."""
 
     @property
     def recovered(self) -> bool:
@@ -330,8 +339,11 @@ class Recovery:
         cost0, log0 = self.ctx.cost, len(self.ctx.log)
         try:
             self._run(symbol, desc, outcome, functionality, report)
-        except PlanningError as e:
+        except _CannotGoOn as e:  # a decision: the robot cannot carry on
+            report.status, report.reason = "failed", str(e)
+        except PlanningError as e:  # not a decision: an error on a problem the loop generated
             report.status, report.reason = "failed", f"{type(e).__name__}: {e}"
+            report.error = report.reason
         report.cost = self.ctx.cost - cost0
         report.log = self.ctx.log[log0:]
         return report
@@ -473,7 +485,7 @@ class Recovery:
             self.ctx.cost += float(rep.cost)
             if rep.ok:
                 return
-        raise PlanningError(f"the robot could not reach a place (last: {rep.reason})")
+        raise _CannotGoOn(f"the robot could not reach a place (last: {rep.reason})")
 
     def _plan_and_execute(
         self, problem: Problem, report: RecoveryReport, record: BeliefRecord | None = None

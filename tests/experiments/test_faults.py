@@ -1,4 +1,4 @@
-"""``python -m experiments faults --quick``: the table, its files, and no crash or hang."""
+"""``python -m experiments faults --quick``: the table, its files, its outcome classes."""
 
 from __future__ import annotations
 
@@ -11,34 +11,67 @@ import pytest
 
 from experiments.__main__ import COMMANDS
 from experiments.faults import KINDS, _alarm, main, run_fault_trial, trial_specs
+from experiments.runner import CLEAN_FAILURE, INTERNAL_ERROR, exit_code
 from experiments.table1 import ROW_BY_KEY
 from sensors.faults import FAULT_KINDS
 
 pytestmark = pytest.mark.open3d
 
 
-def test_quick_fault_run_writes_the_table_with_no_crash_or_hang(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory: pytest.TempPathFactory) -> tuple[int, str, Path]:
+    """One ``faults --quick`` run: its exit code, its printed output and its folder."""
+    import contextlib
+    import io
+
+    out = tmp_path_factory.mktemp("faults-quick")
+    buf, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(err):
+        code = main(["--quick", "--no-progress", "--workers", "1", "--out", str(out)])
+    return code, buf.getvalue(), out
+
+
+def test_quick_fault_run_writes_the_table_with_every_outcome_class(
+    quick: tuple[int, str, Path],
 ) -> None:
+    code, out, folder = quick
     assert "faults" in COMMANDS
-    assert main(["--quick", "--no-progress", "--workers", "1", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
-    assert "| fault | rate | mode | trials | injected |" in out
-    assert '"crashes": 0, "hangs": 0' in out
+    assert (
+        "| fault | rate | mode | trials | injected | anchorings | correct | wrong "
+        "| clean failures | internal errors | hangs | below threshold |"
+    ) in out
     for name in ("trials.csv", "summary.csv", "summary.md", "timings.csv", "config.json"):
-        assert (tmp_path / name).exists(), name
-    summary = list(csv.DictReader((tmp_path / "summary.csv").read_text().splitlines()))
+        assert (folder / name).exists(), name
+    summary = list(csv.DictReader((folder / "summary.csv").read_text().splitlines()))
     assert [(s["kind"], s["mode"]) for s in summary] == [
         (k, m) for k in KINDS for m in ("paper", "probabilistic")
     ]
     for s in summary:
-        assert int(s["crashes"]) == int(s["hangs"]) == 0
-        parts = int(s["correct"]) + int(s["clean"]) + int(s["wrong"]) + int(s["unexplained"])
+        assert int(s["hang"]) == int(s["hang_trials"]) == 0
+        parts = sum(int(s[c]) for c in ("correct", "wrong", "clean", "internal", "hang"))
         assert parts == int(s["anchors"])
-        assert int(s["unconfident"]) == 0 and int(s["unexplained"]) == 0
+        assert int(s["unconfident"]) == 0
     injected = {s["kind"]: int(s["injected"]) for s in summary}
     assert injected["none"] == 0 and sum(injected.values()) > 0
     assert set(KINDS[1:]) == set(FAULT_KINDS)
+    trials = list(csv.DictReader((folder / "trials.csv").read_text().splitlines()))
+    assert code == exit_code(t["outcome"] for t in trials)
+    for t in trials:
+        if t["outcome"] == INTERNAL_ERROR:  # an exception's type and message, not a decision
+            assert re.search(r"\b[A-Z]\w*Error: ", t["reason"]), t["reason"]
+        elif t["outcome"] == CLEAN_FAILURE:
+            assert "Error: " not in t["reason"], t["reason"]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 14: the recovery loop formulates problems on which the planner raises "
+    "NoPlanError ('no action tells hypothesis w1 from w2'), wild-position a2",
+)
+def test_quick_fault_run_has_no_internal_error(quick: tuple[int, str, Path]) -> None:
+    code, out, _ = quick
+    assert '"internal-error": 0, "hang": 0' in out
+    assert code == 0
 
 
 def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() -> None:
@@ -51,7 +84,7 @@ def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() ->
         if s.trial_id == "moved-object/0.2/b2/0002/probabilistic"
     )
     row = run_fault_trial(spec)
-    assert row["outcome"] == "ok" and row["wrong"] == 0 and row["clean"] == 1
+    assert row["outcome"] == CLEAN_FAILURE and row["wrong"] == 0 and row["clean"] == 1
     assert re.search(
         r"the recovery's belief gives P\(anchor gb-b = pi2\) = 0\.\d+ < 0\.95", row["reason"]
     )

@@ -33,7 +33,8 @@ def _lines(path: Path) -> int:
 
 def test_sigkill_at_random_moments_then_resume_gives_identical_files(tmp_path: Path) -> None:
     full, killed = tmp_path / "full", tmp_path / "killed"
-    assert main([*ARGS, "--out", str(full)]) == 0
+    code = main([*ARGS, "--out", str(full)])
+    assert code in (0, 1)  # 1: the run's internal errors (tests/experiments/test_faults.py)
     n_trials = _lines(full / "trials.jsonl")
     assert n_trials == 32
 
@@ -59,7 +60,7 @@ def test_sigkill_at_random_moments_then_resume_gives_identical_files(tmp_path: P
         assert before < partial <= n_trials
     assert kills >= 1
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
-    assert done.returncode == 0, done.stderr
+    assert done.returncode == code, done.stderr
     for name in DETERMINISTIC:
         assert (killed / name).read_bytes() == (full / name).read_bytes(), name
     ids = [

@@ -140,7 +140,7 @@ def test_regression_a4_rep40_probabilistic_does_not_crash() -> None:
 
     row = next(r for r in ROWS if r.key == "a4")
     spec = next(s for s in trial_specs(2005, 41, [row], ["probabilistic"]) if s.params["rep"] == 40)
-    assert trial(spec)["statuses"] != "crash"
+    assert trial(spec)["outcome"] not in ("internal-error", "hang")
 
 
 def test_run_modes_and_their_configurations() -> None:
