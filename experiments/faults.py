@@ -15,8 +15,9 @@ threshold (probabilistic mode). Writes into ``--out`` (default ``results/faults/
 * ``timings.csv``: wall time per trial (machine-dependent).
 
 A trial that raises is an *internal error*; one that runs longer than
-``--hang-limit`` seconds (wall clock, enforced by an alarm in the process that
-runs it) is a *hang*. Exit codes: 0 every trial ran without an internal error
+``--hang-limit`` seconds (wall clock) is stopped and recorded as a *hang*
+(:mod:`experiments.watchdog`: the parent kills the worker of a pool, an alarm
+stops a serial trial). Exit codes: 0 every trial ran without an internal error
 or a hang; 1 at least one trial ended in an internal error; 2 usage error; 3 at
 least one trial hung (and none ended in an internal error). Every finished trial is
 persisted as it completes (``trials.jsonl``): run the same command again
@@ -31,12 +32,10 @@ two rates of one kind perturb the same calls, the higher rate more often.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
-import signal
 import sys
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -69,12 +68,12 @@ from experiments.table1 import (
     play_reports,
     trial_outcome,
 )
+from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT, check_limit
 
 __all__ = [
     "KINDS",
     "MODES",
     "RATES",
-    "TrialTimeout",
     "failure_row",
     "main",
     "markdown",
@@ -103,43 +102,13 @@ MODES = MODES_BY_SEMANTICS["probabilistic"]
 QUICK_RATES = (0.3,)
 QUICK_ROWS = ("a2", "c2")
 DEFAULT_TRIALS = 5
-HANG_LIMIT = 60.0
+HANG_LIMIT = DEFAULT_HANG_LIMIT
 CONFIDENCE_SLACK = 1e-9
 
 TRIAL_COLUMNS = [
     "trial_id", "kind", "rate", "row", "rep", "mode", "outcome", "anchors", "injected",
     "correct", "wrong", "clean", "internal", "hang", "unconfident", "statuses", "reason",
 ]  # fmt: skip
-
-
-class TrialTimeout(Exception):
-    """A trial ran longer than its wall-clock limit (a hang)."""
-
-
-@contextlib.contextmanager
-def _alarm(seconds: float) -> Iterator[None]:
-    """Raise :class:`TrialTimeout` in this thread after ``seconds`` (POSIX main thread only)."""
-    usable = hasattr(signal, "setitimer") and _main_thread()
-    if not usable or seconds <= 0:
-        yield
-        return
-
-    def on_alarm(signum: int, frame: Any) -> None:
-        raise TrialTimeout(f"no result after {seconds:g} s")
-
-    old = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0.0)
-        signal.signal(signal.SIGALRM, old)
-
-
-def _main_thread() -> bool:
-    import threading
-
-    return threading.current_thread() is threading.main_thread()
 
 
 def trial_specs(
@@ -149,7 +118,6 @@ def trial_specs(
     kinds: Sequence[str] = KINDS,
     rates: Sequence[float] = RATES,
     modes: Sequence[str] = MODES,
-    hang_limit: float = HANG_LIMIT,
 ) -> list[TrialSpec]:
     """Every (kind, rate, row, repetition, mode) trial, in the order of the result files.
 
@@ -174,7 +142,6 @@ def trial_specs(
                                     "row": row.key,
                                     "rep": rep,
                                     "mode": mode,
-                                    "hang_limit": float(hang_limit),
                                 },
                             )
                         )
@@ -196,19 +163,16 @@ def _wrapper(spec: TrialSpec) -> Any:
 
 
 def run_fault_trial(spec: TrialSpec) -> Row:
-    """Run one trial under its fault; a hang is recorded (and an exception propagates).
+    """Run one trial under its fault.
 
-    The runner records an exception out of the trial with :func:`failure_row`.
+    An exception out of the trial propagates, and the runner stops a trial
+    past its time limit: the runner records either with :func:`failure_row`.
     """
     from planning.recovery import RecoveryConfig
 
     p = spec.params
     t0 = time.perf_counter()
-    try:
-        with _alarm(float(p.get("hang_limit", HANG_LIMIT))):
-            played = play_reports(spec, _wrapper(spec))
-    except TrialTimeout as e:
-        return failure_row(spec, TrialFailure(HANG, str(e), time.perf_counter() - t0))
+    played = play_reports(spec, _wrapper(spec))
     scenario, robot = played.scenario, played.robot
     confidence = RecoveryConfig().confidence
     classes = classify(scenario, played.reports, played.halted)
@@ -343,7 +307,8 @@ def _parser() -> argparse.ArgumentParser:
         "--hang-limit",
         type=float,
         default=HANG_LIMIT,
-        help=f"seconds after which a trial counts as a hang (default {HANG_LIMIT:g})",
+        help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
+        f"(positive, at most {MAX_HANG_LIMIT:g}; default {HANG_LIMIT:g})",
     )
     return p
 
@@ -360,13 +325,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not rates or any(not 0.0 <= r <= 1.0 for r in rates):
         print(f"{prog}: --rates must be probabilities in [0, 1]", file=sys.stderr)
         return 2
-    if not args.hang_limit > 0:
-        print(f"{prog}: --hang-limit must be positive", file=sys.stderr)
+    try:
+        check_limit(args.hang_limit)
+    except ValueError as e:
+        print(f"{prog}: --hang-limit: {e}", file=sys.stderr)
         return 2
     keys = args.rows if args.rows is not None else (QUICK_ROWS if args.quick else None)
     rows = [r for r in ROWS if keys is None or r.key in keys]
     kinds = list(args.kinds) if args.kinds else list(KINDS)
-    specs = trial_specs(args.seed, trials, rows, kinds, rates, hang_limit=args.hang_limit)
+    specs = trial_specs(args.seed, trials, rows, kinds, rates)
     out: Path = args.out
     fingerprint = {
         "experiment": "faults",
@@ -389,6 +356,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             progress=not args.no_progress,
             describe=_running,
             on_failure=failure_row,
+            time_limit=args.hang_limit,
         )
     write_csv(out / "trials.csv", results, ["trial_id", *TRIAL_COLUMNS[1:]])
     summary = summarize(results)

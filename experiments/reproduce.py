@@ -18,7 +18,9 @@ repetition). Writes into ``--out`` (default ``results/table1/``):
   one trial per setup with the robot's path.
 
 Every finished trial is persisted as it completes (``trials.jsonl``); run the
-same command again after an interruption and it resumes where it stopped.
+same command again after an interruption and it resumes where it stopped. A
+trial that runs longer than ``--hang-limit`` seconds (default 60) is stopped
+and recorded as a hang (:mod:`experiments.watchdog`).
 
 Every anchoring, and every trial, has an outcome class: correct, wrong, clean
 failure (the system decided it cannot anchor, with its reason), internal error
@@ -64,6 +66,7 @@ from experiments.table1 import (
     timing_summary,
     trial_specs,
 )
+from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT, check_limit
 
 __all__ = ["main"]
 
@@ -98,6 +101,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
+        "--hang-limit",
+        type=float,
+        default=DEFAULT_HANG_LIMIT,
+        help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
+        f"(positive, at most {MAX_HANG_LIMIT:g}; default {DEFAULT_HANG_LIMIT:g})",
+    )
+    p.add_argument(
         "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
@@ -129,6 +139,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if trials < 1:
         print("python -m experiments reproduce: --trials must be at least 1", file=sys.stderr)
         return 2
+    try:
+        check_limit(args.hang_limit)
+    except ValueError as e:
+        print(f"python -m experiments reproduce: --hang-limit: {e}", file=sys.stderr)
+        return 2
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
     modes = MODES_BY_SEMANTICS[args.semantics]
     specs = trial_specs(args.seed, trials, rows, modes)
@@ -138,6 +153,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "trials": trials,
         "rows": [r.key for r in rows],
         "modes": list(modes),
+        "hang_limit": args.hang_limit,
         "version": 1,
     }
     store = TrialStore(out, fingerprint)
@@ -151,6 +167,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             progress=not args.no_progress,
             describe=_running,
             on_failure=failure_row,
+            time_limit=args.hang_limit,
         )
     timings = [
         {"trial_id": r["trial_id"], "row": r["row"], "mode": r["mode"], **r["timing"]}

@@ -22,20 +22,24 @@ the results safe:
   backend or the interruptions. Machine-dependent measurements (times) belong
   in separate files, since they can never be byte-identical.
 
-The executor is any :class:`concurrent.futures.Executor`: ``None`` runs
-serially in this process; :func:`make_executor` builds a process pool or a Dask
-``Client(...).get_executor()``.
+* **Time limits.** ``run_trials(..., time_limit=S)`` stops a trial after
+  ``S`` seconds and records it as a hang (:mod:`experiments.watchdog`: an
+  alarm when serial, the parent killing the worker on a pool).
+
+The executor is ``None`` (serially in this process) or a pool from
+:func:`make_executor`: local worker processes or the threads of a Dask
+cluster, each running one trial at a time under the parent's watch.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import contextlib
 import csv
 import io
 import json
 import os
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -43,6 +47,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from experiments.watchdog import (
+    DaskPool,
+    Pool,
+    ProcessPool,
+    TrialTimeout,
+    WorkerLost,
+    check_limit,
+)
+from experiments.watchdog import time_limit as watchdog_limit
 
 __all__ = [
     "CLEAN_FAILURE",
@@ -301,10 +315,11 @@ def run_trials(
     specs: Sequence[TrialSpec],
     store: TrialStore,
     *,
-    executor: cf.Executor | None = None,
+    executor: Pool | None = None,
     progress: bool = False,
     describe: Callable[[list[Row]], str] | None = None,
     on_failure: OnFailure | None = None,
+    time_limit: float | None = None,
 ) -> list[Row]:
     """Run the trials not yet in ``store`` and return every row in ``specs`` order.
 
@@ -317,8 +332,8 @@ def run_trials(
         The whole experiment (finished trials are skipped).
     store : TrialStore
         Where results are recorded as they complete.
-    executor : concurrent.futures.Executor, optional
-        ``None`` runs serially in this process.
+    executor : ProcessPool or DaskPool, optional
+        From :func:`make_executor`; ``None`` runs serially in this process.
     progress : bool
         Show a tqdm bar (trials done, time left, and ``describe(rows)``).
     describe : callable, optional
@@ -326,8 +341,14 @@ def run_trials(
     on_failure : callable, optional
         ``on_failure(spec, failure) -> row``: the row recorded for a trial whose
         function raised (a :class:`TrialFailure` of outcome
-        :data:`INTERNAL_ERROR`), so that one bug does not stop the experiment.
-        Without it the exception propagates.
+        :data:`INTERNAL_ERROR`), whose worker died, or that ran past
+        ``time_limit`` (outcome :data:`HANG`), so that one bug does not stop
+        the experiment. Without it the exception (or :class:`TrialTimeout`)
+        propagates.
+    time_limit : float, optional
+        Seconds of wall clock a trial may run (positive, finite). Serially an
+        alarm stops it; on a pool the parent kills its worker and starts
+        another (:mod:`experiments.watchdog`).
     """
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
@@ -349,41 +370,131 @@ def run_trials(
             if describe is not None:
                 bar.set_postfix_str(describe(finished), refresh=False)
 
+    if time_limit is not None:
+        time_limit = check_limit(time_limit)
+    if executor is None and time_limit is not None and not _main_thread():
+        executor = ProcessPool(1)  # the alarm needs the main thread: watch a worker instead
     try:
         if executor is None:
             for s in todo:
-                record(_call(fn, s, on_failure))
+                record(_serial(fn, s, on_failure, time_limit))
         else:
-            for fut in _as_completed(executor, fn, todo, on_failure):
-                record(fut.result())
+            _supervised(executor, _Task(fn, on_failure), todo, record, on_failure, time_limit)
     finally:
         if bar is not None:
             bar.close()
     return store.rows(ids)
 
 
-def _as_completed(
-    executor: cf.Executor,
+def _main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+class _Task:
+    """``fn`` with its failure rows, as the workers run it (picklable)."""
+
+    def __init__(self, fn: Callable[[TrialSpec], Row], on_failure: OnFailure | None) -> None:
+        self.fn, self.on_failure = fn, on_failure
+
+    def __call__(self, spec: TrialSpec) -> tuple[Row, float]:
+        """The trial's row and its run time in the worker (seconds)."""
+        t0 = time.perf_counter()
+        row = _call(self.fn, spec, self.on_failure)
+        return row, time.perf_counter() - t0
+
+
+def _failed(
+    spec: TrialSpec, failure: TrialFailure, on_failure: OnFailure | None, error: BaseException
+) -> Row:
+    """The row of a trial that gave none, or the error when there is no ``on_failure``."""
+    if on_failure is None:
+        raise error
+    row = dict(on_failure(spec, failure))
+    row["trial_id"] = spec.trial_id
+    return row
+
+
+def _serial(
     fn: Callable[[TrialSpec], Row],
-    todo: Sequence[TrialSpec],
+    spec: TrialSpec,
     on_failure: OnFailure | None,
-) -> Iterator[cf.Future[Row]]:
-    futures = [executor.submit(_call, fn, s, on_failure) for s in todo]
+    limit: float | None,
+) -> Row:
+    if limit is None:
+        return _call(fn, spec, on_failure)
+    t0 = time.perf_counter()
     try:
-        yield from cf.as_completed(futures)
-    finally:
-        for f in futures:
-            f.cancel()
+        with watchdog_limit(limit):
+            return _call(fn, spec, on_failure)
+    except TrialTimeout as e:
+        failure = TrialFailure(HANG, f"no result after {limit:g} s", time.perf_counter() - t0)
+        return _failed(spec, failure, on_failure, e)
+
+
+def _supervised(
+    pool: Pool,
+    task: _Task,
+    todo: Sequence[TrialSpec],
+    record: Callable[[Row], None],
+    on_failure: OnFailure | None,
+    limit: float | None,
+) -> None:
+    """Run ``todo`` on ``pool``, one trial per worker at a time, stopping those past ``limit``."""
+    queue = list(reversed(todo))
+    running: dict[object, tuple[TrialSpec, float]] = {}
+    with pool.start(task):
+        while queue or running:
+            for _ in range(min(pool.slots(), len(queue))):
+                spec = queue.pop()
+                running[pool.submit(spec)] = (spec, time.monotonic())
+            if not running:  # no worker free (a Dask cluster without workers yet)
+                time.sleep(0.1)
+                continue
+            timeout = None
+            if limit is not None:
+                first = min(t0 for _, t0 in running.values())
+                timeout = max(first + limit - time.monotonic(), 0.0)
+            for handle, result, error in pool.wait(timeout):
+                spec, t0 = running.pop(handle)
+                if error is None:
+                    row, took = result
+                    if limit is None or took <= limit:
+                        record(row)
+                        continue
+                    # it ran past its limit while this process was busy (restarting a worker)
+                    reason = f"no result after {limit:g} s"
+                    failure = TrialFailure(HANG, reason, took)
+                    record(_failed(spec, failure, on_failure, TrialTimeout(reason)))
+                    continue
+                if not isinstance(error, WorkerLost) and on_failure is None:
+                    raise error
+                wall = time.monotonic() - t0
+                reason = describe_error(error)
+                record(_failed(spec, TrialFailure(INTERNAL_ERROR, reason, wall), on_failure, error))
+            if limit is None:
+                continue
+            now = time.monotonic()
+            for handle, (spec, t0) in list(running.items()):
+                if now - t0 >= limit:
+                    pool.stop(handle)
+                    del running[handle]
+                    reason = f"no result after {limit:g} s"
+                    failure = TrialFailure(HANG, reason, now - t0)
+                    record(_failed(spec, failure, on_failure, TrialTimeout(reason)))
 
 
 @contextlib.contextmanager
-def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[cf.Executor | None]:
-    """The executor for ``--workers K`` / ``--dask ADDRESS|local``.
+def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | None]:
+    """The pool for ``--workers K`` / ``--dask ADDRESS|local`` (``None``: serial, in this process).
 
     ``dask="local"`` starts a local Dask cluster of ``workers`` single-threaded
     processes; another value is the address of a running scheduler. Without
-    Dask, ``workers > 1`` gives a process pool and 1 runs serially (``None``).
+    Dask, ``workers > 1`` gives a :class:`~experiments.watchdog.ProcessPool`
+    of local processes and 1 runs serially. Either pool is watched by this
+    process (:mod:`experiments.watchdog`).
     """
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
     if dask is not None:
         import distributed
 
@@ -394,19 +505,18 @@ def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[cf.Exec
         if dask == "local":
             with (
                 LocalCluster(
-                    n_workers=max(1, workers),
+                    n_workers=workers,
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=None,
                 ) as cluster,
                 Client(cluster) as client,
             ):
-                yield client.get_executor()
+                yield DaskPool(client)
         else:
             with Client(dask) as client:
-                yield client.get_executor()
+                yield DaskPool(client)
     elif workers > 1:
-        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            yield pool
+        yield ProcessPool(workers)
     else:
         yield None

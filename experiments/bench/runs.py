@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
-import signal
 import statistics
-import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 from experiments.bench.episodes import WRONG_ANCHOR_PENALTY, penalized_cost
 from experiments.bench.families import Instance
 from experiments.bench.greedy import greedy_index_plan
+from experiments.watchdog import TrialTimeout as Timeout
+from experiments.watchdog import time_limit
 from planning.domain import Domain
 from planning.errors import BudgetExceeded, NoPlanError
 from planning.grounding import CompiledProblem
@@ -23,42 +22,6 @@ from planning.search import PlanResult, solve
 __all__ = ["Timeout", "offline_rows", "time_limit"]
 
 Row = dict[str, Any]
-
-
-class Timeout(Exception):
-    """A run went past its wall-clock limit."""
-
-
-@contextlib.contextmanager
-def time_limit(seconds: float) -> Iterator[None]:
-    """Raise :class:`Timeout` in the main thread after ``seconds`` (SIGALRM).
-
-    A signal handler's exception is raised wherever the interpreter is: if
-    that is a garbage-collector callback or a finalizer, Python swallows it
-    (through ``sys.unraisablehook``) and the limit would be lost. So while
-    the limit is armed, a swallowed :class:`Timeout` is dropped quietly and
-    the alarm is re-armed to fire again 10 ms later, in ordinary code.
-    """
-
-    def handler(signum: int, frame: object) -> None:
-        raise Timeout
-
-    def unraisable(u: Any) -> None:
-        if isinstance(u.exc_value, Timeout):
-            signal.setitimer(signal.ITIMER_REAL, 0.01)
-            return
-        old_hook(u)
-
-    old = signal.signal(signal.SIGALRM, handler)
-    old_hook = sys.unraisablehook
-    sys.unraisablehook = unraisable
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
-        sys.unraisablehook = old_hook
 
 
 def _result_row(r: PlanResult, elapsed: float, status: str, penalized: bool) -> Row:

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import csv
 import re
-import time
 from pathlib import Path
 
 import pytest
 
 from experiments.__main__ import COMMANDS
-from experiments.faults import KINDS, _alarm, main, run_fault_trial, trial_specs
+from experiments.faults import KINDS, main, run_fault_trial, trial_specs
 from experiments.runner import CLEAN_FAILURE, INTERNAL_ERROR, exit_code
 from experiments.table1 import ROW_BY_KEY
 from sensors.faults import FAULT_KINDS
@@ -88,20 +87,6 @@ def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() ->
     assert re.search(
         r"the recovery's belief gives P\(anchor gb-b = pi2\) = 0\.\d+ < 0\.95", row["reason"]
     )
-
-
-def test_a_trial_over_its_limit_is_stopped_as_a_hang() -> None:
-    from experiments.faults import TrialTimeout
-
-    def spin() -> None:
-        with _alarm(0.2):
-            while True:
-                time.sleep(0.01)
-
-    t0 = time.perf_counter()
-    with pytest.raises(TrialTimeout, match=r"no result after 0\.2 s"):
-        spin()
-    assert time.perf_counter() - t0 < 2.0
 
 
 def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
