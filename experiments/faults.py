@@ -19,9 +19,12 @@ A trial that raises is an *internal error*; one that runs longer than
 (:mod:`experiments.watchdog`: the parent kills the worker of a pool, an alarm
 stops a serial trial). Exit codes: 0 every trial ran without an internal error
 or a hang; 1 at least one trial ended in an internal error; 2 usage error; 3 at
-least one trial hung (and none ended in an internal error). Every finished trial is
-persisted as it completes (``trials.jsonl``): run the same command again
-after an interruption and it resumes.
+least one trial hung (and none ended in an internal error); 4 the results store
+refused (``--out`` in use by another run, trials of another run, or a corrupt
+row). Every finished trial is persisted as it completes (``trials.jsonl``), with
+the run's identity (seed, configuration hash, code version): run the same
+command again after an interruption and it resumes (``--restart`` discards
+the trials of another run instead of refusing them).
 
 The layouts and robot noise are those of Table 1 (the seed's spawn key is
 ``(row, repetition)``, shared by every kind, rate and mode: common random
@@ -45,10 +48,12 @@ from experiments.provenance import write_config
 from experiments.runner import (
     CORRECT,
     EXIT_CODES_HELP,
+    EXIT_STORE,
     HANG,
     INTERNAL_ERROR,
     OUTCOMES,
     Row,
+    StoreError,
     TrialFailure,
     TrialSpec,
     TrialStore,
@@ -295,6 +300,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
+        "--restart",
+        action="store_true",
+        help="discard the trials recorded in --out and start over (a resume refuses trials "
+        "of another seed, configuration or code version)",
+    )
+    p.add_argument(
         "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
@@ -345,8 +356,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         "hang_limit": args.hang_limit,
         "version": 1,
     }
-    store = TrialStore(out, fingerprint)
-    write_config(out / "config.json", vars(args), trials_per_cell=trials, n_trials=len(specs))
+    try:
+        with TrialStore(
+            out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+        ) as store:
+            return _run(args, trials, specs, store)
+    except StoreError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return EXIT_STORE
+
+
+def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: TrialStore) -> int:
+    out: Path = args.out
+    write_config(
+        out / "config.json",
+        vars(args),
+        trials_per_cell=trials,
+        n_trials=len(specs),
+        run=store.identity,
+    )
     with make_executor(args.workers, args.dask) as executor:
         results = run_trials(
             run_fault_trial,

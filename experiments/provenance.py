@@ -1,13 +1,18 @@
-"""What a results directory must record to be reproducible: ``config.json``.
+"""What a results directory must record to be reproducible: ``config.json``, the code version.
 
 The arguments, the seed, the versions of Python and of every engine, the git
 commit (and whether the tree had uncommitted changes), and the machine.
 Written atomically; contents are deterministic for a given checkout and
 arguments except the ``host`` block, which describes the machine.
+
+:func:`code_version` names the code that made a result (every row of a
+results store carries it): ``git describe --always --dirty`` of the checkout,
+or the package version where there is no git, plus a hash of the source files.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import platform
 import subprocess
@@ -18,7 +23,10 @@ from typing import Any
 
 from experiments.runner import atomic_write_text
 
-__all__ = ["git_state", "provenance", "write_config"]
+__all__ = ["code_version", "git_state", "provenance", "source_hash", "write_config"]
+
+PACKAGES = ("anchoring", "belief", "planning", "sensors", "experiments")
+"""The distribution's packages, whose files :func:`source_hash` reads."""
 
 ENGINES = (
     "anchor-recovery",
@@ -55,6 +63,51 @@ def git_state(root: Path = ROOT) -> dict[str, Any]:
     except (OSError, subprocess.CalledProcessError):
         return {"commit": None, "dirty": None}
     return {"commit": commit, "dirty": dirty}
+
+
+def source_hash(root: Path = ROOT) -> str:
+    """A short hash of the packages' files (paths and bytes; caches and notebooks left out)."""
+    h = hashlib.sha256()
+    for pkg in PACKAGES:
+        for path in sorted((root / pkg).rglob("*")):
+            rel = path.relative_to(root).as_posix()
+            if (
+                not path.is_file()
+                or "__pycache__" in path.parts
+                or path.suffix in (".pyc", ".ipynb")
+                or ".ipynb_checkpoints" in path.parts
+            ):
+                continue
+            h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def code_version(root: Path = ROOT) -> str:
+    """The code version: ``git describe`` (or the package version) and the source hash.
+
+    ``git describe --always --dirty`` when ``root`` is the top of a git
+    checkout, else ``anchor-recovery VERSION``; then ``+src.HASH`` of
+    :func:`source_hash`, so that uncommitted changes give another version too.
+    """
+    described = ""
+    try:
+        top = subprocess.run(
+            ["git", "rev-parse", "--show-toplevel"],
+            cwd=root, capture_output=True, text=True, check=True, timeout=30,
+        ).stdout.strip()  # fmt: skip
+        if top and Path(top).resolve() == root.resolve():
+            described = subprocess.run(
+                ["git", "describe", "--always", "--dirty"],
+                cwd=root, capture_output=True, text=True, check=True, timeout=30,
+            ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        described = ""
+    if not described:
+        try:
+            described = f"anchor-recovery {metadata.version('anchor-recovery')}"
+        except metadata.PackageNotFoundError:
+            described = "anchor-recovery (version unknown)"
+    return f"{described}+src.{source_hash(root)}"
 
 
 def provenance() -> dict[str, Any]:

@@ -27,9 +27,15 @@ failure (the system decided it cannot anchor, with its reason), internal error
 (an exception of the library's own code, also one the recovery loop caught on a
 problem it generated) or hang; the summary tables have a column for each.
 
+Every row of ``trials.jsonl`` carries the run's identity (seed, configuration
+hash, code version); a resume refuses trials of another run unless told
+``--restart``, and ``--out`` is locked while a run uses it
+(:class:`experiments.runner.TrialStore`).
+
 Exit codes: 0 every trial ran without an internal error or a hang; 1 at least
 one trial ended in an internal error; 2 usage error; 3 at least one trial hung
-(and none ended in an internal error).
+(and none ended in an internal error); 4 the results store refused (``--out``
+in use by another run, trials of another run, or a corrupt row).
 """
 
 from __future__ import annotations
@@ -44,9 +50,12 @@ from typing import Any
 from experiments.provenance import write_config
 from experiments.runner import (
     EXIT_CODES_HELP,
+    EXIT_STORE,
     HANG,
     INTERNAL_ERROR,
     OUTCOMES,
+    StoreError,
+    TrialSpec,
     TrialStore,
     atomic_write_text,
     exit_code,
@@ -58,6 +67,7 @@ from experiments.table1 import (
     MODES,
     MODES_BY_SEMANTICS,
     ROWS,
+    TableRow,
     failure_row,
     markdown,
     run_trial,
@@ -70,6 +80,7 @@ from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT, check_limit
 
 __all__ = ["main"]
 
+PROG = "python -m experiments reproduce"
 DEFAULT_TRIALS = 50
 QUICK_TRIALS = 1
 
@@ -82,7 +93,7 @@ TRIAL_COLUMNS = [
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="python -m experiments reproduce",
+        prog=PROG,
         description=__doc__.split("\n")[0],
         epilog=EXIT_CODES_HELP,
     )
@@ -100,6 +111,12 @@ def _parser() -> argparse.ArgumentParser:
         "--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--restart",
+        action="store_true",
+        help="discard the trials recorded in --out and start over (a resume refuses trials "
+        "of another seed, configuration or code version)",
+    )
     p.add_argument(
         "--hang-limit",
         type=float,
@@ -137,12 +154,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
     )
     if trials < 1:
-        print("python -m experiments reproduce: --trials must be at least 1", file=sys.stderr)
+        print(f"{PROG}: --trials must be at least 1", file=sys.stderr)
         return 2
     try:
         check_limit(args.hang_limit)
     except ValueError as e:
-        print(f"python -m experiments reproduce: --hang-limit: {e}", file=sys.stderr)
+        print(f"{PROG}: --hang-limit: {e}", file=sys.stderr)
         return 2
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
     modes = MODES_BY_SEMANTICS[args.semantics]
@@ -156,8 +173,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         "hang_limit": args.hang_limit,
         "version": 1,
     }
-    store = TrialStore(out, fingerprint)
-    write_config(out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs))
+    try:
+        with TrialStore(
+            out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+        ) as store:
+            return _run(args, trials, rows, specs, store)
+    except StoreError as e:
+        print(f"{PROG}: {e}", file=sys.stderr)
+        return EXIT_STORE
+
+
+def _run(
+    args: argparse.Namespace,
+    trials: int,
+    rows: list[TableRow],
+    specs: list[TrialSpec],
+    store: TrialStore,
+) -> int:
+    out: Path = args.out
+    write_config(
+        out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs),
+        run=store.identity,
+    )  # fmt: skip
     with make_executor(args.workers, args.dask) as executor:
         results = run_trials(
             run_trial,

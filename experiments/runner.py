@@ -15,7 +15,10 @@ the results safe:
   any moment loses at most the trials still running; a partial last line is
   discarded on restart.
 * **Resume.** A new run with the same directory skips the trials already
-  recorded (refusing to mix runs made with a different configuration).
+  recorded. Every row carries the run's identity (seed, configuration hash,
+  code version) and a checksum: a resume refuses rows of another run, and a
+  corrupt or fabricated row, naming the file and line (:class:`TrialStore`).
+  The directory is locked while a run uses it.
 * **Atomic outputs.** Result tables are written to a temporary file and moved
   into place with ``os.replace``, so a reader never sees half a file; rows are
   sorted by the trials' order, so the files are byte-identical whatever the
@@ -35,6 +38,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import io
 import json
 import os
@@ -65,16 +69,21 @@ __all__ = [
     "EXIT_HANG",
     "EXIT_INTERNAL_ERROR",
     "EXIT_OK",
+    "EXIT_STORE",
     "EXIT_USAGE",
     "HANG",
     "INTERNAL_ERROR",
     "OUTCOMES",
     "WRONG",
+    "CorruptStore",
     "ResumeMismatch",
+    "StoreError",
+    "StoreLocked",
     "TrialFailure",
     "TrialSpec",
     "TrialStore",
     "atomic_write_text",
+    "config_hash",
     "describe_error",
     "exit_code",
     "make_executor",
@@ -108,10 +117,16 @@ EXIT_USAGE = 2
 EXIT_HANG = 3
 """At least one trial hung, none ended in an internal error."""
 
+EXIT_STORE = 4
+"""The results store refused: ``--out`` is in use by another run, holds trials of another run
+(seed, configuration, code version) without ``--restart``, or a corrupt row."""
+
 EXIT_CODES_HELP = (
     "exit codes: 0 every trial ran without an internal error or a hang; "
     "1 at least one trial ended in an internal error; 2 usage error; "
-    "3 at least one trial hung (and none ended in an internal error)"
+    "3 at least one trial hung (and none ended in an internal error); "
+    "4 the results store in --out refused (in use by another run, trials of another run, "
+    "or a corrupt row)"
 )
 """The exit codes, as the commands' ``--help`` prints them."""
 
@@ -122,10 +137,6 @@ def exit_code(outcomes: Iterable[str]) -> int:
     if INTERNAL_ERROR in seen:
         return EXIT_INTERNAL_ERROR
     return EXIT_HANG if HANG in seen else EXIT_OK
-
-
-class ResumeMismatch(RuntimeError):
-    """The output directory holds trials of a run with another configuration."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -219,37 +230,210 @@ def _cell(v: Any) -> Any:
     return v
 
 
+class StoreError(RuntimeError):
+    """The results store refuses: another run holds it, or its content cannot be used.
+
+    Its message is one line that names the file (and the line) and what to do.
+    """
+
+
+class StoreLocked(StoreError):
+    """Another run is using the output directory."""
+
+
+class ResumeMismatch(StoreError):
+    """The output directory holds trials of another run (seed, configuration or code)."""
+
+
+class CorruptStore(StoreError):
+    """A line of ``trials.jsonl`` (or ``run.json``) is not a row this library wrote.
+
+    Attributes
+    ----------
+    path : Path
+        The file.
+    line : int
+        Its line (1-based; 0 for a whole file).
+    """
+
+    def __init__(self, path: Path, line: int, message: str) -> None:
+        where = f"{path} line {line}" if line else str(path)
+        super().__init__(f"{where}: {message}")
+        self.path = path
+        self.line = line
+
+
+_HELD_LOCKS: set[int] = set()
+"""File descriptors of the store locks this process holds (closed in forked children)."""
+
+
+def _forget_locks_in_child() -> None:
+    # the child's copies of the descriptors; closing them leaves the parent's lock in place
+    for fd in list(_HELD_LOCKS):
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    _HELD_LOCKS.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_locks_in_child)
+
+
+def config_hash(fingerprint: Mapping[str, Any]) -> str:
+    """A short hash of a run's configuration (its canonical JSON)."""
+    text = json.dumps(dict(fingerprint), sort_keys=True, allow_nan=False, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _checksum(row: Mapping[str, Any]) -> str:
+    body = {k: v for k, v in row.items() if k != "check"}
+    text = json.dumps(body, sort_keys=True, allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a number a row may hold")
+
+
 class TrialStore:
-    """The append-only record of finished trials in ``DIR/trials.jsonl``.
+    """The append-only record of finished trials in ``DIR/trials.jsonl``, locked while in use.
+
+    Each row carries the run's identity (``row["run"]``: the seed, a hash of
+    the configuration and the code version, see :meth:`identity`) and a
+    checksum of its content (``row["check"]``). Opening a store:
+
+    * locks ``DIR/.lock`` (``flock``; released when the store is closed or the
+      process ends): a second run on the same directory raises
+      :class:`StoreLocked`;
+    * with ``restart=True`` discards the recorded trials (and ``run.json``);
+    * reads ``run.json`` and every row back, and refuses with
+      :class:`ResumeMismatch` a run of another identity, and with
+      :class:`CorruptStore` a line that is not a row this store wrote (bad
+      JSON, NaN or infinity, a missing field, a wrong checksum, a trial id
+      recorded twice), naming the file and line. A last line cut short by a
+      kill is dropped.
 
     Parameters
     ----------
     directory : Path
         The output directory (created when missing).
     fingerprint : mapping
-        What identifies the run's configuration (seed, trial count, ...);
-        stored in ``DIR/run.json`` and checked when resuming.
+        What identifies the run's configuration (seed, trial count, ...).
+    required : sequence of str
+        Fields every row must have (besides ``trial_id``).
+    code : str, optional
+        The code version (default :func:`experiments.provenance.code_version`).
+    restart : bool
+        Discard what the directory holds and start over.
     """
 
     FILE = "trials.jsonl"
+    META = "run.json"
+    LOCK = ".lock"
 
-    def __init__(self, directory: Path, fingerprint: Mapping[str, Any]) -> None:
+    def __init__(
+        self,
+        directory: Path,
+        fingerprint: Mapping[str, Any],
+        *,
+        required: Sequence[str] = (),
+        code: str | None = None,
+        restart: bool = False,
+    ) -> None:
+        if code is None:
+            from experiments.provenance import code_version
+
+            code = code_version()
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
         self.path = self.directory / self.FILE
         self.fingerprint = json.loads(json.dumps(dict(fingerprint), sort_keys=True))
-        meta = self.directory / "run.json"
-        if meta.exists():
-            old = json.loads(meta.read_text())
-            if old != self.fingerprint:
-                raise ResumeMismatch(
-                    f"{self.directory} holds trials of another configuration "
-                    f"({_diff(old, self.fingerprint)}); use another --out or delete it"
-                )
-        else:
-            atomic_write_text(meta, json.dumps(self.fingerprint, indent=2, sort_keys=True) + "\n")
+        self.identity = {
+            "seed": self.fingerprint.get("seed"),
+            "config": config_hash(self.fingerprint),
+            "code": code,
+        }
+        self.required = ("trial_id", *required)
+        self._lock_fd: int | None = None
         self._rows: dict[str, Row] = {}
-        self._load()
+        self._lines: dict[str, int] = {}
+        self._lock()
+        try:
+            meta = self.directory / self.META
+            if restart:
+                for f in (self.path, meta):
+                    with contextlib.suppress(FileNotFoundError):
+                        f.unlink()
+            self._check_meta(meta)
+            self._load()
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ lock
+    def _lock(self) -> None:
+        try:
+            import fcntl
+        except ImportError:  # no flock here (Windows): no lock
+            return
+        path = self.directory / self.LOCK
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
+            os.close(fd)
+            raise StoreLocked(
+                f"{self.directory} is in use by another run (pid {holder}); "
+                "wait for it to end or use another --out"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._lock_fd = fd
+        _HELD_LOCKS.add(fd)
+
+    def close(self) -> None:
+        """Release the lock (the rows stay on disk)."""
+        fd, self._lock_fd = self._lock_fd, None
+        if fd is not None:
+            _HELD_LOCKS.discard(fd)
+            with contextlib.suppress(OSError):
+                os.close(fd)
+
+    def __enter__(self) -> TrialStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        self.close()
+
+    # -------------------------------------------------------------- checking
+    def _check_meta(self, meta: Path) -> None:
+        content = {"identity": self.identity, "fingerprint": self.fingerprint}
+        if not meta.exists():
+            atomic_write_text(meta, json.dumps(content, indent=2, sort_keys=True) + "\n")
+            return
+        try:
+            old = json.loads(meta.read_text(encoding="utf-8"), parse_constant=_no_constant)
+        except (ValueError, UnicodeDecodeError) as e:
+            raise CorruptStore(meta, 0, f"not valid JSON ({e}); use --restart") from None
+        if not isinstance(old, dict) or not isinstance(old.get("fingerprint"), dict):
+            raise ResumeMismatch(
+                f"{meta} was written by another version of this library; "
+                "use another --out, or --restart to discard its results"
+            )
+        if old["fingerprint"] != self.fingerprint:
+            what = _diff(old["fingerprint"], self.fingerprint)
+        elif old.get("identity") != self.identity:
+            what = _diff(old.get("identity") or {}, self.identity)
+        else:
+            return
+        raise ResumeMismatch(
+            f"{self.directory} holds trials of another run ({what}); "
+            "use another --out, or --restart to discard them"
+        )
 
     def _load(self) -> None:
         if not self.path.exists():
@@ -259,30 +443,78 @@ class TrialStore:
         if end < len(data):  # a run was killed while writing its last line
             with open(self.path, "r+b") as f:
                 f.truncate(end)
-        for line in data[:end].splitlines():
-            if line.strip():
-                row = json.loads(line)
-                self._rows[row["trial_id"]] = row
+        for n, line in enumerate(data[:end].splitlines(), start=1):
+            row = self._parse(n, line)
+            tid = row["trial_id"]
+            if tid in self._rows:
+                raise CorruptStore(
+                    self.path, n, f"trial {tid!r} is recorded twice (first on line "
+                    f"{self._lines[tid]}); use --restart"
+                )  # fmt: skip
+            self._rows[tid] = row
+            self._lines[tid] = n
 
+    def _parse(self, n: int, line: bytes) -> Row:
+        try:
+            row = json.loads(line.decode("utf-8"), parse_constant=_no_constant)
+        except (ValueError, UnicodeDecodeError) as e:
+            raise CorruptStore(self.path, n, f"not a valid JSON row ({e})") from None
+        if not isinstance(row, dict):
+            raise CorruptStore(self.path, n, "not a JSON object")
+        missing = [k for k in (*self.required, "run", "check") if k not in row]
+        if missing:
+            raise CorruptStore(self.path, n, f"missing field(s) {', '.join(missing)}")
+        if not isinstance(row["trial_id"], str):
+            raise CorruptStore(self.path, n, "trial_id is not a string")
+        if row["check"] != _checksum(row):
+            raise CorruptStore(
+                self.path, n, "its checksum does not match its content (edited or fabricated)"
+            )
+        if row["run"] != self.identity:
+            what = _diff(row["run"] if isinstance(row["run"], dict) else {}, self.identity)
+            raise ResumeMismatch(
+                f"{self.path} line {n} was written by another run ({what}); "
+                "use another --out, or --restart to discard its results"
+            )
+        return _strip(row)
+
+    def check_ids(self, ids: Iterable[str]) -> None:
+        """Refuse a recorded row whose trial is not one of ``ids`` (this run's trials)."""
+        known = set(ids)
+        for tid, n in sorted(self._lines.items(), key=lambda x: x[1]):
+            if tid not in known:
+                raise CorruptStore(self.path, n, f"trial {tid!r} is not one of this run's trials")
+
+    # ----------------------------------------------------------------- rows
     def done(self) -> set[str]:
         """Ids of the trials already recorded."""
         return set(self._rows)
 
     def add(self, row: Row) -> None:
-        """Record one finished trial durably (flushed and fsynced)."""
+        """Record one finished trial durably (flushed and fsynced), with the run's identity."""
         if row["trial_id"] in self._rows:
             raise ValueError(f"trial {row['trial_id']!r} is recorded twice")
-        line = json.dumps(row, sort_keys=True, allow_nan=False) + "\n"
+        missing = [k for k in self.required if k not in row]
+        if missing:
+            raise ValueError(f"trial {row['trial_id']!r}: row without {', '.join(missing)}")
+        full = {**row, "run": self.identity}
+        full["check"] = _checksum(full)
+        line = json.dumps(full, sort_keys=True, allow_nan=False) + "\n"
         with open(self.path, "a", encoding="utf-8") as f:
             f.write(line)
             f.flush()
             os.fsync(f.fileno())
         # keep what a restarted run would read back, so fresh and resumed rows are identical
-        self._rows[row["trial_id"]] = json.loads(line)
+        self._rows[row["trial_id"]] = _strip(json.loads(line))
+        self._lines[row["trial_id"]] = len(self._lines) + 1
 
     def rows(self, order: Iterable[str]) -> list[Row]:
         """The recorded rows in the given trial order (missing ones are skipped)."""
         return [self._rows[t] for t in order if t in self._rows]
+
+
+def _strip(row: Row) -> Row:
+    return {k: v for k, v in row.items() if k not in ("run", "check")}
 
 
 def _diff(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
@@ -353,6 +585,7 @@ def run_trials(
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
         raise ValueError("trial ids must be unique")
+    store.check_ids(ids)
     done = store.done()
     todo = [s for s in specs if s.trial_id not in done]
     bar = None

@@ -89,34 +89,14 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert main(["--trials", "0", "--out", str(tmp_path)]) == 2
     assert "--trials must be at least 1" in capsys.readouterr().err
     run(tmp_path / "x", "--workers", "1", "--rows", "a2")
-    from experiments.runner import ResumeMismatch
-
-    with pytest.raises(ResumeMismatch, match="seed"):
-        main(
-            [
-                "--quick",
-                "--no-progress",
-                "--out",
-                str(tmp_path / "x"),
-                "--rows",
-                "a2",
-                "--seed",
-                "7",
-            ]
-        )
-    with pytest.raises(ResumeMismatch, match="modes"):  # other run modes, same directory
-        main(
-            [
-                "--quick",
-                "--no-progress",
-                "--out",
-                str(tmp_path / "x"),
-                "--rows",
-                "a2",
-                "--semantics",
-                "possibilistic",
-            ]
-        )
+    capsys.readouterr()
+    x = ["--quick", "--no-progress", "--out", str(tmp_path / "x"), "--rows", "a2"]
+    assert main([*x, "--seed", "7"]) == 4  # another seed, same directory
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "holds trials of another run (seed: 2005 != 7)" in err
+    assert "--restart" in err
+    assert main([*x, "--semantics", "possibilistic"]) == 4  # other run modes, same directory
+    assert "modes: " in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["--semantics", "fuzzy", "--out", str(tmp_path / "y")])
     assert "invalid choice: 'fuzzy'" in capsys.readouterr().err

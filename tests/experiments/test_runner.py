@@ -86,6 +86,7 @@ def test_resume_skips_finished_trials_and_drops_a_torn_line(trial_fn, tmp_path: 
     store = TrialStore(part, {"seed": 7, "n": 6})
     for row in full[:5]:
         store.add(row)
+    store.close()
     with open(part / "trials.jsonl", "a") as f:
         f.write('{"trial_id": "r/0002/prob')  # killed mid-write
     calls: list[str] = []
