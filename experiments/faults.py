@@ -44,16 +44,15 @@ from typing import Any
 
 import numpy as np
 
+from experiments import cli
 from experiments.provenance import write_config
 from experiments.runner import (
     CORRECT,
     EXIT_CODES_HELP,
-    EXIT_STORE,
     HANG,
     INTERNAL_ERROR,
     OUTCOMES,
     Row,
-    StoreError,
     TrialFailure,
     TrialSpec,
     TrialStore,
@@ -73,7 +72,7 @@ from experiments.table1 import (
     play_reports,
     trial_outcome,
 )
-from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT, check_limit
+from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT
 
 __all__ = [
     "KINDS",
@@ -279,19 +278,45 @@ def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+PROG = "python -m experiments faults"
+
+
+def _probability(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"must be a probability in [0, 1], got {text}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m experiments faults",
-        description=__doc__.split("\n")[0],
-        epilog=EXIT_CODES_HELP,
+    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
+    p.add_argument(
+        "--trials", type=cli.count, default=None, help=f"trials per setup, kind, rate and mode "
+        f"(default {DEFAULT_TRIALS}; 1 with --quick; at most {cli.MAX_TRIALS}, and at most "
+        f"{cli.MAX_RUN_TRIALS} trials in a run)"
+    )  # fmt: skip
+    p.add_argument(
+        "--seed",
+        type=cli.seed,
+        default=2005,
+        help="root seed, a non-negative integer (default 2005)",
     )
     p.add_argument(
-        "--trials", type=int, default=None, help=f"trials per setup, kind, rate and mode "
-        f"(default {DEFAULT_TRIALS}; 1 with --quick)"
-    )  # fmt: skip
-    p.add_argument("--seed", type=int, default=2005, help="root seed (default 2005)")
-    p.add_argument("--out", type=Path, default=Path("results/faults"), help="output directory")
-    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+        "--out",
+        type=Path,
+        default=Path("results/faults"),
+        help="output directory (locked while the run uses it)",
+    )
+    p.add_argument(
+        "--workers",
+        type=cli.workers,
+        default=2,
+        help=f"local worker processes (default 2; "
+        f"at most {cli.MAX_WORKERS}; 1 runs the trials in this process)",
+    )
     p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
     p.add_argument(
         "--quick",
@@ -306,17 +331,21 @@ def _parser() -> argparse.ArgumentParser:
         "of another seed, configuration or code version)",
     )
     p.add_argument(
-        "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
-        "--kinds", nargs="*", default=None, choices=list(KINDS), help="only these fault kinds"
+        "--kinds", nargs="+", default=None, choices=list(KINDS), help="only these fault kinds"
     )
     p.add_argument(
-        "--rates", nargs="*", type=float, default=None, help=f"fault rates (default {RATES})"
+        "--rates",
+        nargs="+",
+        type=_probability,
+        default=None,
+        help=f"fault rates, probabilities (default {' '.join(f'{r:g}' for r in RATES)})",
     )
     p.add_argument(
         "--hang-limit",
-        type=float,
+        type=cli.seconds,
         default=HANG_LIMIT,
         help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
         f"(positive, at most {MAX_HANG_LIMIT:g}; default {HANG_LIMIT:g})",
@@ -326,26 +355,23 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the fault experiment; returns the exit code."""
-    args = _parser().parse_args(argv)
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
     trials = args.trials if args.trials is not None else (1 if args.quick else DEFAULT_TRIALS)
-    prog = "python -m experiments faults"
-    if trials < 1:
-        print(f"{prog}: --trials must be at least 1", file=sys.stderr)
-        return 2
-    rates = args.rates if args.rates is not None else (QUICK_RATES if args.quick else RATES)
-    if not rates or any(not 0.0 <= r <= 1.0 for r in rates):
-        print(f"{prog}: --rates must be probabilities in [0, 1]", file=sys.stderr)
-        return 2
-    try:
-        check_limit(args.hang_limit)
-    except ValueError as e:
-        print(f"{prog}: --hang-limit: {e}", file=sys.stderr)
-        return 2
+    rates = (
+        list(args.rates) if args.rates is not None else list(QUICK_RATES if args.quick else RATES)
+    )
+    if len({f"{r:g}" for r in rates}) != len(rates):
+        raise cli.UsageError(f"--rates must be distinct, got {' '.join(f'{r:g}' for r in rates)}")
     keys = args.rows if args.rows is not None else (QUICK_ROWS if args.quick else None)
     rows = [r for r in ROWS if keys is None or r.key in keys]
-    kinds = list(args.kinds) if args.kinds else list(KINDS)
+    kinds = list(dict.fromkeys(args.kinds)) if args.kinds else list(KINDS)
+    cells = sum(1 if k == NONE else len(rates) for k in kinds) * len(rows) * len(MODES)
+    cli.check_run_size(cells * trials)
     specs = trial_specs(args.seed, trials, rows, kinds, rates)
-    out: Path = args.out
+    out = cli.writable_dir(args.out)
     fingerprint = {
         "experiment": "faults",
         "seed": args.seed,
@@ -356,14 +382,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         "hang_limit": args.hang_limit,
         "version": 1,
     }
-    try:
-        with TrialStore(
-            out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
-        ) as store:
-            return _run(args, trials, specs, store)
-    except StoreError as e:
-        print(f"{prog}: {e}", file=sys.stderr)
-        return EXIT_STORE
+    with TrialStore(
+        out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+    ) as store:
+        return _run(args, trials, specs, store)
 
 
 def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: TrialStore) -> int:

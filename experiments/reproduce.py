@@ -47,14 +47,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from experiments import cli
 from experiments.provenance import write_config
 from experiments.runner import (
     EXIT_CODES_HELP,
-    EXIT_STORE,
     HANG,
     INTERNAL_ERROR,
     OUTCOMES,
-    StoreError,
     TrialSpec,
     TrialStore,
     atomic_write_text,
@@ -76,7 +75,7 @@ from experiments.table1 import (
     timing_summary,
     trial_specs,
 )
-from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT, check_limit
+from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT
 
 __all__ = ["main"]
 
@@ -92,20 +91,33 @@ TRIAL_COLUMNS = [
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog=PROG,
-        description=__doc__.split("\n")[0],
-        epilog=EXIT_CODES_HELP,
-    )
+    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
     p.add_argument(
         "--trials",
-        type=int,
+        type=cli.count,
         default=None,
-        help=f"trials per row and mode (default {DEFAULT_TRIALS})",
+        help=f"trials per row and mode (default {DEFAULT_TRIALS}; at most {cli.MAX_TRIALS}, "
+        f"and at most {cli.MAX_RUN_TRIALS} trials in a run)",
     )
-    p.add_argument("--seed", type=int, default=2005, help="root seed (default 2005)")
-    p.add_argument("--out", type=Path, default=Path("results/table1"), help="output directory")
-    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    p.add_argument(
+        "--seed",
+        type=cli.seed,
+        default=2005,
+        help="root seed, a non-negative integer (default 2005)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/table1"),
+        help="output directory (locked while the run uses it)",
+    )
+    p.add_argument(
+        "--workers",
+        type=cli.workers,
+        default=2,
+        help=f"local worker processes (default 2; at most {cli.MAX_WORKERS}; 1 runs the trials "
+        "in this process)",
+    )
     p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
     p.add_argument(
         "--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures"
@@ -119,13 +131,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--hang-limit",
-        type=float,
+        type=cli.seconds,
         default=DEFAULT_HANG_LIMIT,
         help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
         f"(positive, at most {MAX_HANG_LIMIT:g}; default {DEFAULT_HANG_LIMIT:g})",
     )
     p.add_argument(
-        "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
         "--semantics",
@@ -149,22 +161,18 @@ def _running(rows: list[dict[str, Any]]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the reproduction; returns the exit code."""
-    args = _parser().parse_args(argv)
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
     trials = (
         args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
     )
-    if trials < 1:
-        print(f"{PROG}: --trials must be at least 1", file=sys.stderr)
-        return 2
-    try:
-        check_limit(args.hang_limit)
-    except ValueError as e:
-        print(f"{PROG}: --hang-limit: {e}", file=sys.stderr)
-        return 2
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
     modes = MODES_BY_SEMANTICS[args.semantics]
+    cli.check_run_size(trials * len(rows) * len(modes))
     specs = trial_specs(args.seed, trials, rows, modes)
-    out: Path = args.out
+    out = cli.writable_dir(args.out)
     fingerprint = {
         "seed": args.seed,
         "trials": trials,
@@ -173,14 +181,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         "hang_limit": args.hang_limit,
         "version": 1,
     }
-    try:
-        with TrialStore(
-            out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
-        ) as store:
-            return _run(args, trials, rows, specs, store)
-    except StoreError as e:
-        print(f"{PROG}: {e}", file=sys.stderr)
-        return EXIT_STORE
+    with TrialStore(
+        out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+    ) as store:
+        return _run(args, trials, rows, specs, store)
 
 
 def _run(

@@ -94,4 +94,6 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert main(["--rates", "1.5", "--out", str(tmp_path)]) == 2
     assert main(["--hang-limit", "0", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert "--trials must be at least 1" in err and "--rates must be probabilities" in err
+    assert "argument --trials: must be from 1 to 10000, got 0" in err
+    assert "argument --rates: must be a probability in [0, 1], got 1.5" in err
+    assert "argument --hang-limit: a time limit must be a positive" in err

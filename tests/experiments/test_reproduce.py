@@ -87,7 +87,7 @@ def test_a_modes_results_do_not_depend_on_the_other_modes_run(tmp_path: Path) ->
 
 def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["--trials", "0", "--out", str(tmp_path)]) == 2
-    assert "--trials must be at least 1" in capsys.readouterr().err
+    assert "argument --trials: must be from 1 to 10000, got 0" in capsys.readouterr().err
     run(tmp_path / "x", "--workers", "1", "--rows", "a2")
     capsys.readouterr()
     x = ["--quick", "--no-progress", "--out", str(tmp_path / "x"), "--rows", "a2"]
@@ -97,8 +97,7 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert "--restart" in err
     assert main([*x, "--semantics", "possibilistic"]) == 4  # other run modes, same directory
     assert "modes: " in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        main(["--semantics", "fuzzy", "--out", str(tmp_path / "y")])
+    assert main(["--semantics", "fuzzy", "--out", str(tmp_path / "y")]) == 2
     assert "invalid choice: 'fuzzy'" in capsys.readouterr().err
 
 

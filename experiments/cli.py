@@ -1,0 +1,137 @@
+"""What the experiment commands share on their command line: checked values, one-line errors.
+
+A value a user can get wrong is checked where it is parsed (the ``type=`` of
+its argument) or before anything is allocated or written, and a wrong one is a
+*usage error*: one line on stderr, ``python -m experiments COMMAND: what is
+wrong``, and exit code 2 (:data:`experiments.runner.EXIT_USAGE`), never a
+traceback. The results store's refusals (:class:`experiments.runner.StoreError`)
+are one line too, with exit code 4 (:data:`experiments.runner.EXIT_STORE`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from experiments.runner import EXIT_STORE, EXIT_USAGE, StoreError
+from experiments.watchdog import check_limit
+
+__all__ = [
+    "MAX_RUN_TRIALS",
+    "MAX_TRIALS",
+    "MAX_WORKERS",
+    "Parser",
+    "UsageError",
+    "check_run_size",
+    "count",
+    "run_command",
+    "seconds",
+    "seed",
+    "workers",
+    "writable_dir",
+]
+
+MAX_TRIALS = 10_000
+"""The most trials per cell (``--trials``)."""
+MAX_RUN_TRIALS = 200_000
+"""The most trials in one run (cells x ``--trials``), checked before any is allocated."""
+MAX_WORKERS = 256
+"""The most worker processes (``--workers``)."""
+
+
+class UsageError(Exception):
+    """A value on the command line that cannot be used (a one-line message)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors raise :class:`UsageError` instead of exiting."""
+
+    def error(self, message: str) -> NoReturn:
+        """Raise the parse error as a :class:`UsageError`."""
+        raise UsageError(message)
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def seed(text: str) -> int:
+    """``--seed``: a non-negative integer (the root of ``numpy.random.SeedSequence``)."""
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+    return value
+
+
+def count(text: str) -> int:
+    """``--trials``: an integer from 1 to :data:`MAX_TRIALS`."""
+    value = _int(text)
+    if not 1 <= value <= MAX_TRIALS:
+        raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_TRIALS}, got {value}")
+    return value
+
+
+def workers(text: str) -> int:
+    """``--workers``: an integer from 1 to :data:`MAX_WORKERS`."""
+    value = _int(text)
+    if not 1 <= value <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_WORKERS}, got {value}")
+    return value
+
+
+def seconds(text: str) -> float:
+    """``--hang-limit``: a positive, finite number of seconds (see ``check_limit``)."""
+    try:
+        return check_limit(float(text))
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def check_run_size(n: int) -> None:
+    """Refuse a run of more than :data:`MAX_RUN_TRIALS` trials before any is allocated."""
+    if n > MAX_RUN_TRIALS:
+        raise UsageError(
+            f"the run would have {n} trials, more than the maximum {MAX_RUN_TRIALS}; "
+            "use fewer --trials, --rows, --kinds or --rates"
+        )
+
+
+def writable_dir(path: Path, flag: str = "--out") -> Path:
+    """Create ``path`` if needed and check that a file can be written there."""
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{flag} {path}: not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path, prefix=".write-test.", suffix=".tmp")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as e:
+        reason = e.strerror or type(e).__name__
+        raise UsageError(f"{flag} {path}: cannot write there ({reason})") from None
+    return path
+
+
+def run_command(
+    prog: str,
+    parser: argparse.ArgumentParser,
+    argv: Sequence[str] | None,
+    body: Callable[[argparse.Namespace], int],
+) -> int:
+    """Parse ``argv`` and run ``body(args)``; usage errors and store refusals become one line."""
+    try:
+        args: Any = parser.parse_args(argv)
+        return body(args)
+    except UsageError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except StoreError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return EXIT_STORE
