@@ -2,21 +2,29 @@
 
 Runs every fault kind of :mod:`sensors.faults` at several rates over the
 Table 1 setups (:mod:`experiments.table1`), in both recovery modes, and counts
-per kind, rate and mode: trials, faults injected, anchorings that still
-anchored the right object, clean failures (the recovery ended with a stated
-reason), wrong anchors, anchors below the confidence threshold (probabilistic
-mode), crashes and hangs. Writes into ``--out`` (default ``results/faults/``):
+per kind, rate and mode: trials, faults injected, and the anchorings of each
+outcome class (:func:`experiments.table1.classify`): correct, wrong, clean
+failures (the system decided it cannot anchor, with its reason), internal
+errors (an exception of the library, also one the recovery loop caught on a
+problem it generated) and hangs; and the anchors below the confidence
+threshold (probabilistic mode). Writes into ``--out`` (default ``results/faults/``):
 
 * ``config.json``: arguments, seed, versions, git commit;
 * ``trials.csv``: one row per trial (deterministic: same seed, same bytes);
 * ``summary.csv`` and ``summary.md``: the table (deterministic);
 * ``timings.csv``: wall time per trial (machine-dependent).
 
-A trial that raises is a *crash*; one that runs longer than ``--hang-limit``
-seconds (wall clock, enforced by an alarm in the process that runs it) is a
-*hang*. The command exits 1 if there is either. Every finished trial is
-persisted as it completes (``trials.jsonl``): run the same command again
-after an interruption and it resumes.
+A trial that raises is an *internal error*; one that runs longer than
+``--hang-limit`` seconds (wall clock) is stopped and recorded as a *hang*
+(:mod:`experiments.watchdog`: the parent kills the worker of a pool, an alarm
+stops a serial trial). Exit codes: 0 every trial ran without an internal error
+or a hang; 1 at least one trial ended in an internal error; 2 usage error; 3 at
+least one trial hung (and none ended in an internal error); 4 the results store
+refused (``--out`` in use by another run, trials of another run, or a corrupt
+row). Every finished trial is persisted as it completes (``trials.jsonl``), with
+the run's identity (seed, configuration hash, code version): run the same
+command again after an interruption and it resumes (``--restart`` discards
+the trials of another run instead of refusing them).
 
 The layouts and robot noise are those of Table 1 (the seed's spawn key is
 ``(row, repetition)``, shared by every kind, rate and mode: common random
@@ -27,34 +35,50 @@ two rates of one kind perturb the same calls, the higher rate more often.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
-import signal
 import sys
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from experiments import cli
 from experiments.provenance import write_config
 from experiments.runner import (
+    CORRECT,
+    EXIT_CODES_HELP,
+    HANG,
+    INTERNAL_ERROR,
+    OUTCOMES,
     Row,
+    TrialFailure,
     TrialSpec,
     TrialStore,
     atomic_write_text,
+    exit_code,
     make_executor,
     run_trials,
     write_csv,
 )
-from experiments.table1 import MODES_BY_SEMANTICS, ROW_BY_KEY, ROWS, TableRow, play_reports
+from experiments.table1 import (
+    COUNT_COLUMNS,
+    MODES_BY_SEMANTICS,
+    ROWS,
+    TableRow,
+    anchorings,
+    classify,
+    play_reports,
+    trial_outcome,
+)
+from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT
 
 __all__ = [
     "KINDS",
     "MODES",
     "RATES",
-    "TrialTimeout",
+    "failure_row",
     "main",
     "markdown",
     "run_fault_trial",
@@ -82,43 +106,13 @@ MODES = MODES_BY_SEMANTICS["probabilistic"]
 QUICK_RATES = (0.3,)
 QUICK_ROWS = ("a2", "c2")
 DEFAULT_TRIALS = 5
-HANG_LIMIT = 60.0
+HANG_LIMIT = DEFAULT_HANG_LIMIT
 CONFIDENCE_SLACK = 1e-9
 
 TRIAL_COLUMNS = [
     "trial_id", "kind", "rate", "row", "rep", "mode", "outcome", "anchors", "injected",
-    "correct", "clean", "wrong", "unconfident", "unexplained", "statuses", "reason",
+    "correct", "wrong", "clean", "internal", "hang", "unconfident", "statuses", "reason",
 ]  # fmt: skip
-
-
-class TrialTimeout(Exception):
-    """A trial ran longer than its wall-clock limit (a hang)."""
-
-
-@contextlib.contextmanager
-def _alarm(seconds: float) -> Iterator[None]:
-    """Raise :class:`TrialTimeout` in this thread after ``seconds`` (POSIX main thread only)."""
-    usable = hasattr(signal, "setitimer") and _main_thread()
-    if not usable or seconds <= 0:
-        yield
-        return
-
-    def on_alarm(signum: int, frame: Any) -> None:
-        raise TrialTimeout(f"no result after {seconds:g} s")
-
-    old = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0.0)
-        signal.signal(signal.SIGALRM, old)
-
-
-def _main_thread() -> bool:
-    import threading
-
-    return threading.current_thread() is threading.main_thread()
 
 
 def trial_specs(
@@ -128,7 +122,6 @@ def trial_specs(
     kinds: Sequence[str] = KINDS,
     rates: Sequence[float] = RATES,
     modes: Sequence[str] = MODES,
-    hang_limit: float = HANG_LIMIT,
 ) -> list[TrialSpec]:
     """Every (kind, rate, row, repetition, mode) trial, in the order of the result files.
 
@@ -153,7 +146,6 @@ def trial_specs(
                                     "row": row.key,
                                     "rep": rep,
                                     "mode": mode,
-                                    "hang_limit": float(hang_limit),
                                 },
                             )
                         )
@@ -175,121 +167,156 @@ def _wrapper(spec: TrialSpec) -> Any:
 
 
 def run_fault_trial(spec: TrialSpec) -> Row:
-    """Run one trial under its fault; never raises (crashes and hangs are recorded)."""
+    """Run one trial under its fault.
+
+    An exception out of the trial propagates, and the runner stops a trial
+    past its time limit: the runner records either with :func:`failure_row`.
+    """
     from planning.recovery import RecoveryConfig
 
     p = spec.params
-    row = ROW_BY_KEY[p["row"]]
-    anchors = 3 if row.family == "d" else 1
-    base: Row = {
-        "kind": p["kind"], "rate": p["rate"], "row": row.key, "rep": p["rep"], "mode": p["mode"],
-        "anchors": anchors, "injected": 0, "correct": 0, "clean": 0, "wrong": 0,
-        "unconfident": 0, "unexplained": 0, "statuses": "", "reason": "",
-    }  # fmt: skip
     t0 = time.perf_counter()
-    try:
-        with _alarm(float(p.get("hang_limit", HANG_LIMIT))):
-            played = play_reports(spec, _wrapper(spec))
-    except TrialTimeout as e:
-        return {**base, "outcome": "hang", "reason": f"hang: {e}", "timing": _t(t0)}
-    except Exception as e:
-        reason = f"crash: {type(e).__name__}: {e}"[:200]
-        return {**base, "outcome": "crash", "reason": reason, "timing": _t(t0)}
+    played = play_reports(spec, _wrapper(spec))
     scenario, robot = played.scenario, played.robot
     confidence = RecoveryConfig().confidence
-    out = {**base, "outcome": "ok", "injected": int(robot.total_injected)}
-    reasons = []
-    for target in scenario.targets:
-        rep = next((r for r in played.reports if r.symbol == target.symbol), None)
-        if rep is None:  # not reached: the top-level plan halted earlier (its reason)
-            status, reason = "not-reached", played.halted
-        else:
-            status, reason = rep.status, rep.reason
-        if status in ("anchored", "not-found"):
-            if scenario.is_correct(rep.percept if rep else None, target.symbol):
-                out["correct"] += 1
-            else:
-                out["wrong"] += 1
-                reasons.append(f"{target.symbol}: wrong ({status} {rep.percept if rep else ''})")
-            if (
-                p["mode"] == "probabilistic"
-                and rep is not None
-                and status == "anchored"
-                and rep.probability is not None
-                and rep.probability < confidence - CONFIDENCE_SLACK
-            ):
-                out["unconfident"] += 1
-        elif reason.strip():
-            out["clean"] += 1
-            reasons.append(f"{target.symbol}: {status}: {reason}")
-        else:
-            out["unexplained"] += 1
-            reasons.append(f"{target.symbol}: {status} without a reason")
-    out["statuses"] = "|".join(
-        next((r.status for r in played.reports if r.symbol == t.symbol), "not-reached")
-        for t in scenario.targets
-    )
+    classes = classify(scenario, played.reports, played.halted)
+    out = {
+        **_base(spec),
+        "outcome": trial_outcome(classes),
+        "injected": int(robot.total_injected),
+        **{c: sum(a.outcome == o for a in classes) for o, c in COUNT_COLUMNS.items()},
+    }
+    for a in classes:
+        rep = next((r for r in played.reports if r.symbol == a.symbol), None)
+        if (
+            p["mode"] == "probabilistic"
+            and rep is not None
+            and a.status == "anchored"
+            and rep.probability is not None
+            and rep.probability < confidence - CONFIDENCE_SLACK
+        ):
+            out["unconfident"] += 1
+    out["statuses"] = "|".join(a.status for a in classes)
+    reasons = [f"{a.symbol}: {a.status}: {a.reason}" for a in classes if a.outcome != CORRECT]
     out["reason"] = "; ".join(reasons)[:200]
     out["timing"] = _t(t0)
     return out
+
+
+def _base(spec: TrialSpec) -> Row:
+    p = spec.params
+    counts = dict.fromkeys(COUNT_COLUMNS.values(), 0)
+    return {
+        "kind": p["kind"], "rate": p["rate"], "row": p["row"], "rep": p["rep"], "mode": p["mode"],
+        "anchors": anchorings(spec), "injected": 0, **counts, "unconfident": 0, "statuses": "",
+        "reason": "",
+    }  # fmt: skip
+
+
+def failure_row(spec: TrialSpec, failure: TrialFailure) -> Row:
+    """The row of a trial that gave none: every anchoring counts as ``failure.outcome``."""
+    base = _base(spec)
+    return {
+        **base,
+        "outcome": failure.outcome,
+        COUNT_COLUMNS[failure.outcome]: base["anchors"],
+        "statuses": failure.outcome,
+        "reason": f"{failure.outcome}: {failure.reason}"[:200],
+        "timing": {"wall_s": failure.wall_s},
+    }
 
 
 def _t(t0: float) -> dict[str, float]:
     return {"wall_s": time.perf_counter() - t0}
 
 
+SUMMED = ("anchors", "injected", *COUNT_COLUMNS.values(), "unconfident")
+
+
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Per kind, rate and mode: trials, injected faults and what became of the anchorings."""
+    """Per kind, rate and mode: trials, injected faults and what became of the anchorings.
+
+    The anchorings of each outcome class (``correct``, ``wrong``, ``clean``,
+    ``internal``, ``hang``: they add up to ``anchors``), the anchors below the
+    confidence, and the trials that ended in an internal error or a hang
+    (``internal_trials``, ``hang_trials``).
+    """
     keys = list(dict.fromkeys((r["kind"], float(r["rate"]), r["mode"]) for r in rows))
     out = []
     for kind, rate, mode in keys:
         sel = [r for r in rows if (r["kind"], float(r["rate"]), r["mode"]) == (kind, rate, mode)]
-        n = {c: sum(int(r[c]) for r in sel) for c in ("anchors", "injected", "correct", "clean")}
-        m = {c: sum(int(r[c]) for r in sel) for c in ("wrong", "unconfident", "unexplained")}
         out.append(
             {
                 "kind": kind,
                 "rate": rate,
                 "mode": mode,
                 "trials": len(sel),
-                **n,
-                **m,
-                "crashes": sum(r["outcome"] == "crash" for r in sel),
-                "hangs": sum(r["outcome"] == "hang" for r in sel),
+                **{c: sum(int(r[c]) for r in sel) for c in SUMMED},
+                "internal_trials": sum(r["outcome"] == INTERNAL_ERROR for r in sel),
+                "hang_trials": sum(r["outcome"] == HANG for r in sel),
             }
         )
     return out
 
 
 def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
-    """The faults table in Markdown."""
+    """The faults table in Markdown: a column per outcome class of the anchorings."""
     lines = [
-        "| fault | rate | mode | trials | injected | anchorings | correct | clean failures "
-        "| wrong | below threshold | crashes | hangs |",
+        "| fault | rate | mode | trials | injected | anchorings | correct | wrong "
+        "| clean failures | internal errors | hangs | below threshold |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summary:
         a = max(int(s["anchors"]), 1)
+        cells = " | ".join(
+            f"{s[c]} ({s[c] / a:.0%})" for c in ("correct", "wrong", "clean", "internal", "hang")
+        )
         lines.append(
             f"| {s['kind']} | {s['rate']:g} | {s['mode']} | {s['trials']} | {s['injected']} "
-            f"| {s['anchors']} | {s['correct']} ({s['correct'] / a:.0%}) "
-            f"| {s['clean']} ({s['clean'] / a:.0%}) | {s['wrong']} ({s['wrong'] / a:.0%}) "
-            f"| {s['unconfident']} | {s['crashes']} | {s['hangs']} |"
+            f"| {s['anchors']} | {cells} | {s['unconfident']} |"
         )
     return "\n".join(lines) + "\n"
 
 
+PROG = "python -m experiments faults"
+
+
+def _probability(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"must be a probability in [0, 1], got {text}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m experiments faults", description=__doc__.split("\n")[0]
+    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
+    p.add_argument(
+        "--trials", type=cli.count, default=None, help=f"trials per setup, kind, rate and mode "
+        f"(default {DEFAULT_TRIALS}; 1 with --quick; at most {cli.MAX_TRIALS}, and at most "
+        f"{cli.MAX_RUN_TRIALS} trials in a run)"
+    )  # fmt: skip
+    p.add_argument(
+        "--seed",
+        type=cli.seed,
+        default=2005,
+        help="root seed, a non-negative integer (default 2005)",
     )
     p.add_argument(
-        "--trials", type=int, default=None, help=f"trials per setup, kind, rate and mode "
-        f"(default {DEFAULT_TRIALS}; 1 with --quick)"
-    )  # fmt: skip
-    p.add_argument("--seed", type=int, default=2005, help="root seed (default 2005)")
-    p.add_argument("--out", type=Path, default=Path("results/faults"), help="output directory")
-    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+        "--out",
+        type=Path,
+        default=Path("results/faults"),
+        help="output directory (locked while the run uses it)",
+    )
+    p.add_argument(
+        "--workers",
+        type=cli.workers,
+        default=2,
+        help=f"local worker processes (default 2; "
+        f"at most {cli.MAX_WORKERS}; 1 runs the trials in this process)",
+    )
     p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
     p.add_argument(
         "--quick",
@@ -298,43 +325,53 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
-        "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--restart",
+        action="store_true",
+        help="discard the trials recorded in --out and start over (a resume refuses trials "
+        "of another seed, configuration or code version)",
     )
     p.add_argument(
-        "--kinds", nargs="*", default=None, choices=list(KINDS), help="only these fault kinds"
+        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
-        "--rates", nargs="*", type=float, default=None, help=f"fault rates (default {RATES})"
+        "--kinds", nargs="+", default=None, choices=list(KINDS), help="only these fault kinds"
+    )
+    p.add_argument(
+        "--rates",
+        nargs="+",
+        type=_probability,
+        default=None,
+        help=f"fault rates, probabilities (default {' '.join(f'{r:g}' for r in RATES)})",
     )
     p.add_argument(
         "--hang-limit",
-        type=float,
+        type=cli.seconds,
         default=HANG_LIMIT,
-        help=f"seconds after which a trial counts as a hang (default {HANG_LIMIT:g})",
+        help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
+        f"(positive, at most {MAX_HANG_LIMIT:g}; default {HANG_LIMIT:g})",
     )
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the fault experiment; returns the exit code."""
-    args = _parser().parse_args(argv)
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
     trials = args.trials if args.trials is not None else (1 if args.quick else DEFAULT_TRIALS)
-    prog = "python -m experiments faults"
-    if trials < 1:
-        print(f"{prog}: --trials must be at least 1", file=sys.stderr)
-        return 2
-    rates = args.rates if args.rates is not None else (QUICK_RATES if args.quick else RATES)
-    if not rates or any(not 0.0 <= r <= 1.0 for r in rates):
-        print(f"{prog}: --rates must be probabilities in [0, 1]", file=sys.stderr)
-        return 2
-    if not args.hang_limit > 0:
-        print(f"{prog}: --hang-limit must be positive", file=sys.stderr)
-        return 2
+    rates = (
+        list(args.rates) if args.rates is not None else list(QUICK_RATES if args.quick else RATES)
+    )
+    if len({f"{r:g}" for r in rates}) != len(rates):
+        raise cli.UsageError(f"--rates must be distinct, got {' '.join(f'{r:g}' for r in rates)}")
     keys = args.rows if args.rows is not None else (QUICK_ROWS if args.quick else None)
     rows = [r for r in ROWS if keys is None or r.key in keys]
-    kinds = list(args.kinds) if args.kinds else list(KINDS)
-    specs = trial_specs(args.seed, trials, rows, kinds, rates, hang_limit=args.hang_limit)
-    out: Path = args.out
+    kinds = list(dict.fromkeys(args.kinds)) if args.kinds else list(KINDS)
+    cells = sum(1 if k == NONE else len(rates) for k in kinds) * len(rows) * len(MODES)
+    cli.check_run_size(cells * trials)
+    specs = trial_specs(args.seed, trials, rows, kinds, rates)
+    out = cli.writable_dir(args.out)
     fingerprint = {
         "experiment": "faults",
         "seed": args.seed,
@@ -345,8 +382,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         "hang_limit": args.hang_limit,
         "version": 1,
     }
-    store = TrialStore(out, fingerprint)
-    write_config(out / "config.json", vars(args), trials_per_cell=trials, n_trials=len(specs))
+    with TrialStore(
+        out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+    ) as store:
+        return _run(args, trials, specs, store)
+
+
+def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: TrialStore) -> int:
+    out: Path = args.out
+    write_config(
+        out / "config.json",
+        vars(args),
+        trials_per_cell=trials,
+        n_trials=len(specs),
+        run=store.identity,
+    )
     with make_executor(args.workers, args.dask) as executor:
         results = run_trials(
             run_fault_trial,
@@ -355,6 +405,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             executor=executor,
             progress=not args.no_progress,
             describe=_running,
+            on_failure=failure_row,
+            time_limit=args.hang_limit,
         )
     write_csv(out / "trials.csv", results, ["trial_id", *TRIAL_COLUMNS[1:]])
     summary = summarize(results)
@@ -368,21 +420,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"\nRecovery under faults ({trials} trials per setup, kind, rate and mode):\n")
     print(table)
     print(f"results in {out}/ (trials.csv, summary.csv, summary.md, timings.csv, config.json)")
-    bad = [r for r in results if r["outcome"] != "ok"]
-    totals = {
-        "trials": len(results),
-        "crashes": sum(r["outcome"] == "crash" for r in results),
-        "hangs": sum(r["outcome"] == "hang" for r in results),
-        "unconfident": sum(int(r["unconfident"]) for r in results),
-    }
+    totals: dict[str, int] = {"trials": len(results)}
+    totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
+    totals["unconfident"] = sum(int(r["unconfident"]) for r in results)
     print(json.dumps(totals))
-    for r in bad:
-        print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
-    return 1 if bad else 0
+    for r in results:
+        if r["outcome"] in (INTERNAL_ERROR, HANG):
+            print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    return exit_code(r["outcome"] for r in results)
 
 
 def _running(rows: list[Row]) -> str:
     a = sum(int(r["anchors"]) for r in rows)
-    bad = sum(r["outcome"] != "ok" for r in rows)
+    bad = sum(r["outcome"] in (INTERNAL_ERROR, HANG) for r in rows)
     ok = sum(int(r["correct"]) for r in rows)
-    return f"correct {ok / a:.0%}, crashes+hangs {bad}" if a else ""
+    return f"correct {ok / a:.0%}, internal errors+hangs {bad}" if a else ""

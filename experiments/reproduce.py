@@ -18,7 +18,24 @@ repetition). Writes into ``--out`` (default ``results/table1/``):
   one trial per setup with the robot's path.
 
 Every finished trial is persisted as it completes (``trials.jsonl``); run the
-same command again after an interruption and it resumes where it stopped.
+same command again after an interruption and it resumes where it stopped. A
+trial that runs longer than ``--hang-limit`` seconds (default 60) is stopped
+and recorded as a hang (:mod:`experiments.watchdog`).
+
+Every anchoring, and every trial, has an outcome class: correct, wrong, clean
+failure (the system decided it cannot anchor, with its reason), internal error
+(an exception of the library's own code, also one the recovery loop caught on a
+problem it generated) or hang; the summary tables have a column for each.
+
+Every row of ``trials.jsonl`` carries the run's identity (seed, configuration
+hash, code version); a resume refuses trials of another run unless told
+``--restart``, and ``--out`` is locked while a run uses it
+(:class:`experiments.runner.TrialStore`).
+
+Exit codes: 0 every trial ran without an internal error or a hang; 1 at least
+one trial ended in an internal error; 2 usage error; 3 at least one trial hung
+(and none ended in an internal error); 4 the results store refused (``--out``
+in use by another run, trials of another run, or a corrupt row).
 """
 
 from __future__ import annotations
@@ -30,12 +47,27 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from experiments import cli
 from experiments.provenance import write_config
-from experiments.runner import TrialStore, atomic_write_text, make_executor, run_trials, write_csv
+from experiments.runner import (
+    EXIT_CODES_HELP,
+    HANG,
+    INTERNAL_ERROR,
+    OUTCOMES,
+    TrialSpec,
+    TrialStore,
+    atomic_write_text,
+    exit_code,
+    make_executor,
+    run_trials,
+    write_csv,
+)
 from experiments.table1 import (
     MODES,
     MODES_BY_SEMANTICS,
     ROWS,
+    TableRow,
+    failure_row,
     markdown,
     run_trial,
     summarize,
@@ -43,38 +75,69 @@ from experiments.table1 import (
     timing_summary,
     trial_specs,
 )
+from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT
 
 __all__ = ["main"]
 
+PROG = "python -m experiments reproduce"
 DEFAULT_TRIALS = 50
 QUICK_TRIALS = 1
 
 TRIAL_COLUMNS = [
-    "trial_id", "row", "rep", "mode", "n", "setup", "anchors", "correct", "truth", "anchored",
-    "statuses", "cases", "recoveries", "replans", "actions", "reason",
+    "trial_id", "row", "rep", "mode", "n", "setup", "anchors", "outcome", "correct", "wrong",
+    "clean", "internal", "hang", "truth", "anchored", "statuses", "cases", "recoveries",
+    "replans", "actions", "reason",
 ]  # fmt: skip
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m experiments reproduce", description=__doc__.split("\n")[0]
-    )
+    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
     p.add_argument(
         "--trials",
-        type=int,
+        type=cli.count,
         default=None,
-        help=f"trials per row and mode (default {DEFAULT_TRIALS})",
+        help=f"trials per row and mode (default {DEFAULT_TRIALS}; at most {cli.MAX_TRIALS}, "
+        f"and at most {cli.MAX_RUN_TRIALS} trials in a run)",
     )
-    p.add_argument("--seed", type=int, default=2005, help="root seed (default 2005)")
-    p.add_argument("--out", type=Path, default=Path("results/table1"), help="output directory")
-    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    p.add_argument(
+        "--seed",
+        type=cli.seed,
+        default=2005,
+        help="root seed, a non-negative integer (default 2005)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/table1"),
+        help="output directory (locked while the run uses it)",
+    )
+    p.add_argument(
+        "--workers",
+        type=cli.workers,
+        default=2,
+        help=f"local worker processes (default 2; at most {cli.MAX_WORKERS}; 1 runs the trials "
+        "in this process)",
+    )
     p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
     p.add_argument(
         "--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
-        "--rows", nargs="*", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--restart",
+        action="store_true",
+        help="discard the trials recorded in --out and start over (a resume refuses trials "
+        "of another seed, configuration or code version)",
+    )
+    p.add_argument(
+        "--hang-limit",
+        type=cli.seconds,
+        default=DEFAULT_HANG_LIMIT,
+        help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
+        f"(positive, at most {MAX_HANG_LIMIT:g}; default {DEFAULT_HANG_LIMIT:g})",
+    )
+    p.add_argument(
+        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
         "--semantics",
@@ -98,26 +161,44 @@ def _running(rows: list[dict[str, Any]]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the reproduction; returns the exit code."""
-    args = _parser().parse_args(argv)
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
     trials = (
         args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
     )
-    if trials < 1:
-        print("python -m experiments reproduce: --trials must be at least 1", file=sys.stderr)
-        return 2
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
     modes = MODES_BY_SEMANTICS[args.semantics]
+    cli.check_run_size(trials * len(rows) * len(modes))
     specs = trial_specs(args.seed, trials, rows, modes)
-    out: Path = args.out
+    out = cli.writable_dir(args.out)
     fingerprint = {
         "seed": args.seed,
         "trials": trials,
         "rows": [r.key for r in rows],
         "modes": list(modes),
+        "hang_limit": args.hang_limit,
         "version": 1,
     }
-    store = TrialStore(out, fingerprint)
-    write_config(out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs))
+    with TrialStore(
+        out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+    ) as store:
+        return _run(args, trials, rows, specs, store)
+
+
+def _run(
+    args: argparse.Namespace,
+    trials: int,
+    rows: list[TableRow],
+    specs: list[TrialSpec],
+    store: TrialStore,
+) -> int:
+    out: Path = args.out
+    write_config(
+        out / "config.json", vars(args), trials_per_row=trials, n_trials=len(specs),
+        run=store.identity,
+    )  # fmt: skip
     with make_executor(args.workers, args.dask) as executor:
         results = run_trials(
             run_trial,
@@ -126,6 +207,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             executor=executor,
             progress=not args.no_progress,
             describe=_running,
+            on_failure=failure_row,
+            time_limit=args.hang_limit,
         )
     timings = [
         {"trial_id": r["trial_id"], "row": r["row"], "mode": r["mode"], **r["timing"]}
@@ -159,8 +242,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, table1.md, "
         "config.json)"
     )
-    crashes = [r for r in results if r["statuses"] == "crash"]
-    print(json.dumps({"trials": len(results), "crashes": len(crashes)}))
-    for r in crashes:
-        print(f"CRASH {r['trial_id']}: {r['reason']}", file=sys.stderr)
-    return 1 if crashes else 0
+    totals = {"trials": len(results)}
+    totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
+    print(json.dumps(totals))
+    for r in results:
+        if r["outcome"] in (INTERNAL_ERROR, HANG):
+            print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    return exit_code(r["outcome"] for r in results)

@@ -87,38 +87,17 @@ def test_a_modes_results_do_not_depend_on_the_other_modes_run(tmp_path: Path) ->
 
 def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["--trials", "0", "--out", str(tmp_path)]) == 2
-    assert "--trials must be at least 1" in capsys.readouterr().err
+    assert "argument --trials: must be from 1 to 10000, got 0" in capsys.readouterr().err
     run(tmp_path / "x", "--workers", "1", "--rows", "a2")
-    from experiments.runner import ResumeMismatch
-
-    with pytest.raises(ResumeMismatch, match="seed"):
-        main(
-            [
-                "--quick",
-                "--no-progress",
-                "--out",
-                str(tmp_path / "x"),
-                "--rows",
-                "a2",
-                "--seed",
-                "7",
-            ]
-        )
-    with pytest.raises(ResumeMismatch, match="modes"):  # other run modes, same directory
-        main(
-            [
-                "--quick",
-                "--no-progress",
-                "--out",
-                str(tmp_path / "x"),
-                "--rows",
-                "a2",
-                "--semantics",
-                "possibilistic",
-            ]
-        )
-    with pytest.raises(SystemExit):
-        main(["--semantics", "fuzzy", "--out", str(tmp_path / "y")])
+    capsys.readouterr()
+    x = ["--quick", "--no-progress", "--out", str(tmp_path / "x"), "--rows", "a2"]
+    assert main([*x, "--seed", "7"]) == 4  # another seed, same directory
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "holds trials of another run (seed: 2005 != 7)" in err
+    assert "--restart" in err
+    assert main([*x, "--semantics", "possibilistic"]) == 4  # other run modes, same directory
+    assert "modes: " in capsys.readouterr().err
+    assert main(["--semantics", "fuzzy", "--out", str(tmp_path / "y")]) == 2
     assert "invalid choice: 'fuzzy'" in capsys.readouterr().err
 
 
@@ -140,7 +119,7 @@ def test_regression_a4_rep40_probabilistic_does_not_crash() -> None:
 
     row = next(r for r in ROWS if r.key == "a4")
     spec = next(s for s in trial_specs(2005, 41, [row], ["probabilistic"]) if s.params["rep"] == 40)
-    assert trial(spec)["statuses"] != "crash"
+    assert trial(spec)["outcome"] not in ("internal-error", "hang")
 
 
 def test_run_modes_and_their_configurations() -> None:
