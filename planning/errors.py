@@ -78,11 +78,18 @@ class InvalidProblemError(PlanningError, ValueError):
 
 
 class NoPlanError(PlanningError):
-    """No plan reaches the goal; :attr:`reason` says why."""
+    """No plan reaches the goal; :attr:`reason` says why.
 
-    def __init__(self, reason: str) -> None:
+    :attr:`proven` is True when the planner proved that no plan of any length
+    exists (two hypotheses that need different conclusions and that no action
+    tells apart, or no action that observes anything); False when the search
+    only found none within its depth.
+    """
+
+    def __init__(self, reason: str, *, proven: bool = False) -> None:
         super().__init__(reason)
         self.reason = reason
+        self.proven = proven
 
 
 class BudgetExceeded(PlanningError):

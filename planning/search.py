@@ -519,7 +519,8 @@ class Planner:
                 raise BudgetExceeded(
                     f"the budget ran out after {self.nodes} belief states before any plan was found"
                 )
-            raise NoPlanError(self._why())
+            why, proven = self._why()
+            raise NoPlanError(why, proven=proven)
         plan = build_plan(c, incumbent[1])
         ev = evaluate(plan, c)
         plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
@@ -536,7 +537,8 @@ class Planner:
             stats,
         )
 
-    def _why(self) -> str:
+    def _why(self) -> tuple[str, bool]:
+        """Why no plan was found, and whether that is proven for any depth."""
         goal = self.c.problem.goal
         b = self.bounds
         names = self.c.table.names
@@ -548,14 +550,15 @@ class Planner:
                 return (
                     f"the goal {goal} cannot be reached: no action tells hypothesis {names[i]} "
                     f"from {names[j]}, and they need different conclusions"
-                )
+                ), True
         if b.enabled and not any(ga.sensing for ga in self.bounds._sense):
-            return f"the goal {goal} cannot be reached: no action observes anything that differs"
+            why = f"the goal {goal} cannot be reached: no action observes anything that differs"
+            return why, True
         return (
             f"no plan reaches the goal {goal} within {self.max_depth} actions per branch "
             f"(searched {self.nodes} belief states): no sequence of observations can make it "
             f"hold with confidence {self.c.confidence:g} in every branch"
-        )
+        ), False
 
 
 def _unchanged(

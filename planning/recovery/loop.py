@@ -59,7 +59,7 @@ from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
 from belief.worlds import Semantics, necessity
 from planning.domain import Domain
-from planning.errors import InvalidConfigError, PlanningError
+from planning.errors import InvalidConfigError, NoPlanError, PlanningError
 from planning.grounding import CompiledProblem
 from planning.problem import Problem, format_problem
 from planning.recovery.executor import ExecutionContext, Executor, RecoveryRound, TaskRegistry
@@ -519,7 +519,17 @@ class Recovery:
             t0 = time.perf_counter()
             result = self._plans.get(key)
             if result is None:  # the planner is deterministic: the same problem, the same plan
-                result = solve(plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget)
+                try:
+                    result = solve(
+                        plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget
+                    )
+                except NoPlanError as e:
+                    if not e.proven:
+                        raise  # the search gave up within its depth: not a decision
+                    # a decision: the planner proved that no observation the robot can make
+                    # from the places it knows tells the candidates apart (say, a cup with no
+                    # place within the e-nose's reach)
+                    raise _CannotGoOn(f"no available observation resolves it: {e.reason}") from None
                 if cfg.time_budget is None:
                     self._plans[key] = result
             report.planning_times.append(time.perf_counter() - t0)

@@ -62,12 +62,9 @@ def test_quick_fault_run_writes_the_table_with_every_outcome_class(
             assert "Error: " not in t["reason"], t["reason"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 14: the recovery loop formulates problems on which the planner raises "
-    "NoPlanError ('no action tells hypothesis w1 from w2'), wild-position a2",
-)
 def test_quick_fault_run_has_no_internal_error(quick: tuple[int, str, Path]) -> None:
+    """Wild positions in a2 leave a cup with no place in the e-nose's reach: the planner proves
+    no plan exists, and the loop reports that as its decision (a clean failure), not an error."""
     code, out, _ = quick
     assert '"internal-error": 0, "hang": 0' in out
     assert code == 0

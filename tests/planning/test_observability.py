@@ -317,3 +317,25 @@ def test_turning_a_bottle_exposes_a_mark_no_place_sees(marked: int) -> None:
     assert _truth(robot, turned.percept) == f"bottle_{marked + 1}"
     assert any(line.startswith("turn ") for line in turned.log)
     assert any("(rotate " in p for p in turned.plans)
+
+
+@pytest.mark.open3d
+@pytest.mark.parametrize(("proven", "error"), [(True, None), (False, "NoPlanError")])
+def test_a_proven_no_plan_is_the_loops_decision_and_a_depth_limit_is_an_error(
+    monkeypatch: pytest.MonkeyPatch, proven: bool, error: str | None
+) -> None:
+    """NoPlanError.proven: no observation can ever tell the candidates apart (the loop's
+    decision, a clean failure), or the search only found none within its depth (an error)."""
+    import planning.recovery.loop as loop
+    from planning import NoPlanError
+    from sensors.scenarios import make_scenario
+
+    def no_plan(*args: object, **kwargs: object) -> None:
+        raise NoPlanError("no plan", proven=proven)
+
+    monkeypatch.setattr(loop, "solve", no_plan)
+    sc = make_scenario("a", 3, np.random.default_rng(11))
+    rep = Recovery(sc.robot).find(sc.symbol, sc.description)
+    assert rep.status == "failed"
+    assert (rep.error or "").split(":")[0] == (error or "")
+    assert ("no available observation resolves it" in rep.reason) is proven
