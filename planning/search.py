@@ -53,6 +53,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from belief.sensor_model import SensorModel
 from belief.worlds import FloatArray, Semantics, belief_key
 from planning.domain import Domain, HistoryAtom
 from planning.errors import BudgetExceeded, InvalidProblemError, NoPlanError
@@ -648,6 +649,7 @@ def plan(
     node_budget: int | None = None,
     time_budget: float | None = None,
     failure_cost: float | None = None,
+    noise: SensorModel | None = None,
 ) -> PlanResult:
     """Find the optimal conditional plan for ``problem`` in ``domain``.
 
@@ -669,6 +671,9 @@ def plan(
     failure_cost : float, optional
         Minimize the penalized cost ``E[cost] + failure_cost * (1 - P(success))``,
         allowing ``:fail`` leaves (probabilistic semantics; see the module text).
+    noise : SensorModel, optional
+        Plan for noisy sensors: each observation is spread over what the
+        sensor model says a sensor reports (default: observations are exact).
 
     Returns
     -------
@@ -684,7 +689,7 @@ def plan(
         The anytime budget ran out before any plan was found.
     """
     sem = Semantics(semantics) if isinstance(semantics, str) else semantics
-    compiled = CompiledProblem(domain, problem, sem, confidence)
+    compiled = CompiledProblem(domain, problem, sem, confidence, noise=noise)
     return Planner(
         compiled,
         max_depth=max_depth,

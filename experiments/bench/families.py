@@ -15,12 +15,13 @@ from importlib import resources
 
 import numpy as np
 
-from belief.sensor_model import Accuracy, Detection, SensorModel
+from belief.sensor_model import Accuracy, SensorModel
 from belief.worlds import Semantics
 from experiments.bench.instances import (
     anchoring_domain,
     case1_search_text,
     mark_search_text,
+    noisy_camera,
     odor_text,
     problem,
 )
@@ -77,7 +78,7 @@ class Instance:
 def _mark_noise(fn: float, fp: float) -> SensorModel | None:
     if fn == 0 and fp == 0:
         return None
-    return SensorModel.default().perfect().with_(mark=Detection(1.0 - fn, fp))
+    return noisy_camera(fn, fp)
 
 
 def _odor_noise(acc: float) -> SensorModel | None:

@@ -14,47 +14,34 @@ from itertools import permutations
 
 import numpy as np
 
+from belief.errors import InvalidNoiseError
+from belief.sensor_model import Detection, SensorModel
 from planning.domain import Domain
-from planning.parser import parse_domain, parse_problem
+from planning.parser import parse_problem
 from planning.problem import Problem
-from planning.recovery.domain import anchoring_domain, domain_text
+from planning.recovery.domain import anchoring_domain
 
 __all__ = [
     "LAYOUTS",
     "anchoring_domain",
     "case1_search_text",
     "mark_search_text",
-    "noisy_domain",
+    "noisy_camera",
     "odor_text",
     "problem",
 ]
 
-_LOOK = """    :results (cond
-      ((and (mark ?y = t) (mark-visible-from ?y = ?p)) (obs (mark! ?y = t)))
-      ((not (and (mark ?y = t) (mark-visible-from ?y = ?p))) (obs (mark! ?y = f))))"""
 
+def noisy_camera(false_negative: float, false_positive: float) -> SensorModel:
+    """A camera that misses a visible mark or sees one that is not there; other sensors exact.
 
-def noisy_domain(false_negative: float, false_positive: float) -> Domain:
-    """The shipped domain with a noisy camera: look-at misses a visible mark or hallucinates one."""
+    Pass it as ``CompiledProblem(..., noise=noisy_camera(fn, fp))`` or
+    ``plan(..., noise=...)``: the sensor model is the one place noise lives.
+    """
     fn, fp = float(false_negative), float(false_positive)
     if not (0 <= fn < 1 and 0 <= fp < 1):
-        raise ValueError("noise rates must be in [0, 1)")
-    alt_t = (
-        f"({1 - fn!r} (obs (mark! ?y = t))) ({fn!r} (obs (mark! ?y = f)))"
-        if fn > 0
-        else "(obs (mark! ?y = t))"
-    )
-    alt_f = (
-        f"({fp!r} (obs (mark! ?y = t))) ({1 - fp!r} (obs (mark! ?y = f)))"
-        if fp > 0
-        else "(obs (mark! ?y = f))"
-    )
-    noisy = f"""    :results (cond
-      ((and (mark ?y = t) (mark-visible-from ?y = ?p)) {alt_t})
-      ((not (and (mark ?y = t) (mark-visible-from ?y = ?p))) {alt_f}))"""
-    text = domain_text()
-    assert _LOOK in text
-    return parse_domain(text.replace(_LOOK, noisy), "<noisy anchoring domain>")
+        raise InvalidNoiseError(f"noise rates must be in [0, 1), got {fn}, {fp}")
+    return SensorModel.default().perfect().with_(mark=Detection(1.0 - fn, fp))
 
 
 LAYOUTS = ("unit", "euclidean", "corridor")

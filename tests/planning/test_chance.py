@@ -43,14 +43,14 @@ def all_points(c: CompiledProblem, k, w, d):
 
 
 def noisy_mark(fn=0.1, fp=0.02):
-    d = inst.noisy_domain(fn, fp)
-    return d, parse_problem(MARK.read_text(), "mark.ptl", d)
+    d = inst.anchoring_domain()
+    return d, parse_problem(MARK.read_text(), "mark.ptl", d), inst.noisy_camera(fn, fp)
 
 
 @pytest.mark.parametrize("theta", [0.3, 0.5, 0.6, 0.7])
 def test_matches_brute_force(theta):
-    d, p = noisy_mark(0.15, 0.05)
-    c = CompiledProblem(d, p, confidence=0.7)
+    d, p, n = noisy_mark(0.15, 0.05)
+    c = CompiledProblem(d, p, confidence=0.7, noise=n)
     pts = all_points(c, c.initial_known, c.prior, 4)
     feasible = [cost for cost, s in pts if s >= theta - 1e-9]
     if not feasible:
@@ -65,8 +65,8 @@ def test_matches_brute_force(theta):
 
 
 def test_front_is_monotone():
-    d, p = noisy_mark()
-    pts, _ = pareto_front(CompiledProblem(d, p, confidence=0.8), max_depth=6)
+    d, p, n = noisy_mark()
+    pts, _ = pareto_front(CompiledProblem(d, p, confidence=0.8, noise=n), max_depth=6)
     costs = [x[0] for x in pts]
     succ = [x[1] for x in pts]
     assert costs == sorted(costs)
@@ -81,8 +81,8 @@ def test_threshold_one_is_the_strict_plan(domain, mark_problem):
 
 
 def test_giving_up_is_cheaper_than_reaching_the_goal_everywhere():
-    d, p = noisy_mark()
-    c = CompiledProblem(d, p, confidence=0.8)
+    d, p, n = noisy_mark()
+    c = CompiledProblem(d, p, confidence=0.8, noise=n)
     strict = Planner(c, max_depth=8).run()
     loose = chance_constrained_plan(c, 0.6, max_depth=8)
     assert loose.expected_cost < strict.expected_cost
@@ -111,31 +111,37 @@ def test_cli(capsys):
 @pytest.mark.parametrize("lam", [0.0, 2.0, 5.0, 12.0, 40.0])
 def test_failure_cost_matches_brute_force(lam):
     """The penalized optimum is min over every plan of cost + lam * (1 - success)."""
-    d, p = noisy_mark(0.15, 0.05)
-    c = CompiledProblem(d, p, confidence=0.7)
+    d, p, n = noisy_mark(0.15, 0.05)
+    c = CompiledProblem(d, p, confidence=0.7, noise=n)
     best = min(cost + lam * (1 - s) for cost, s in all_points(c, c.initial_known, c.prior, 4))
     res = Planner(c, max_depth=4, failure_cost=lam).run()
     assert res.optimal
     assert res.objective == pytest.approx(best)
     assert res.objective == pytest.approx(res.expected_cost + lam * (1 - res.success_probability))
-    ref = reference_plan(CompiledProblem(d, p, confidence=0.7), max_depth=4, failure_cost=lam)
+    ref = reference_plan(
+        CompiledProblem(d, p, confidence=0.7, noise=n), max_depth=4, failure_cost=lam
+    )
     assert ref.objective == pytest.approx(best)
 
 
 def test_failure_cost_gives_a_plan_where_none_reaches_the_goal():
     """Symmetric confusion: alternating reports cancel, no plan reaches nec in every branch."""
-    d, p = noisy_mark(0.2, 0.2)
-    c = CompiledProblem(d, p, confidence=0.9)
+    d, p, n = noisy_mark(0.2, 0.2)
+    c = CompiledProblem(d, p, confidence=0.9, noise=n)
     with pytest.raises(NoPlanError):
         Planner(c, max_depth=6).run()
-    res = Planner(CompiledProblem(d, p, confidence=0.9), max_depth=6, failure_cost=100.0).run()
+    res = Planner(
+        CompiledProblem(d, p, confidence=0.9, noise=n), max_depth=6, failure_cost=100.0
+    ).run()
     assert res.optimal
     assert ":fail" in str(res.plan)
     assert 0.0 < res.success_probability < 1.0
     assert res.objective < 100.0  # better than giving up at once
     ev = evaluate(res.plan, c)
     assert ev.expected_cost == pytest.approx(res.expected_cost)
-    ref = reference_plan(CompiledProblem(d, p, confidence=0.9), max_depth=6, failure_cost=100.0)
+    ref = reference_plan(
+        CompiledProblem(d, p, confidence=0.9, noise=n), max_depth=6, failure_cost=100.0
+    )
     assert ref.objective == pytest.approx(res.objective)
 
 

@@ -40,9 +40,9 @@ def test_noise_free_random(seed):
 def test_noisy_random(seed):
     rng = np.random.default_rng(100 + seed)
     fn, fp = rng.uniform(0.02, 0.15), rng.uniform(0.0, 0.05)
-    d = inst.noisy_domain(fn, fp)
+    d = inst.anchoring_domain()
     p = inst.problem(inst.mark_search_text(1, 2, rng, prior="random", unit=False), d)
-    c = CompiledProblem(d, p, confidence=0.85)
+    c = CompiledProblem(d, p, confidence=0.85, noise=inst.noisy_camera(fn, fp))
     res, _ = _check(c, depth=7)
     assert res.success_probability >= 0.85 - 1e-9
 

@@ -39,14 +39,14 @@ def test_threshold_lets_the_plan_skip_an_unlikely_hypothesis(domain):
 
 
 def test_every_leaf_meets_the_confidence_on_noisy_sensing():
-    d = inst.noisy_domain(0.1, 0.02)
+    d, n = inst.anchoring_domain(), inst.noisy_camera(0.1, 0.02)
     p = parse_problem(MARK.read_text(), "mark.ptl", d)
-    res = plan(d, p, confidence=0.8, max_depth=8)
-    c = CompiledProblem(d, p, confidence=0.8)
+    res = plan(d, p, confidence=0.8, max_depth=8, noise=n)
+    c = CompiledProblem(d, p, confidence=0.8, noise=n)
     assert evaluate(res.plan, c).goal_reached
     assert res.success_probability >= 0.8
     with pytest.raises(NoPlanError):
-        plan(d, p, confidence=1.0, max_depth=6)
+        plan(d, p, confidence=1.0, max_depth=6, noise=n)
 
 
 def test_possibilistic_nec_needs_every_possible_world(domain):
