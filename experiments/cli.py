@@ -95,6 +95,18 @@ def seconds(text: str) -> float:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
+def sensor_model_text(text: str) -> str:
+    """A sensor-model file's text, checked (``--true-sensors``): a one-line error otherwise."""
+    from belief.errors import BeliefError
+    from belief.sensor_model import SensorModel
+
+    try:
+        SensorModel.load(text)
+    except BeliefError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+    return Path(text).read_text(encoding="utf-8")
+
+
 def check_run_size(n: int) -> None:
     """Refuse a run of more than :data:`MAX_RUN_TRIALS` trials before any is allocated."""
     if n > MAX_RUN_TRIALS:

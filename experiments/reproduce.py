@@ -140,6 +140,15 @@ def _parser() -> argparse.ArgumentParser:
         "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
     )
     p.add_argument(
+        "--true-sensors",
+        type=cli.sensor_model_text,
+        default=None,
+        metavar="FILE",
+        help="a sensor-model file for the simulator's true noise (mark, presence, shape, colour "
+        "and odour rates), while the belief keeps the library's model: measures a mis-specified "
+        "model (default: the simulator has the belief's numbers)",
+    )
+    p.add_argument(
         "--semantics",
         choices=list(MODES_BY_SEMANTICS),
         default="both",
@@ -171,7 +180,7 @@ def _main(args: argparse.Namespace) -> int:
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
     modes = MODES_BY_SEMANTICS[args.semantics]
     cli.check_run_size(trials * len(rows) * len(modes))
-    specs = trial_specs(args.seed, trials, rows, modes)
+    specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors)
     out = cli.writable_dir(args.out)
     fingerprint = {
         "seed": args.seed,
@@ -179,6 +188,7 @@ def _main(args: argparse.Namespace) -> int:
         "rows": [r.key for r in rows],
         "modes": list(modes),
         "hang_limit": args.hang_limit,
+        **({"true_sensors": args.true_sensors} if args.true_sensors else {}),
         "version": 1,
     }
     with TrialStore(

@@ -119,7 +119,11 @@ ROW_BY_KEY = {r.key: r for r in ROWS}
 
 
 def trial_specs(
-    seed: int, trials: int, rows: Sequence[TableRow] = ROWS, modes: Sequence[str] = MODES
+    seed: int,
+    trials: int,
+    rows: Sequence[TableRow] = ROWS,
+    modes: Sequence[str] = MODES,
+    true_sensors: str | None = None,
 ) -> list[TrialSpec]:
     """Every (row, repetition, mode) trial, in the order of the result files.
 
@@ -138,7 +142,8 @@ def trial_specs(
                         f"{row.key}/{rep:04d}/{mode}",
                         (ri, rep),
                         seed,
-                        {"row": row.key, "rep": rep, "mode": mode},
+                        {"row": row.key, "rep": rep, "mode": mode}
+                        | ({"true_sensors": true_sensors} if true_sensors else {}),
                     )
                 )
     return specs
@@ -183,7 +188,15 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
 
     row = ROW_BY_KEY[spec.params["row"]]
     rng = spec.rng()
-    scenario = make_scenario(row.family, row.n, rng)
+    noise = None
+    if spec.params.get("true_sensors"):
+        # the simulator's true noise from another sensor model than the belief's (mis-specification)
+        from belief.sensor_model import SensorModel
+        from sensors.noise import SensorNoise
+
+        true_model = SensorModel.parse(spec.params["true_sensors"], "<--true-sensors>")
+        noise = SensorNoise.from_model(true_model)
+    scenario = make_scenario(row.family, row.n, rng, noise=noise)
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
     recovery = Recovery(robot, config=recovery_config(spec.params["mode"]))
     return scenario, recovery

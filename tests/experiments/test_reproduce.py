@@ -198,3 +198,30 @@ def test_the_success_figure_has_a_bar_per_mode(modes: tuple[str, ...]) -> None:
         ["simulation, possibilistic mode (95% CI)"] if "possibilistic" in modes else []
     )
     plt.close(fig)
+
+
+def test_true_sensors_flag_gives_the_simulator_another_sensor_model(tmp_path: Path) -> None:
+    """Mis-specification: ``--true-sensors FILE`` sets the simulator's noise, not the belief's."""
+    from belief.sensor_model import Detection, SensorModel
+    from experiments.table1 import ROW_BY_KEY, build, trial_specs
+
+    model = SensorModel.default().with_(mark=Detection(0.5, 0.1))
+    path = tmp_path / "worse.sensors"
+    path.write_text(model.text())
+    spec = trial_specs(2005, 1, [ROW_BY_KEY["c2"]], ["probabilistic"], path.read_text())[0]
+    scenario, recovery = build(spec)
+    assert (scenario.robot.noise.mark_detect_prob, scenario.robot.noise.false_mark_rate) == (
+        0.5,
+        0.1,
+    )
+    assert recovery.config.noise == SensorModel.default()  # the belief keeps the library's model
+    plain = trial_specs(2005, 1, [ROW_BY_KEY["c2"]], ["probabilistic"])[0]
+    assert "true_sensors" not in plain.params  # default runs are unchanged
+    out = tmp_path / "run"
+    code = main(["--quick", "--rows", "c2", "--semantics", "probabilistic", "--workers", "1",
+                 "--no-progress", "--out", str(out), "--true-sensors", str(path)])  # fmt: skip
+    assert code == 0
+    assert "detection 0.5" in (out / "config.json").read_text()
+    bad = tmp_path / "bad.sensors"
+    bad.write_text("(sensor-model x (observe mark :from nowhere))")
+    assert main(["--quick", "--out", str(tmp_path / "r2"), "--true-sensors", str(bad)]) == 2
