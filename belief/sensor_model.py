@@ -37,6 +37,7 @@ import numpy as np
 from anchoring.errors import ParseError
 from anchoring.sexpr import Atom, Node, SList, is_atom, read
 from belief.errors import BeliefError, InvalidNoiseError
+from belief.observation import Observation
 
 __all__ = [
     "PRESENCE",
@@ -369,43 +370,53 @@ class SensorModel:
 
     # ------------------------------------------------------------ the planner's noise
     def reports(
-        self, literals: tuple[str, ...], values: Mapping[str, Sequence[str]]
-    ) -> list[tuple[tuple[str, ...], float]]:
+        self,
+        observations: tuple[Observation, ...],
+        values: Mapping[tuple[str, tuple[str, ...]], Sequence[str]],
+    ) -> list[tuple[tuple[Observation, ...], float]]:
         """What a sensor may report for a noise-free outcome, with probabilities.
 
         Parameters
         ----------
-        literals : tuple of str
-            The noise-free outcome's observed literals, ``("(mark! pi2 = f)",)``
-            or ``("(seen! b1 = t)", "(near! b1 = pi1)")``.
-        values : mapping of str to sequence of str
-            For each observed fluent instance (``"odor! pi3"``), the values the
-            action's outcomes take (``("ethanol", "other")``).
+        observations : tuple of Observation
+            The noise-free outcome's observations, ``(mark! pi2 = f)``, or
+            ``(seen! b1 = t)`` and ``(near! b1 = pi1)``. The first one is the
+            sensor's report; the others ride along with it.
+        values : mapping of (str, tuple of str) to sequence of str
+            For each observed fluent instance (an :attr:`Observation.key`,
+            ``("odor!", ("pi3",))``), the values the action's outcomes take
+            (``("ethanol", "other")``).
 
         Returns
         -------
-        list of (tuple of str, float)
+        list of (tuple of Observation, float)
             The reported outcomes and their probabilities (summing to 1). An
             observation the model does not declare is reported as it is; a
             missed object (``presence``) reports only ``(seen! s = f)``.
+
+        Examples
+        --------
+        >>> seen = Observation("mark!", ("pi2",), "t")
+        >>> reports = SensorModel.default().reports((seen,), {})
+        >>> [(" ".join(map(str, r)), round(p, 12)) for r, p in reports]
+        [('(mark! pi2 = t)', 0.92), ('(mark! pi2 = f)', 0.08)]
         """
-        if not literals:
+        if not observations:
             return [((), 1.0)]
-        name, args, value = _literal(literals[0])
-        rest = literals[1:]
-        obs = self.by_observation(name)
+        first, rest = observations[0], observations[1:]
+        obs = self.by_observation(first.name)
         if obs is None:
-            return [(literals, 1.0)]
+            return [(observations, 1.0)]
         if obs.name == PRESENCE:
-            if value != "t":
-                return [(literals, 1.0)]
+            if first.value != "t":
+                return [(observations, 1.0)]
             # a miss reports only (seen! s = f): where the object is near is not observed then
             p = obs.distribution("t")["t"]
-            out = [(literals, p), ((_text(name, args, "f"),), 1.0 - p)]
+            out = [(observations, p), ((replace(first, value="f"),), 1.0 - p)]
         else:
-            dist = obs.distribution(value, list(values.get(f"{name} {args}".rstrip(), (value,))))
-            out = [((_text(name, args, r), *rest), p) for r, p in dist.items()]
-        return [(lits, p) for lits, p in out if p > 0.0]
+            dist = obs.distribution(first.value, list(values.get(first.key, (first.value,))))
+            out = [((replace(first, value=r), *rest), p) for r, p in dist.items()]
+        return [(reported, p) for reported, p in out if p > 0.0]
 
     # ------------------------------------------------------------ the file format
     @classmethod
@@ -536,15 +547,3 @@ def _observable(node: Node, source: str) -> Observable:
         if isinstance(e, SensorModelParseError):
             raise
         raise fail(f"{name.text}: {e}", node) from None
-
-
-def _literal(lit: str) -> tuple[str, str, str]:
-    """``"(mark! pi2 = t)"`` -> ``("mark!", "pi2", "t")``."""
-    inner = lit[1:-1]
-    head, _, value = inner.partition(" = ")
-    name, _, args = head.partition(" ")
-    return name, args, value
-
-
-def _text(name: str, args: str, value: str) -> str:
-    return f"({name} {args} = {value})" if args else f"({name} = {value})"

@@ -5,8 +5,9 @@ fluents that actions assign and that every hypothesis agrees on
 (``robot-at``) form the *known state*, interned as integers; for each known
 state the planner reaches, every ground action is compiled once into its
 cost, its belief-level preconditions (:mod:`planning.conditions`), an outcome
-table ``(n_outcomes, n_worlds)`` with the observed literals of each outcome
-and the known state it leads to. The search then works on weight vectors only.
+table ``(n_outcomes, n_worlds)`` with the observations of each outcome (typed
+:class:`belief.observation.Observation` values, never text) and the known
+state it leads to. The search then works on weight vectors only.
 
 Causal effects on hidden fluents (PTLplan's actions that change the world,
 e.g. ``(rotate ?y)`` turning a bottle so that its mark, if it has one, faces
@@ -56,6 +57,7 @@ from itertools import product
 import numpy as np
 import numpy.typing as npt
 
+from belief.observation import Observation
 from belief.sensor_model import SensorModel
 from belief.worlds import (
     BoolArray,
@@ -144,8 +146,8 @@ class GroundAction:
         Outcome weights in the planning semantics.
     prob_table : ndarray, shape (n_outcomes, n_worlds)
         The same outcomes read as probabilities (for plan evaluation).
-    observations : tuple of tuple of str
-        The observed literals of each outcome.
+    observations : tuple of tuple of Observation
+        The observations of each outcome (``(mark! pi2 = t)``), as typed values.
     next_known : tuple of int
         The known state after each outcome.
     classes : ndarray of int
@@ -169,7 +171,7 @@ class GroundAction:
     tests: tuple[BeliefTest, ...]
     outcomes: OutcomeTable
     prob_table: FloatArray
-    observations: tuple[tuple[str, ...], ...]
+    observations: tuple[tuple[Observation, ...], ...]
     next_known: tuple[int, ...]
     classes: np.ndarray
     decision: bool = False
@@ -622,15 +624,15 @@ class CompiledProblem:
         name = (schema.name, *(b[p] for p in schema.params))
         text = "(" + " ".join(name) + ")"
         assigned = np.zeros(n, dtype=bool)
-        keys: dict[tuple[tuple[str, ...], int], int] = {}
+        keys: dict[tuple[tuple[Observation, ...], int], int] = {}
         rows: list[FloatArray] = []
         prows: list[FloatArray] = []
         ents: list[_Entries] = []
-        order: list[tuple[tuple[str, ...], int]] = []
+        order: list[tuple[tuple[Observation, ...], int]] = []
         moves = False  # some effect changes a hidden fluent in some world
 
         def add(
-            obs: tuple[str, ...],
+            obs: tuple[Observation, ...],
             nxt: int,
             worlds: BoolArray,
             weight: float,
@@ -669,14 +671,14 @@ class CompiledProblem:
                 src = np.flatnonzero(sel)
                 top = max(a.weight for a in clause.alternatives)
                 for alt in clause.alternatives:
-                    obs = []
+                    obs: list[Observation] = []
                     vals = dict(ks.values)
                     hidden: list[tuple[FluentKey, str]] = []
                     for e in alt.effects:
                         args = tuple(_ground(a, bc) for a in e.args)
                         val = _ground(e.value, bc)
                         if isinstance(e, Observe):
-                            obs.append(literal_text(e.name, args, val))
+                            obs.append(Observation(e.name, args, val))
                         elif self.table.is_hidden((e.fluent, args)):
                             hidden.append(((e.fluent, args), val))
                         elif e.fluent in self.effect_fluents:
@@ -696,7 +698,7 @@ class CompiledProblem:
         if self.noise is not None and any(obs for obs, _ in order):
             order, rows, prows, ents = self._with_noise(order, rows, prows, ents)
         transitions = _transitions(ents, n) if moves else None
-        by_obs: dict[tuple[str, ...], int] = {}
+        by_obs: dict[tuple[Observation, ...], int] = {}
         for seen_obs, nxt in order:
             if seen_obs in by_obs and by_obs[seen_obs] != nxt:
                 raise InvalidProblemError(
@@ -741,37 +743,41 @@ class CompiledProblem:
 
     def _with_noise(
         self,
-        order: list[tuple[tuple[str, ...], int]],
+        order: list[tuple[tuple[Observation, ...], int]],
         rows: list[FloatArray],
         prows: list[FloatArray],
         ents: list[_Entries],
     ) -> tuple[
-        list[tuple[tuple[str, ...], int]], list[FloatArray], list[FloatArray], list[_Entries]
+        list[tuple[tuple[Observation, ...], int]],
+        list[FloatArray],
+        list[FloatArray],
+        list[_Entries],
     ]:
         """Spread each outcome over what a noisy sensor reports (:meth:`SensorModel.reports`).
 
-        The report depends on the observed literals only, so a report's
+        The report depends on the observations only (the values each observed
+        fluent instance takes across the outcomes, by :attr:`Observation.key`,
+        are what a sensor may confuse), so a report's
         transition is the reported outcomes' transitions, scaled by its
         probability (capped at its relative possibility).
         """
         assert self.noise is not None
-        values: dict[str, list[str]] = {}
+        values: dict[tuple[str, tuple[str, ...]], list[str]] = {}
         for obs, _ in order:
-            for lit in obs:
-                key, _, value = lit[1:-1].partition(" = ")
-                values.setdefault(key, [])
-                if value not in values[key]:
-                    values[key].append(value)
-        n_order: list[tuple[tuple[str, ...], int]] = []
-        index: dict[tuple[tuple[str, ...], int], int] = {}
+            for ob in obs:
+                seen = values.setdefault(ob.key, [])
+                if ob.value not in seen:
+                    seen.append(ob.value)
+        n_order: list[tuple[tuple[Observation, ...], int]] = []
+        index: dict[tuple[tuple[Observation, ...], int], int] = {}
         n_rows: list[FloatArray] = []
         n_prows: list[FloatArray] = []
         n_ents: list[_Entries] = []
         for (obs, nxt), row, prow, ent in zip(order, rows, prows, ents, strict=True):
             reports = self.noise.reports(obs, values)
             top = max(q for _, q in reports)
-            for lits, q in reports:
-                k = (lits, nxt)
+            for reported, q in reports:
+                k = (reported, nxt)
                 if k not in index:
                     index[k] = len(n_rows)
                     n_order.append(k)

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 
+from belief.observation import Observation
 from belief.worlds import FloatArray, Semantics
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem, GroundAction
@@ -34,9 +35,18 @@ class InvalidPlanError(PlanningError, ValueError):
 
 @dataclass(frozen=True, slots=True)
 class Branch:
-    """One clause of a ``cond``: the observations that select it and the plan that follows."""
+    """One clause of a ``cond``: the observations that select it and the plan that follows.
 
-    observations: tuple[str, ...]
+    Attributes
+    ----------
+    observations : tuple of Observation
+        What the action before the ``cond`` observed (``(mark! pi2 = t)``), as
+        the outcome of its :class:`~planning.grounding.GroundAction` lists them.
+    plan : ConditionalPlan
+        The plan that follows.
+    """
+
+    observations: tuple[Observation, ...]
     plan: ConditionalPlan
 
 
@@ -98,7 +108,7 @@ class ConditionalPlan:
         """The largest number of actions on a path from the root to a leaf."""
         return len(self.actions) + max((b.plan.depth for b in self.branches), default=0)
 
-    def leaves(self) -> Iterator[tuple[tuple[tuple[str, ...], ...], ConditionalPlan]]:
+    def leaves(self) -> Iterator[tuple[tuple[tuple[Observation, ...], ...], ConditionalPlan]]:
         """Each leaf plan with the observations on its path."""
         if self.is_leaf:
             yield (), self
@@ -222,7 +232,7 @@ def _branch(
         b = by_obs.get(key)
         if b is None:
             raise InvalidPlanError(
-                f"no branch for the observation {' '.join(ga.observations[o])} of {ga.text()}"
+                f"no branch for the observation {_text(ga.observations[o])} of {ga.text()}"
             )
         used.add(key)
         p_o, pw2 = progress(pw, ga, o, Semantics.PROBABILISTIC)
@@ -232,5 +242,11 @@ def _branch(
     extra = set(by_obs) - used
     if extra:
         raise InvalidPlanError(
-            f"branch {' '.join(sorted(next(iter(extra))))} cannot happen after {ga.text()}"
+            f"branch {' '.join(sorted(map(str, next(iter(extra)))))} "
+            f"cannot happen after {ga.text()}"
         )
+
+
+def _text(observations: tuple[Observation, ...]) -> str:
+    """The observations as printed in plans and messages: ``(mark! pi2 = t)``."""
+    return " ".join(map(str, observations))

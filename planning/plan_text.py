@@ -9,14 +9,17 @@ Paper §4, the printed plan::
 
 A plan is a list of actions followed by ``(cond clause ...)`` or by a leaf
 keyword ``:success`` / ``:fail``; each clause starts with the observations
-``(name args = value)`` that select it (they contain ``=``, actions do not).
+``(name args = value)`` that select it (they contain ``=``, actions do not),
+printed from and read into :class:`belief.observation.Observation` values.
 :func:`parse_plan` of :func:`format_plan`'s text gives an equal plan.
 """
 
 from __future__ import annotations
 
 from anchoring.errors import ParseError
-from anchoring.sexpr import Atom, Node, SList, read, render
+from anchoring.sexpr import Atom, Node, SList, read
+from belief.errors import BeliefError
+from belief.observation import Observation
 from planning.domain import Domain
 from planning.errors import PlanningParseError, UndefinedNameError
 from planning.plan import Branch, ConditionalPlan
@@ -26,6 +29,10 @@ __all__ = ["format_plan", "parse_plan"]
 
 def _act(a: tuple[str, ...]) -> str:
     return "(" + " ".join(a) + ")"
+
+
+def _obs(observations: tuple[Observation, ...]) -> list[str]:
+    return [str(o) for o in observations]
 
 
 def format_plan(plan: ConditionalPlan, pretty: bool = True) -> str:
@@ -49,7 +56,7 @@ def _one(plan: ConditionalPlan, head: list[str]) -> str:
         items.append(f":{plan.outcome}")
     else:
         items.append(
-            "(cond " + " ".join(_one(b.plan, list(b.observations)) for b in plan.branches) + ")"
+            "(cond " + " ".join(_one(b.plan, _obs(b.observations)) for b in plan.branches) + ")"
         )
     return "(" + " ".join(items) + ")"
 
@@ -61,7 +68,7 @@ def _lines(plan: ConditionalPlan, head: list[str], col: int) -> list[str]:
     out = ["(" + " ".join(items)]
     out.append(" " * (col + 1) + "(cond")
     for b in plan.branches:
-        sub = _lines(b.plan, list(b.observations), col + 2)
+        sub = _lines(b.plan, _obs(b.observations), col + 2)
         sub[0] = " " * (col + 2) + sub[0]
         out += sub
     out[-1] += "))"
@@ -156,16 +163,33 @@ class _Reader:
     def clause(self, c: Node) -> Branch:
         if not isinstance(c, SList):
             raise self.fail(c, "expected a clause ((obs ... = v) action ... :success)")
-        obs: list[str] = []
+        obs: list[Observation] = []
         items = list(c.items)
-        while (
-            items
-            and isinstance(items[0], SList)
-            and any(isinstance(t, Atom) and t.text == "=" for t in items[0].items)
-        ):
-            obs.append(render(items.pop(0)))
+        while items:
+            head = items[0]
+            if not (
+                isinstance(head, SList)
+                and any(isinstance(t, Atom) and t.text == "=" for t in head.items)
+            ):
+                break
+            obs.append(self.observation(head))
+            items.pop(0)
         if not obs:
             raise self.fail(
                 c, "expected a clause starting with its observation (name args = value)"
             )
         return Branch(tuple(obs), self.sequence(c, items))
+
+    def observation(self, x: SList) -> Observation:
+        """One clause observation ``(name args = value)``, read from its nodes."""
+        parts: list[str] = []
+        for t in x.items:
+            if not isinstance(t, Atom):
+                raise self.fail(t, "expected an observation (name args = value) of atoms")
+            parts.append(t.text)
+        if len(parts) < 3 or parts[-2] != "=" or parts.count("=") != 1:
+            raise self.fail(x, "expected an observation (name args = value)")
+        try:
+            return Observation(parts[0], tuple(parts[1:-2]), parts[-1])
+        except BeliefError as e:
+            raise self.fail(x, f"expected an observation (name args = value): {e}") from None

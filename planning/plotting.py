@@ -53,7 +53,8 @@ def plot_plan(plan: ConditionalPlan, ax: Any = None, *, fontsize: float = 7.0) -
             ax.annotate(
                 "", (cx, cy + 0.32), (x, y - 0.32), arrowprops={"arrowstyle": "->", "color": "0.4"}
             )
-            ax.text((x + cx) / 2, (y + cy) / 2, " ".join(b.observations), fontsize=fontsize - 1,
+            label = " ".join(map(str, b.observations))
+            ax.text((x + cx) / 2, (y + cy) / 2, label, fontsize=fontsize - 1,
                     ha="center", va="center", color="tab:blue",
                     bbox={"fc": "white", "ec": "none", "alpha": 0.8})  # fmt: skip
             cursor += _leaves(b.plan)

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from belief.observation import Observation
 from belief.worlds import Semantics
 from experiments.bench.episodes import (
     WRONG_ANCHOR_PENALTY,
@@ -68,7 +69,9 @@ def _build(c: CompiledProblem, rollout: str) -> Any:
     decisions: dict[int, list[tuple[str, ...]]] = {}
 
     class S(pomdp_py.State):  # type: ignore[misc]
-        def __init__(self, world: int, known: int, obs: tuple[str, ...], done: bool) -> None:
+        def __init__(
+            self, world: int, known: int, obs: tuple[Observation, ...], done: bool
+        ) -> None:
             self.key = (world, known, obs, done)
             self.world, self.known, self.obs, self.done = world, known, obs, done
 

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -45,7 +44,7 @@ from belief.record import BeliefRecord
 from belief.sensor_model import From, SensorModel
 from belief.worlds import Semantics
 from planning.errors import PlanningError
-from planning.grounding import CompiledProblem
+from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import ConditionalPlan
 from planning.progression import progress
 from planning.recovery.robot import Robot
@@ -454,16 +453,17 @@ class Executor:
         return [_substitute(f, binding) for f in schema.execute]
 
     @staticmethod
-    def _outcome(ga: Any, observed: Observations) -> int | None:
-        """The outcome of ``ga`` that the observed literals select (``None``: unforeseen).
+    def _outcome(ga: GroundAction, observed: Observations) -> int | None:
+        """The outcome of ``ga`` that the observations select (``None``: unforeseen).
+
+        The robot's observations and the outcomes' are compared as values
+        (:attr:`Observation.key` and :attr:`Observation.value`), never as text.
 
         A value the outcomes do not list is read as ``other`` when an outcome
         lists ``other`` (the hypotheses lump the odors that are not the
         described one). With several matching outcomes the most specific wins.
         """
-        options = [
-            {o.key: o.value for o in map(Observation.parse, lits)} for lits in ga.observations
-        ]
+        options = [{o.key: o.value for o in outcome} for outcome in ga.observations]
         norm: dict[tuple[str, tuple[str, ...]], str] = {}
         for obs in observed:
             vals = {o[obs.key] for o in options if obs.key in o}
@@ -489,7 +489,7 @@ class Executor:
         node: ConditionalPlan | None = plan
         done = 0
         history: list[tuple[tuple[str, ...], Observations]] = []
-        last_obs: tuple[str, ...] = ()
+        last_obs: tuple[Observation, ...] = ()
         while node is not None:
             for action in node.actions:
                 ga = c.known(k).by_name.get(action)
@@ -551,12 +551,11 @@ class Executor:
                     "the plan ended without a decision",
                     observations=history,
                 )
-            nxt = next(
-                (b.plan for b in node.branches if tuple(b.observations) == tuple(last_obs)), None
-            )
+            nxt = next((b.plan for b in node.branches if b.observations == last_obs), None)
             if nxt is None:
+                printed = tuple(map(str, last_obs))  # the message as it has always read
                 return ExecutionResult(
-                    None, k, w, done, f"no branch for {last_obs}", observations=history
+                    None, k, w, done, f"no branch for {printed}", observations=history
                 )
             node = nxt
         return ExecutionResult(self.ctx.decision, k, w, done, observations=history)

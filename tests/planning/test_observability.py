@@ -212,8 +212,10 @@ def test_planner_record_and_simulator_read_the_same_numbers() -> None:
         0.85,
     )
     # the planner's noisy outcome weights for a look at a mark that faces the robot
-    reports = dict(model.reports(("(mark! pi2 = t)",), {}))
-    assert reports == {("(mark! pi2 = t)",): 0.8, ("(mark! pi2 = f)",): pytest.approx(0.2)}
+    seen = Observation("mark!", ("pi2",), "t")
+    reports = dict(model.reports((seen,), {}))
+    missed = Observation("mark!", ("pi2",), "f")
+    assert reports == {(seen,): 0.8, (missed,): pytest.approx(0.2)}
     # the gtsam record's factor for the same look
     desc = parse_description("(and (shape g1 = garbage-can) (near g1 b1 = t) (shape b1 = ball)"
                              " (mark b1 = t))", primary="g1")  # fmt: skip
@@ -236,7 +238,7 @@ def test_planner_record_and_simulator_read_the_same_numbers() -> None:
     )
     compiled = CompiledProblem(recovery_domain(problem), problem, noise=model)
     ga = compiled.known(compiled.initial_known).by_name[("look-at", "pi2")]
-    t_row = ga.prob_table[list(ga.observations).index(("(mark! pi2 = t)",))]
+    t_row = ga.prob_table[list(ga.observations).index((seen,))]
     vis = [compiled.table.situation(i).get(("mark-visible-from", ("pi2",)), "f")
            for i in range(compiled.n_worlds)]  # fmt: skip
     assert {round(float(p), 12) for p, v in zip(t_row, vis, strict=True) if v == "r1_2"} == {0.8}

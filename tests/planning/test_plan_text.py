@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from belief.observation import Observation
+from planning.errors import PlanningParseError
 from planning.plan import Branch, ConditionalPlan
 from planning.plan_text import format_plan, parse_plan
 
@@ -12,7 +15,12 @@ from .conftest import PAPER_PLAN
 
 names = st.sampled_from(["r1_2", "pi2", "g1", "f", "x-y"])
 actions = st.tuples(st.sampled_from(["move", "look-at", "anchor"]), names).map(tuple)
-observations = st.builds(lambda n, v: f"(mark! {n} = {v})", names, st.sampled_from(["t", "f"]))
+observations = st.builds(
+    Observation,
+    st.sampled_from(["mark!", "seen!", "near!", "touching!"]),
+    st.lists(names, max_size=2).map(tuple),
+    st.sampled_from(["t", "f", "pi1", "other"]),
+)
 
 
 def plans(depth: int) -> st.SearchStrategy[ConditionalPlan]:
@@ -27,7 +35,11 @@ def plans(depth: int) -> st.SearchStrategy[ConditionalPlan]:
         lambda a, bs: ConditionalPlan(tuple(a), tuple(bs), None),
         st.lists(actions, min_size=1, max_size=3),
         st.lists(
-            st.builds(lambda o, p: Branch((o,), p), observations, plans(depth - 1)),
+            st.builds(
+                lambda o, p: Branch(tuple(o), p),
+                st.lists(observations, min_size=1, max_size=2),
+                plans(depth - 1),
+            ),
             min_size=1,
             max_size=3,
         ),
@@ -46,7 +58,8 @@ def test_round_trip(p):
 def test_paper_plan_structure():
     p = parse_plan(PAPER_PLAN)
     assert p.actions == (("move", "r1_2"), ("look-at", "pi2"))
-    assert [b.observations for b in p.branches] == [("(mark! pi2 = f)",), ("(mark! pi2 = t)",)]
+    mark = [Observation("mark!", ("pi2",), v) for v in "ft"]
+    assert [b.observations for b in p.branches] == [(mark[0],), (mark[1],)]
     assert len(list(p)) == 10
     assert [leaf.outcome for _, leaf in p.leaves()] == ["success", "fail", "success", "success"]
     assert str(p).startswith("((move r1_2) (look-at pi2) (cond ((mark! pi2 = f) (move r1_3)")
@@ -59,3 +72,26 @@ def test_leaf_only_plan():
     assert format_plan(p) == "((anchor g1 pi1) :success)"
     assert format_plan(ConditionalPlan()) == "(:success)"
     assert parse_plan("(:fail)") == ConditionalPlan((), (), "fail")
+
+
+@pytest.mark.parametrize(
+    ("clause", "column", "message"),
+    [
+        ("((mark! pi2 = t u) :success)", 13, r"expected an observation \(name args = value\)$"),
+        ("((mark! pi2 =) :success)", 13, r"expected an observation \(name args = value\)$"),
+        ("((= t) :success)", 13, r"expected an observation \(name args = value\)$"),
+        ("((seen! = b1 = t) :success)", 13, r"expected an observation \(name args = value\)$"),
+        ("((mark! (pi2) = t) :success)", 20, "of atoms"),
+        ('((mark! "p i" = t) :success)', 13, "'p i' is not an atom"),
+    ],
+)
+def test_malformed_observations_are_positioned_errors(clause, column, message):
+    with pytest.raises(PlanningParseError, match=message) as ei:
+        parse_plan(f"((a) (cond {clause}))", "plan.txt")
+    assert (ei.value.source, ei.value.line, ei.value.column) == ("plan.txt", 1, column)
+
+
+def test_a_zero_ary_observation_reads_back():
+    p = parse_plan("((a) (cond ((door! = open) :success) ((door! = shut) :fail)))")
+    assert p.branches[0].observations == (Observation("door!", (), "open"),)
+    assert str(p) == "((a) (cond ((door! = open) :success) ((door! = shut) :fail)))"
