@@ -8,7 +8,7 @@ reports keep them; nothing splits strings on the way.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from anchoring.sexpr import is_atom
 from belief.errors import BeliefError
@@ -28,17 +28,31 @@ class Observation:
         Its arguments (``("pi2",)``; a relation has two).
     value : str
         The value observed (``t``, ``f``, ``ethanol``, a percept id).
+
+    Notes
+    -----
+    Observations label the planner's outcomes and the states of the online
+    baselines, which hash them often: the hash is computed once, when the
+    value is made (it is not pickled: each process computes its own).
     """
 
     name: str
     args: tuple[str, ...]
     value: str
+    _hash: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "args", tuple(self.args))
         for part in (self.name, *self.args, self.value):
             if not isinstance(part, str) or not is_atom(part):
                 raise BeliefError(f"observation part {part!r} is not an atom")
+        object.__setattr__(self, "_hash", hash((self.name, self.args, self.value)))
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __reduce__(self) -> tuple[type[Observation], tuple[str, tuple[str, ...], str]]:
+        return (Observation, (self.name, self.args, self.value))
 
     @property
     def key(self) -> tuple[str, tuple[str, ...]]:

@@ -412,10 +412,10 @@ class SensorModel:
                 return [(observations, 1.0)]
             # a miss reports only (seen! s = f): where the object is near is not observed then
             p = obs.distribution("t")["t"]
-            out = [(observations, p), ((replace(first, value="f"),), 1.0 - p)]
+            out = [(observations, p), ((Observation(first.name, first.args, "f"),), 1.0 - p)]
         else:
             dist = obs.distribution(first.value, list(values.get(first.key, (first.value,))))
-            out = [((replace(first, value=r), *rest), p) for r, p in dist.items()]
+            out = [((Observation(first.name, first.args, r), *rest), p) for r, p in dist.items()]
         return [(reported, p) for reported, p in out if p > 0.0]
 
     # ------------------------------------------------------------ the file format

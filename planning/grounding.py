@@ -274,6 +274,8 @@ class CompiledProblem:
         self._pending_by: str | None = None
         self._promote: dict[FluentKey, str] = {}
         self._closed = False
+        self._observations: dict[tuple[str, tuple[str, ...], str], Observation] = {}
+        """One interned :class:`Observation` per observed literal the grounding builds."""
         self._setup()
         self.has_hidden_effects = False
         """True when some ground action changes hidden fluents (see :meth:`_close`)."""
@@ -678,7 +680,7 @@ class CompiledProblem:
                         args = tuple(_ground(a, bc) for a in e.args)
                         val = _ground(e.value, bc)
                         if isinstance(e, Observe):
-                            obs.append(Observation(e.name, args, val))
+                            obs.append(self._observation(e.name, args, val))
                         elif self.table.is_hidden((e.fluent, args)):
                             hidden.append(((e.fluent, args), val))
                         elif e.fluent in self.effect_fluents:
@@ -792,6 +794,14 @@ class CompiledProblem:
                     n_rows[i] = np.maximum(n_rows[i], np.minimum(row, q / top))
                 n_ents[i] += [(src, dst, q * p, min(pi, q / top)) for src, dst, p, pi in ent]
         return n_order, n_rows, n_prows, n_ents
+
+    def _observation(self, name: str, args: tuple[str, ...], value: str) -> Observation:
+        """The observation ``(name args = value)``, built (and checked) once per problem."""
+        key = (name, args, value)
+        found = self._observations.get(key)
+        if found is None:
+            found = self._observations[key] = Observation(name, args, value)
+        return found
 
     def _destinations(self, src: IntVec, hidden: list[tuple[FluentKey, str]], text: str) -> IntVec:
         """The world each world of ``src`` becomes when the hidden assignments are applied.
