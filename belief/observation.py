@@ -1,9 +1,13 @@
-"""A real observation as a typed value: ``(mark! pi2 = t)``.
+"""An observation as a typed value: ``(mark! pi2 = t)``.
 
 Paper §4: an action's ``(obs (mark! ?y = t))`` effect is what the agent
-observes. The executor's tasks return these values, the executor selects the
-plan's branch with them, and the gtsam record (:mod:`belief.record`) and the
-reports keep them; nothing splits strings on the way.
+observes. Grounding builds these values from the effects (the outcome labels
+of :class:`planning.grounding.GroundAction`), the sensor model spreads them
+over what a noisy sensor may report, a plan's branches carry them, the
+executor's tasks return them and the executor selects the plan's branch by
+comparing them, and the gtsam record (:mod:`belief.record`) and the reports
+keep them; nothing prints and re-reads them on the way. Text is for plans
+and reports only (``str()``; :meth:`Observation.parse` reads it back).
 """
 
 from __future__ import annotations
@@ -64,7 +68,11 @@ class Observation:
 
     @classmethod
     def parse(cls, text: str) -> Observation:
-        """Read the printed form ``(mark! pi2 = t)`` (plans and reports print it so)."""
+        """Read the printed form ``(mark! pi2 = t)`` (plans and reports print it so).
+
+        For text from outside (a report, a hand-written log); the library's own
+        pipeline passes the values and never reads its labels back.
+        """
         inner = text.strip()
         if not (inner.startswith("(") and inner.endswith(")")) or " = " not in inner:
             raise BeliefError(f"{text!r} is not an observed literal such as (mark! pi2 = t)")
