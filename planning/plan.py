@@ -49,6 +49,16 @@ class Branch:
     observations: tuple[Observation, ...]
     plan: ConditionalPlan
 
+    def __post_init__(self) -> None:
+        obs = tuple(self.observations)
+        for o in obs:
+            if not isinstance(o, Observation):
+                raise TypeError(
+                    f"a branch's observations are Observation values, not {o!r} "
+                    "(read printed ones with Observation.parse or planning.parse_plan)"
+                )
+        object.__setattr__(self, "observations", obs)
+
 
 @dataclass(frozen=True, slots=True)
 class ConditionalPlan:

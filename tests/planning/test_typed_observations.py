@@ -122,18 +122,17 @@ def test_a_branch_is_matched_by_value_not_by_text(domain):
     c = CompiledProblem(domain, load_problem(PROBLEMS / "mark_example.ptl", domain))
     good = parse_plan(PAPER_PLAN)
     assert evaluate(good, c).expected_cost == pytest.approx(4.5)
-
-    def as_text(p: ConditionalPlan) -> ConditionalPlan:
-        branches = tuple(
-            Branch(tuple(map(str, b.observations)), as_text(b.plan))  # type: ignore[arg-type]
-            for b in p.branches
-        )
-        return ConditionalPlan(p.actions, branches, p.outcome)
-
-    with pytest.raises(
-        InvalidPlanError, match=r"no branch for the observation \(mark! pi2 = [tf]\)"
-    ):
-        evaluate(as_text(good), c)
+    # the same printed text, another value: the first branch observes pi3, not pi2
+    first = good.branches[0]
+    other = Branch((Observation("mark!", ("pi3",), first.observations[0].value),), first.plan)
+    wrong = ConditionalPlan(good.actions, (other, *good.branches[1:]), None)
+    with pytest.raises(InvalidPlanError, match=r"no branch for the observation \(mark! pi2 = f\)"):
+        evaluate(wrong, c)
+    # a branch of text is refused where it is made, not mismatched later
+    with pytest.raises(TypeError, match=r"Observation values, not '\(mark! pi2 = f\)'"):
+        Branch(("(mark! pi2 = f)",), first.plan)  # type: ignore[arg-type]
+    listed = Branch([Observation("mark!", ("pi2",), "f")], first.plan)  # type: ignore[arg-type]
+    assert listed == first and isinstance(listed.observations, tuple)
 
 
 def test_sensor_model_reports_observations():
