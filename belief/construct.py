@@ -32,7 +32,8 @@ import numpy as np
 from belief.discrete import AnchorBelief
 from belief.errors import BeliefError, BeliefTooLarge
 from belief.formula import atoms_of, holds, models
-from belief.hypothesis_set import GoalKind, HypothesisKind, HypothesisSet
+from anchoring.vocabulary import BOOLEAN
+from belief.hypothesis_set import Coupling, GoalKind, HypothesisKind, HypothesisSet
 from belief.keys import Atom, KeyRegistry
 from belief.relational_percepts import percepts_of
 from belief.sensor_models import ObservationModel, mark_detector
@@ -47,6 +48,9 @@ __all__ = [
 ]
 
 _MAX_JOINT = 1 << 20
+_MAX_DENSE_PARENTS = 8
+"""An ``any_of`` coupling with more parents is entered as a chain (:func:`_any_chain`);
+up to this many, as the dense table it always was (the same factor as before)."""
 
 
 def structure_layout(hset: HypothesisSet) -> str:
@@ -106,8 +110,11 @@ def _add(belief: AnchorBelief, h: HypothesisSet, layout: str, done: set[Atom]) -
             done.add(f.atom)
     for c in h.couplings:
         if c.child not in done:
-            belief.add_factor([*c.parents, c.child], c.table,
-                              f"P({' '.join(c.child)} | parents)", kind="coupling")  # fmt: skip
+            if c.any_of is not None and len(c.parents) > _MAX_DENSE_PARENTS:
+                _any_chain(belief, c)
+            else:
+                belief.add_factor([*c.parents, c.child], c.dense(),
+                                  f"P({' '.join(c.child)} | parents)", kind="coupling")  # fmt: skip
             done.add(c.child)
     if h.goal is GoalKind.VISIBLE_FROM:
         return
@@ -120,6 +127,31 @@ def _add(belief: AnchorBelief, h: HypothesisSet, layout: str, done: set[Atom]) -
         _joint(belief, h)
     else:
         raise BeliefError(f"layout must be 'auto', 'decomposed' or 'joint', not {layout!r}")
+
+
+def _any_chain(belief: AnchorBelief, c: Coupling) -> None:
+    """An ``any_of`` coupling as a chain of binary "some parent so far" fluents.
+
+    ``a_1 = x_1``, ``a_k = a_(k-1) or x_k``, ``P(child | a_n)``: exact, and
+    every factor has at most three axes, where the dense table over ``n``
+    parents has ``2**n`` rows (issue 12.5).
+    """
+    assert c.any_of is not None
+    v = c.any_of
+    name = " ".join(c.child)
+    prev, hit = c.parents[0], v  # hit: the value index of prev meaning "some parent has v"
+    for k, x in enumerate(c.parents[1:], 2):
+        aux: Atom = (f"{c.child[0]}-any", *c.child[1:], str(k))
+        belief.declare(aux, BOOLEAN)
+        t = np.zeros((2, 2, 2))
+        for i, j in itertools.product(range(2), repeat=2):
+            t[i, j, 0 if (i == hit or j == v) else 1] = 1.0
+        belief.add_factor([prev, x, aux], t, f"some parent of ({name}) among the first {k}",
+                          kind="coupling")  # fmt: skip
+        prev, hit = aux, 0
+    rows = np.empty_like(c.table)
+    rows[hit], rows[1 - hit] = c.table[0], c.table[1]
+    belief.add_factor([prev, c.child], rows, f"P({name} | some parent)", kind="coupling")
 
 
 def _prior_of(h: HypothesisSet, atoms: Sequence[Atom], w: Mapping[Atom, str]) -> float:

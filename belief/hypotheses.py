@@ -220,14 +220,14 @@ class _Builder:
             child = ("visible-from", sym)
             places = self.view.places
             n = len(places) + 1
-            t = np.zeros((2,) * len(rel_atoms) + (n,))
-            for idx in itertools.product(range(2), repeat=len(rel_atoms)):
-                if any(i == 0 for i in idx):  # related (= t) to some candidate: it is around
-                    t[idx][:-1] = 1.0 / len(places)
-                else:
-                    t[idx][:-1] = (1.0 - self.p_absent) / len(places)
-                    t[idx][-1] = self.p_absent
-            self.couplings[child] = Coupling(child, tuple(rel_atoms), t)
+            # Not dense over the relation atoms (one per candidate): the object is
+            # around when it is related (= t) to some candidate, absent with
+            # p_absent otherwise (issue 12.5).
+            t = np.zeros((2, n))
+            t[0, :-1] = 1.0 / len(places)
+            t[1, :-1] = (1.0 - self.p_absent) / len(places)
+            t[1, -1] = self.p_absent
+            self.couplings[child] = Coupling(child, tuple(rel_atoms), t, any_of=0)
             self.child_domains[child] = (*places, NOWHERE)
 
 
@@ -262,7 +262,7 @@ def _world_weights(
             continue
         options: list[list[tuple[str, float]]] = []
         for c in couplings:
-            row = c.table[tuple(domains[a].index(w[a]) for a in c.parents)]
+            row = c.row(tuple(domains[a].index(w[a]) for a in c.parents))
             options.append(
                 [(v, float(q)) for v, q in zip(domains[c.child], row, strict=True) if q > 0]
             )

@@ -9,6 +9,7 @@ or a missing object may be seen. :func:`belief.hypotheses.formulate` makes it.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
@@ -116,6 +117,31 @@ class Coupling:
     child: Atom
     parents: tuple[Atom, ...]
     table: np.ndarray
+    any_of: int | None = None
+    """``None``: ``table`` is dense over the parents. An index ``v``: the child
+    depends on its parents only through whether *some* parent has value index
+    ``v``, and ``table`` has shape ``(2, child cardinality)`` (row 0: some parent
+    has it, row 1: none has). A missing object related to every candidate has
+    one parent per candidate, so with percepts piling up (fresh ids per look) a
+    dense table over ``2**n`` parent values cannot exist (issue 12.5: numpy's
+    64-dimension limit at 65 candidates, and ``2**20`` rows well before)."""
+
+    def row(self, index: tuple[int, ...]) -> np.ndarray:
+        """``P(child | parents = index)`` (value indices, in the order of ``parents``)."""
+        if self.any_of is None:
+            return np.asarray(self.table[index])
+        return np.asarray(self.table[0 if self.any_of in index else 1])
+
+    def dense(self) -> np.ndarray:
+        """The table over every parent value (exponential in the parents of an ``any_of``)."""
+        if self.any_of is None:
+            return self.table
+        n = len(self.parents)
+        k = self.table.shape[1]
+        out = np.empty((2,) * n + (k,))
+        for idx in itertools.product(range(2), repeat=n):
+            out[idx] = self.row(idx)
+        return out
 
 
 class HypothesisKind(Enum):
