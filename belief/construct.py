@@ -29,10 +29,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from anchoring.vocabulary import BOOLEAN
 from belief.discrete import AnchorBelief
 from belief.errors import BeliefError, BeliefTooLarge
 from belief.formula import atoms_of, holds, models
-from anchoring.vocabulary import BOOLEAN
 from belief.hypothesis_set import Coupling, GoalKind, HypothesisKind, HypothesisSet
 from belief.keys import Atom, KeyRegistry
 from belief.relational_percepts import percepts_of

@@ -77,8 +77,9 @@ def test_any_of_chain_is_the_dense_conditional(n: int, monkeypatch: pytest.Monke
     """The chain of "some parent so far" fluents gives the marginals the dense table gives."""
     d = parse_description(NEAR_HIDDEN)
     ps = [
-        Percept(f"pi{k}", properties={"shape": "garbage-can", "color": "green"},
-                position=[2.0 * k, 0.0])  # fmt: skip
+        Percept(
+            f"pi{k}", properties={"shape": "garbage-can", "color": "green"}, position=[2.0 * k, 0.0]
+        )
         for k in range(n)
     ]
     hs = formulate(find_situation(d, ps), viewpoints=Viewpoints(PLACES))
