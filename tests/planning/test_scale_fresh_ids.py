@@ -87,7 +87,8 @@ def test_fresh_ids_rename_every_look() -> None:
 def test_c1_probabilistic_with_fresh_ids_finishes(seed: int) -> None:
     sc = make_scenario("c1", None, np.random.default_rng(seed))
     robot = FreshIds(sc.robot)
-    report = Recovery(robot, config=RecoveryConfig(Mode.PROBABILISTIC)).find(  # type: ignore[arg-type]
-        sc.symbol, sc.description
-    )
+    # a smaller node budget than the default 20 000: with the piled-up candidates each
+    # plan search otherwise takes minutes (the planner's scale is not this test's subject)
+    config = RecoveryConfig(Mode.PROBABILISTIC, node_budget=2_000)
+    report = Recovery(robot, config=config).find(sc.symbol, sc.description)  # type: ignore[arg-type]
     assert report.status in {"anchored", "not-found", "failed", "conflict"}
