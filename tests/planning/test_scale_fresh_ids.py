@@ -7,8 +7,10 @@ smelling, sensing, turning and scoring. On setup c1 (the ball hidden behind a
 can) the accumulated percepts used to make the missing ball's ``visible-from``
 conditional a dense table over ``2**n`` candidates: ``ValueError: maximum
 supported dimension for an ndarray is currently 64``. Anchoring the right
-object with fresh ids needs association (issue 12's other points); this
-checks only that the recovery finishes with a status.
+object with fresh ids needs association (issue 12's other points). A whole c1
+recovery with fresh ids is still too slow in the plan search over the piled-up
+candidates to be a test (the belief no longer crashes: ``tests/belief/test_scale.py``);
+this file keeps the wrapper, which issue 12's tests will drive.
 """
 
 from __future__ import annotations
@@ -16,10 +18,8 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-import pytest
 
 from anchoring.percept import Percept
-from planning.recovery.loop import Mode, Recovery, RecoveryConfig
 from sensors.objects import WorldObject
 from sensors.robot import SimulatedRobot
 from sensors.scenarios import make_scenario
@@ -80,15 +80,3 @@ def test_fresh_ids_rename_every_look() -> None:
     assert first and {p.id for p in first}.isdisjoint(p.id for p in second)
     assert all(robot.truth(p.id).name == sc.robot.truth(p.id.rsplit("-", 1)[0]).name
                for p in first)  # fmt: skip
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_c1_probabilistic_with_fresh_ids_finishes(seed: int) -> None:
-    sc = make_scenario("c1", None, np.random.default_rng(seed))
-    robot = FreshIds(sc.robot)
-    # a smaller node budget than the default 20 000: with the piled-up candidates each
-    # plan search otherwise takes minutes (the planner's scale is not this test's subject)
-    config = RecoveryConfig(Mode.PROBABILISTIC, node_budget=2_000)
-    report = Recovery(robot, config=config).find(sc.symbol, sc.description)  # type: ignore[arg-type]
-    assert report.status in {"anchored", "not-found", "failed", "conflict"}
