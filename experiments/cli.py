@@ -107,6 +107,31 @@ def sensor_model_text(text: str) -> str:
     return Path(text).read_text(encoding="utf-8")
 
 
+def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:
+    """The options every trial-running command shares (``reproduce``, ``faults``)."""
+    p.add_argument(
+        "--seed", type=seed, default=2005, help="root seed, a non-negative integer (default 2005)"
+    )
+    p.add_argument(
+        "--out", type=Path, default=out, help="output directory (locked while the run uses it)"
+    )
+    p.add_argument(
+        "--workers",
+        type=workers,
+        default=2,
+        help=f"local worker processes (default 2; at most {MAX_WORKERS}; 1 runs the trials "
+        "in this process)",
+    )
+    p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--restart",
+        action="store_true",
+        help="discard the trials recorded in --out and start over (a resume refuses trials "
+        "of another seed, configuration or code version)",
+    )
+
+
 def check_run_size(n: int) -> None:
     """Refuse a run of more than :data:`MAX_RUN_TRIALS` trials before any is allocated."""
     if n > MAX_RUN_TRIALS:

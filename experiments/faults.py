@@ -298,37 +298,11 @@ def _parser() -> argparse.ArgumentParser:
         f"(default {DEFAULT_TRIALS}; 1 with --quick; at most {cli.MAX_TRIALS}, and at most "
         f"{cli.MAX_RUN_TRIALS} trials in a run)"
     )  # fmt: skip
-    p.add_argument(
-        "--seed",
-        type=cli.seed,
-        default=2005,
-        help="root seed, a non-negative integer (default 2005)",
-    )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/faults"),
-        help="output directory (locked while the run uses it)",
-    )
-    p.add_argument(
-        "--workers",
-        type=cli.workers,
-        default=2,
-        help=f"local worker processes (default 2; "
-        f"at most {cli.MAX_WORKERS}; 1 runs the trials in this process)",
-    )
-    p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
+    cli.add_run_options(p, Path("results/faults"))
     p.add_argument(
         "--quick",
         action="store_true",
         help=f"rows {' '.join(QUICK_ROWS)}, rate {QUICK_RATES[0]:g}, 1 trial (for the tests)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument(
-        "--restart",
-        action="store_true",
-        help="discard the trials recorded in --out and start over (a resume refuses trials "
-        "of another seed, configuration or code version)",
     )
     p.add_argument(
         "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"

@@ -99,35 +99,9 @@ def _parser() -> argparse.ArgumentParser:
         help=f"trials per row and mode (default {DEFAULT_TRIALS}; at most {cli.MAX_TRIALS}, "
         f"and at most {cli.MAX_RUN_TRIALS} trials in a run)",
     )
-    p.add_argument(
-        "--seed",
-        type=cli.seed,
-        default=2005,
-        help="root seed, a non-negative integer (default 2005)",
-    )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/table1"),
-        help="output directory (locked while the run uses it)",
-    )
-    p.add_argument(
-        "--workers",
-        type=cli.workers,
-        default=2,
-        help=f"local worker processes (default 2; at most {cli.MAX_WORKERS}; 1 runs the trials "
-        "in this process)",
-    )
-    p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
+    cli.add_run_options(p, Path("results/table1"))
     p.add_argument(
         "--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures"
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument(
-        "--restart",
-        action="store_true",
-        help="discard the trials recorded in --out and start over (a resume refuses trials "
-        "of another seed, configuration or code version)",
     )
     p.add_argument(
         "--hang-limit",
