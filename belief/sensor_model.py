@@ -488,22 +488,25 @@ def _observable(node: Node, source: str) -> Observable:
         if key_text not in known:
             raise fail(f"{name.text}: unknown option {key_text}", node)
 
-    def atom(key: str, default: str | None = None) -> str:
+    def given(key: str, has_default: bool) -> Node | None:
+        """The option's value, ``None`` when absent with a default, an error when required."""
         v = opts.get(key)
+        if v is None and not has_default:
+            raise fail(f"{name.text}: {key} is missing", node)
+        return v
+
+    def atom(key: str, default: str | None = None) -> str:
+        v = given(key, default is not None)
         if v is None:
-            if default is None:
-                raise fail(f"{name.text}: {key} is missing", node)
-            return default
+            return default  # type: ignore[return-value]
         if not isinstance(v, Atom):
             raise fail(f"{name.text}: {key} must be an atom", v)
         return v.text
 
     def number(key: str, default: float | None = None) -> float:
-        v = opts.get(key)
+        v = given(key, default is not None)
         if v is None:
-            if default is None:
-                raise fail(f"{name.text}: {key} is missing", node)
-            return default
+            return default  # type: ignore[return-value]
         try:
             if not isinstance(v, Atom):
                 raise ValueError
