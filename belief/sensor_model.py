@@ -179,8 +179,9 @@ class Confusion:
                 f"a confusion matrix over {len(vals)} values must be {len(vals)}x{len(vals)}, "
                 f"got shape {m.shape}"
             )
-        if not np.all(np.isfinite(m)) or np.any(m < 0):
-            raise InvalidNoiseError("confusion matrix entries must be finite and >= 0")
+        if not np.all(np.isfinite(m)) or np.any(m < 0) or np.any(m > 1):
+            # > 1 first: a row of huge entries would overflow its sum
+            raise InvalidNoiseError("confusion matrix entries must be probabilities in [0, 1]")
         bad = np.nonzero(np.abs(m.sum(axis=1) - 1.0) > 1e-6)[0]
         if bad.size:
             raise InvalidNoiseError(
