@@ -11,7 +11,9 @@ newest position wins.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import replace
 
+from anchoring._typing import FloatArray
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
@@ -63,6 +65,10 @@ class PerceptMemory(Mapping[str, Percept]):
                 key = (p.id, name)
                 self._counts[key] = self._counts.get(key, 0) + 1
         return fresh
+
+    def place(self, pid: str, position: FloatArray, covariance: FloatArray) -> None:
+        """Set the fused position of ``pid`` (a tracker's estimate replaces the newest report)."""
+        self._percepts[pid] = replace(self._percepts[pid], position=position, covariance=covariance)
 
     def observations(self, pid: str, name: str) -> int:
         """How many reports of property ``name`` of ``pid`` are fused so far."""

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments.table1 import MODES, ROWS, TableRow, play, trial_specs
+from experiments.table1 import ALL_MODES, ROWS, STABLE_IDS, TableRow, play, trial_specs
 
 __all__ = ["map_figures", "plot_success", "success_figure"]
 
@@ -24,7 +24,7 @@ COLORS = {
 def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
     """Grouped bars: the paper's success, and ours per mode with 95% intervals. Returns ``ax``.
 
-    One bar per mode that has rows in ``summary`` (:data:`experiments.table1.MODES` order).
+    One bar per mode that has rows in ``summary`` (:data:`experiments.table1.ALL_MODES` order).
     """
     import matplotlib.pyplot as plt
 
@@ -32,7 +32,7 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
         _, ax = plt.subplots(figsize=(11, 4.8))
     keys = [r.key for r in ROWS if any(s["row"] == r.key for s in summary)]
     x = np.arange(len(keys))
-    modes = [m for m in MODES if any(s["mode"] == m for s in summary)]
+    modes = [m for m in ALL_MODES if any(s["mode"] == m for s in summary)]
     width = 0.8 / (len(modes) + 1)
     left = x - 0.4 + width / 2  # the bars of a row: the paper's, then one per mode
     paper = [next(s["paper_success"] for s in summary if s["row"] == k) for k in keys]
@@ -44,8 +44,12 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
             vals.append(np.nan if s is None else s["success"])
             lo.append(0 if s is None else s["success"] - s["ci_low"])
             hi.append(0 if s is None else s["ci_high"] - s["success"])
-        ax.bar(left + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[mode],
-               label=f"simulation, {mode} mode (95% CI)")  # fmt: skip
+        base = mode.removesuffix(STABLE_IDS)
+        ablation = mode != base  # the stable-id oracle: hatched, beside the mode's own bar
+        ax.bar(left + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[base],
+               alpha=0.45 if ablation else 1.0, hatch="///" if ablation else None,
+               label=f"{base} mode, stable-id ablation" if ablation
+               else f"simulation, {mode} mode (95% CI)")  # fmt: skip
     labels = [textwrap.fill(next(r.label for r in ROWS if r.key == k), 13) for k in keys]
     ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)
     ax.set_ylim(0, 1.05)
@@ -55,7 +59,7 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
         fontsize=8,
         loc="lower center",
         bbox_to_anchor=(0.5, 1.0),
-        ncols=len(modes) + 1,
+        ncols=min(len(modes) + 1, 4),
         frameon=False,
     )
     ax.grid(axis="y", alpha=0.3)

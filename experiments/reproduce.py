@@ -63,7 +63,7 @@ from experiments.runner import (
     write_csv,
 )
 from experiments.table1 import (
-    MODES,
+    ALL_MODES,
     MODES_BY_SEMANTICS,
     ROWS,
     TableRow,
@@ -74,6 +74,7 @@ from experiments.table1 import (
     table_markdown,
     timing_summary,
     trial_specs,
+    with_ids,
 )
 from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT
 
@@ -129,12 +130,20 @@ def _parser() -> argparse.ArgumentParser:
         help="the noisy-sensor mode's belief: probabilistic, possibilistic or both (default); "
         "the paper mode always runs",
     )
+    p.add_argument(
+        "--ids",
+        choices=["fresh", "stable", "both"],
+        default="both",
+        help="percept ids: fresh every look, as a real detector's, associated by the recovery "
+        "(the result); stable, the simulator's oracle (the ablation); or both (default: the "
+        "ablation's column beside each mode's)",
+    )
     return p
 
 
 def _running(rows: list[dict[str, Any]]) -> str:
     parts = []
-    for mode in MODES:
+    for mode in ALL_MODES:
         sel = [r for r in rows if r["mode"] == mode]
         a = sum(int(r["anchors"]) for r in sel)
         if a:
@@ -152,7 +161,7 @@ def _main(args: argparse.Namespace) -> int:
         args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
     )
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
-    modes = MODES_BY_SEMANTICS[args.semantics]
+    modes = with_ids(MODES_BY_SEMANTICS[args.semantics], args.ids)
     cli.check_run_size(trials * len(rows) * len(modes))
     specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors)
     out = cli.writable_dir(args.out)

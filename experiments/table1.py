@@ -48,11 +48,13 @@ from experiments.runner import (
 from experiments.stats import median, wilson_interval
 
 __all__ = [
+    "ALL_MODES",
     "AWAY_TIME",
     "COUNT_COLUMNS",
     "MODES",
     "MODES_BY_SEMANTICS",
     "ROWS",
+    "STABLE_IDS",
     "TOP_LEVEL_D",
     "Anchoring",
     "Played",
@@ -67,10 +69,29 @@ __all__ = [
     "table_markdown",
     "trial_outcome",
     "trial_specs",
+    "with_ids",
 ]
 
 MODES = ("paper", "probabilistic", "possibilistic")
 """The run modes: a recovery mode and a semantics each (see :func:`recovery_config`)."""
+
+STABLE_IDS = "+stable-ids"
+"""The suffix of a run mode's stable-id ablation (``paper+stable-ids``): the simulator gives an
+object the same percept id in every look and the recovery trusts it (the oracle); without it, the
+simulator's ids are fresh every look, as a real detector's, and the recovery associates them."""
+
+ALL_MODES = MODES + tuple(m + STABLE_IDS for m in MODES)
+"""Every run mode: fresh percept ids (:data:`MODES`), then their stable-id ablations."""
+
+
+def with_ids(modes: Sequence[str], ids: str) -> tuple[str, ...]:
+    """The run modes for ``reproduce --ids``: ``fresh`` (default), ``stable`` or ``both``."""
+    fresh = tuple(modes) if ids in ("fresh", "both") else ()
+    stable = tuple(m + STABLE_IDS for m in modes) if ids in ("stable", "both") else ()
+    if not fresh and not stable:
+        raise ValueError(f"unknown percept ids {ids!r}; expected fresh, stable or both")
+    return fresh + stable
+
 
 MODES_BY_SEMANTICS = {
     "probabilistic": ("paper", "probabilistic"),
@@ -170,15 +191,18 @@ def recovery_config(mode: str) -> Any:
     from belief.worlds import Semantics
     from planning.recovery import Mode, RecoveryConfig
 
+    base = mode.removesuffix(STABLE_IDS)
     configs = {
         "paper": (Mode.PAPER, Semantics.PROBABILISTIC),
         "probabilistic": (Mode.PROBABILISTIC, Semantics.PROBABILISTIC),
         "possibilistic": (Mode.PROBABILISTIC, Semantics.POSSIBILISTIC),
     }
-    if mode not in configs:
-        raise ValueError(f"unknown run mode {mode!r}; expected one of {', '.join(MODES)}")
-    recovery_mode, semantics = configs[mode]
-    return RecoveryConfig(mode=recovery_mode, semantics=semantics)
+    if base not in configs:
+        raise ValueError(f"unknown run mode {mode!r}; expected one of {', '.join(ALL_MODES)}")
+    recovery_mode, semantics = configs[base]
+    return RecoveryConfig(
+        mode=recovery_mode, semantics=semantics, trust_percept_ids=mode.endswith(STABLE_IDS)
+    )
 
 
 def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
@@ -197,6 +221,7 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
         true_model = SensorModel.parse(spec.params["true_sensors"], "<--true-sensors>")
         noise = SensorNoise.from_model(true_model)
     scenario = make_scenario(row.family, row.n, rng, noise=noise)
+    scenario.robot.stable_ids = spec.params["mode"].endswith(STABLE_IDS)  # before its first look
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
     recovery = Recovery(robot, config=recovery_config(spec.params["mode"]))
     return scenario, recovery
@@ -296,8 +321,8 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
     truth = [scenario.targets[i].answer or "f" for i in range(len(symbols))]
     got = []
     for r in reports:
-        if r.percept:
-            got.append(scenario.truth(r.percept).name)
+        if r.detection:
+            got.append(scenario.truth(r.detection).name)
         else:
             got.append("f" if r.status == "not-found" else "-")
     plan_times = [t for r in reports for t in r.planning_times]
@@ -370,7 +395,7 @@ def classify(scenario: Any, reports: Sequence[Any], halted: str = "") -> list[An
         elif rep.error:
             out.append(Anchoring(sym, rep.status, INTERNAL_ERROR, rep.error))
         elif rep.status in ("anchored", "not-found"):
-            ok = scenario.is_correct(rep.percept, sym)
+            ok = scenario.is_correct(rep.detection if rep.percept else None, sym)
             why = "" if ok else f"wrong ({rep.status} {rep.percept or ''})".strip()
             out.append(Anchoring(sym, rep.status, CORRECT if ok else WRONG, why))
         elif rep.reason.strip():
@@ -396,7 +421,7 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """
     out = []
     for row in ROWS:
-        for mode in MODES:
+        for mode in ALL_MODES:
             sel = [r for r in rows if r["row"] == row.key and r["mode"] == mode]
             if not sel:
                 continue
@@ -469,6 +494,7 @@ def markdown(
 
 
 MODE_ABBREVIATIONS = {"paper": "paper", "probabilistic": "prob.", "possibilistic": "poss."}
+MODE_ABBREVIATIONS |= {m + STABLE_IDS: f"{a}, stable ids" for m, a in MODE_ABBREVIATIONS.items()}
 
 
 def table_markdown(
@@ -481,11 +507,16 @@ def table_markdown(
     interval, the mean actions per mode and (with ``timing``) the planning
     median and maximum of each mode other than ``paper``.
     """
-    modes = [m for m in MODES if any(s["mode"] == m for s in summary)]
-    timed = [m for m in modes if m != "paper"] if timing is not None else []
+    modes = [m for m in ALL_MODES if any(s["mode"] == m for s in summary)]
+    timed = [m for m in modes if m in MODES and m != "paper"] if timing is not None else []
     abbr = " / ".join(MODE_ABBREVIATIONS[m] for m in modes)
     head = ["row", "experiment", "paper #anchors", "paper success"]
-    head += [f"ours, {m} mode [95% CI]" for m in modes]
+    head += [
+        f"ours, {m} mode [95% CI]"
+        if m in MODES
+        else f"ours, {m.removesuffix(STABLE_IDS)} mode, stable-id ablation [95% CI]"
+        for m in modes
+    ]
     head += [f"mean actions ({abbr})"]
     head += [f"planning median / max, ms ({MODE_ABBREVIATIONS[m]})" for m in timed]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

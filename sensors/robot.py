@@ -17,10 +17,15 @@ perceived object and runs the vision system, the e-nose samples an object.
   executor task is ``turn-object``);
 * everything advances :attr:`SimulatedRobot.clock` (seconds).
 
-Percept ids ``"pi1"``, ``"pi2"``, ... are assigned to physical objects in the
-order they are first seen and kept for the rest of the run (the same object
-keeps its id across looks, also after being moved). :meth:`SimulatedRobot.truth`
-maps an id back to the ground-truth object, for scoring only.
+Percept ids are what a real detector gives: fresh ones every look (``"d1"``,
+``"d2"``, ...), so which object a percept is must be inferred by the caller
+(:class:`belief.association.TrackedMemory`). A task about a percept seen
+before (aim, smell, sense, turn) acts on the object nearest to where that
+percept was estimated to be, as a real robot's would. ``stable_ids=True`` is the
+oracle of earlier versions, kept as an ablation: ids ``"s1"``, ``"s2"``, ...
+are assigned to physical objects in the order they are first seen and kept
+for the rest of the run. :meth:`SimulatedRobot.truth` maps an id back to the
+ground-truth object that produced it, for scoring only.
 """
 
 from __future__ import annotations
@@ -132,6 +137,9 @@ class SimulatedRobot:
         pose is known exactly.
     config : RobotConfig, optional
         Speeds, durations and sensors.
+    stable_ids : bool
+        The stable-id oracle (an ablation): every look gives an object the id
+        it got when first seen. Default ``False``: fresh ids every look.
     """
 
     def __init__(
@@ -141,6 +149,8 @@ class SimulatedRobot:
         noise: SensorNoise | None = None,
         start: str | None = None,
         config: RobotConfig | None = None,
+        *,
+        stable_ids: bool = False,
     ) -> None:
         if not isinstance(rng, np.random.Generator):
             raise InvalidWorldError("SimulatedRobot needs a numpy.random.Generator")
@@ -156,7 +166,8 @@ class SimulatedRobot:
         self._err = np.zeros(3)  # believed - true
         self._at: str | None = home
         self._clock = 0.0
-        self._ids: dict[str, str] = {}  # object name -> percept id
+        self.stable_ids = bool(stable_ids)
+        self._ids: dict[str, str] = {}  # object name -> its newest percept id
         self._names: dict[str, str] = {}  # percept id -> object name
         self._last: dict[str, np.ndarray] = {}  # percept id -> last believed position
         self._distances: dict[tuple[str, str], float] = {}
@@ -204,7 +215,7 @@ class SimulatedRobot:
             ) from None
 
     def percept_id(self, object_name: str) -> str | None:
-        """The percept id given to a ground-truth object, or ``None`` if never seen."""
+        """The newest percept id given to a ground-truth object, or ``None`` if never seen."""
         return self._ids.get(object_name)
 
     @property
@@ -317,9 +328,9 @@ class SimulatedRobot:
 
     # --------------------------------------------------------------- sensing
     def _percept_id(self, name: str) -> str:
-        pid = self._ids.get(name)
+        pid = self._ids.get(name) if self.stable_ids else None
         if pid is None:
-            pid = f"pi{len(self._ids) + 1}"
+            pid = f"s{len(self._ids) + 1}" if self.stable_ids else f"d{len(self._names) + 1}"
             self._ids[name] = pid
             self._names[pid] = name
         return pid
@@ -394,7 +405,7 @@ class SimulatedRobot:
                 )
         data = self.data_sensors.get(sensor)
         if data is not None and data.reads == name:
-            obj = self.truth(targets[0])
+            obj = self._seen(targets[0], f"sense {name} of")
             dist = float(np.linalg.norm(obj.xy - np.array(self._true[:2])))
             dist = max(dist - obj.kind.footprint_radius, 0.0)
             values = tuple(
@@ -411,18 +422,19 @@ class SimulatedRobot:
             return self.smell(targets[0])
         if sensor != "camera":
             return None
-        view = {p.id: p for p in self.look(target=targets[0])}
+        objs = [self._seen(t, f"sense {name} of") for t in targets]
+        view = {self._names[p.id]: p for p in self.look(target=targets[0])}
         if len(targets) == 1:
-            return view.get(targets[0])
+            return view.get(objs[0].name)
         a, b = targets[0], targets[1]
+        oa, ob = objs[0], objs[1]
         if name != "touching":
-            return view.get(b)
+            return view.get(ob.name)
         u = float(self.rng.random())
-        if a not in view:
+        if oa.name not in view:
             return None
-        if b not in view:  # the image does not show the two together: no contact seen
+        if ob.name not in view:  # the image does not show the two together: no contact seen
             return Percept(a, "vision", {}, viewpoint=self._at, time=self._clock)
-        oa, ob = self.truth(a), self.truth(b)
         gap = (
             float(np.linalg.norm(oa.xy - ob.xy))
             - oa.kind.footprint_radius
@@ -458,7 +470,7 @@ class SimulatedRobot:
                 f"cannot smell {target!r}: not a percept seen before "
                 f"({', '.join(self._names) or 'nothing seen yet'})"
             )
-        obj = self.truth(target)
+        obj = self._seen(target, "smell")
         dist = float(np.linalg.norm(obj.xy - np.array(self._true[:2]))) - obj.kind.footprint_radius
         enose = self.config.enose
         s = enose.sample(obj.odor, max(dist, 0.0), self.noise, self.rng)
@@ -513,7 +525,7 @@ class SimulatedRobot:
         """
         if not self.within_reach(target):
             return False
-        obj = self.truth(target)
+        obj = self._seen(target, "turn")
         self._clock += self.config.handle_time
         if obj.mark is not None:
             rx, ry, _ = self._true
@@ -524,12 +536,21 @@ class SimulatedRobot:
         return True
 
     def _seen(self, target: str, what: str) -> WorldObject:
+        """The object a task about percept ``target`` acts on.
+
+        With fresh ids, the object nearest to where ``target`` was estimated to
+        be (a real robot drives its e-nose or gripper to that estimate); with
+        the stable-id oracle, the object that produced it.
+        """
         if target not in self._names:
             raise UnknownPerceptIdError(
                 f"cannot {what} {target!r}: not a percept seen before "
                 f"({', '.join(self._names) or 'nothing seen yet'})"
             )
-        return self.truth(target)
+        if self.stable_ids or target not in self._last or not self.world.objects:
+            return self.truth(target)
+        at = self._last[target][:2]
+        return min(self.world.objects, key=lambda o: float(np.linalg.norm(o.xy - at)))
 
 
 def _contact_rates() -> DetectionRates:

@@ -34,11 +34,11 @@ import numpy as np
 
 from anchoring.anchors import AnchorStore
 from anchoring.description import ObjectDescription
-from anchoring.memory import PerceptMemory
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.association import TrackedMemory
 from belief.observation import Observation
 from belief.record import BeliefRecord
 from belief.sensor_model import From, SensorModel
@@ -113,8 +113,15 @@ class ExecutionContext:
         is interrupted.
     sensor_model : SensorModel
         Which sensor observes what, from where (how a ``sense`` task reads a report).
-    percepts : PerceptMemory
-        Every perceived object seen so far, fused across looks (one merge rule).
+    trust_ids : bool
+        The stable-id oracle (an ablation, for a robot whose percept ids are
+        stable across looks): a known id is its object. Default: association.
+    percepts : TrackedMemory
+        Every perceived object seen so far, under the memory's own ids, each
+        percept associated to one by its Kalman track and properties and fused
+        across looks (one merge rule). The robot's ids of an object's newest
+        percept (what the robot aims at, smells, turns) are
+        ``percepts.sensor_id(oid)``.
     round : RecoveryRound
         The current round's frozen knowledge (the loop replaces it each round).
     log : list of str
@@ -132,7 +139,8 @@ class ExecutionContext:
     near_threshold: float = 0.5
     sensor_retries: int = 2
     sensor_model: SensorModel = field(default_factory=SensorModel.default)
-    percepts: PerceptMemory = field(init=False)
+    trust_ids: bool = False
+    percepts: TrackedMemory = field(init=False)
     round: RecoveryRound = field(default_factory=RecoveryRound)
     log: list[str] = field(default_factory=list)
     cost: float = 0.0
@@ -140,15 +148,34 @@ class ExecutionContext:
     aim: str | None = None
     """The percept the next look is aimed at (set by ``aiming-at``)."""
     last_view: list[Percept] = field(default_factory=list)
+    """The latest look, under the perceived objects' ids."""
     fresh: set[str] = field(default_factory=set)
-    """Ids first seen in the latest look."""
+    """Objects first seen in the latest look."""
 
     def __post_init__(self) -> None:
-        self.percepts = PerceptMemory(self.vocabulary)
+        self.percepts = TrackedMemory(self.vocabulary, trust_ids=self.trust_ids)
 
-    def see(self, percepts: list[Percept]) -> None:
-        """Record what the camera (or e-nose) reported, fused with earlier looks."""
+    def see(self, percepts: list[Percept]) -> list[Percept]:
+        """Associate what a sensor reported to the perceived objects, fuse it with earlier looks.
+
+        Returns the report under the objects' ids. An association that more
+        than one object fits is logged (the assignment took the cheapest).
+        """
         self.fresh = self.percepts.see(percepts)
+        for sid, fit in self.percepts.last.ambiguous.items():
+            self.log.append(f"associate {sid}: {fit[0]} (also fits {', '.join(fit[1:])})")
+        return self.percepts.view(percepts)
+
+    def sensor_id(self, oid: str) -> str:
+        """The robot's id of perceived object ``oid``'s newest percept."""
+        return self.percepts.sensor_id(oid)
+
+    def look(self, at: str | None = None) -> list[Percept]:
+        """Look (aimed at perceived object ``at``, if given), remember and return the view."""
+        target = None if at is None else self.sensor_id(at)
+        view = self.see(self.robot.look(target=target))
+        self.last_view = view
+        return view
 
     def check_new_candidates(self, view: list[Percept]) -> None:
         """Raise :class:`Unforeseen` when an unknown percept matches a watched description."""
@@ -244,14 +271,12 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     if what in ctx.descriptions:  # a symbol whose object was not seen yet: scan for it
         return _find_missing(ctx, what)
     target = what if ctx.aim == what else None
-    view = ctx.robot.look(target=target)
+    view = ctx.look(target)
     for _ in range(ctx.sensor_retries):
         if view:
             break
         ctx.log.append(f"look at {what} from {ctx.robot.at}: the camera reported nothing, again")
-        view = ctx.robot.look(target=target)
-    ctx.see(view)
-    ctx.last_view = view
+        view = ctx.look(target)
     ctx.aim = None
     ctx.check_new_candidates(view)
     if not view:
@@ -270,9 +295,9 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
 def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     """Look around: toward every candidate a searched object should be near, or straight ahead."""
     targets = list(dict.fromkeys(c for _, cands in ctx.round.searched.values() for c in cands))
-    views = [ctx.robot.look(target=t) for t in targets] if targets else [ctx.robot.look()]
-    view = merge_percepts([p for v in views for p in v])
-    ctx.see(view)
+    targets = [t for t in targets if t in ctx.percepts]
+    views = [ctx.look(t) for t in targets] if targets else [ctx.look()]
+    view = merge_percepts([p for v in views for p in v])  # one look after another: associated
     ctx.last_view = view
     ctx.check_new_candidates(view)
     return []
@@ -307,7 +332,7 @@ def _find_missing(ctx: ExecutionContext, symbol: str) -> Observations:
 
 def _smell(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     (what,) = args
-    p = ctx.robot.smell(what)
+    p = ctx.robot.smell(ctx.sensor_id(what))
     if p is None or not p.observes("odor"):
         ctx.log.append(f"smell {what} from {ctx.robot.at}: out of range")
         raise Unforeseen(f"the e-nose could not sample {what} from {ctx.robot.at}", "sensor")
@@ -331,10 +356,16 @@ def _sense(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     sensor, name, *rest = args
     targets = tuple(rest)
     where = ctx.sensor_model[name].where if name in ctx.sensor_model else From.ANY
-    p = ctx.robot.sense(sensor, name, targets)
+    p: Percept | None
+    if sensor == "camera" and name != "touching":
+        # a look: which of its percepts is the target is the association's answer
+        view = {q.id: q for q in ctx.look(targets[0])}
+        p = view.get(targets[-1])
+    else:
+        p = ctx.robot.sense(sensor, name, tuple(ctx.sensor_id(t) for t in targets))
+        if p is not None:
+            (p,) = ctx.see([p])
     here = ctx.robot.at
-    if p is not None:
-        ctx.see([p])
     value: str | None = None
     if p is not None and len(targets) == 1:
         value = p.most_likely(name)
@@ -359,7 +390,7 @@ def _sense(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
 def _turn_object(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     """``(turn-object y)``: the robot turns ``y`` so that its mark, if any, faces it."""
     (what,) = args
-    if not ctx.robot.turn_object(what):
+    if not ctx.robot.turn_object(ctx.sensor_id(what)):
         ctx.log.append(f"turn {what} from {ctx.robot.at}: out of reach")
         raise Unforeseen(f"the robot could not turn {what} from {ctx.robot.at}", "sensor")
     ctx.log.append(f"turn {what} from {ctx.robot.at}: done")

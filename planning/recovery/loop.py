@@ -118,6 +118,13 @@ class RecoveryConfig:
         Planner time per call (seconds), off by default for that reason.
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
+    trust_percept_ids : bool
+        The stable-id oracle, an ablation only (with a robot whose percept ids
+        are stable across looks, ``SimulatedRobot(stable_ids=True)``): a percept
+        id seen before is that object. Default: each look's percepts are
+        associated to the perceived objects by their Kalman tracks and
+        properties (:class:`belief.association.TrackedMemory`), as a real
+        detector's fresh ids need.
     turn_objects : bool
         Let the plans turn objects (the domain's ``(rotate ?y)``, executed by the
         robot's ``turn_object``) that have a close place, so that a mark, if any,
@@ -162,6 +169,7 @@ class RecoveryConfig:
     view_radius: float = 3.0
     turn_objects: bool = False
     semantics: Semantics = Semantics.PROBABILISTIC
+    trust_percept_ids: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.semantics, Semantics):
@@ -180,6 +188,10 @@ class RecoveryReport:
     status: str
     """``anchored``, ``not-found`` (decided that no object matches), ``failed`` or ``conflict``."""
     percept: str | None = None
+    """The perceived object anchored (the recovery's own id, as the plans print it)."""
+    detection: str | None = None
+    """The robot's id of that object's newest percept (what the robot itself calls it:
+    score it against a simulator's ground truth with this one)."""
     case: int = 0
     actions: int = 0
     cost: float = 0.0
@@ -245,7 +257,12 @@ class Recovery:
         self.registry = registry
         self.vocabulary = vocabulary
         self.ctx = ExecutionContext(
-            robot, self.store, {}, vocabulary=vocabulary, sensor_model=self.config.noise
+            robot,
+            self.store,
+            {},
+            vocabulary=vocabulary,
+            sensor_model=self.config.noise,
+            trust_ids=self.config.trust_percept_ids,
         )
         self._belief: tuple[CompiledProblem, np.ndarray] | None = None
         self._searched_for: dict[str, tuple[str, tuple[str, ...]]] = {}
@@ -256,11 +273,8 @@ class Recovery:
 
     # ------------------------------------------------------------ public API
     def look(self) -> list[Percept]:
-        """Take an image from where the robot is and remember what was seen."""
-        view = self.robot.look()
-        self.ctx.see(view)
-        self.ctx.last_view = view
-        return view
+        """Take an image from where the robot is; the view under the perceived objects' ids."""
+        return self.ctx.look()
 
     def find(self, symbol: str, description: ObjectDescription | str) -> RecoveryReport:
         """Find ``symbol``: anchor it now, or recover from the ambiguity first."""
@@ -355,6 +369,8 @@ class Recovery:
             report.error = report.reason
         report.cost = self.ctx.cost - cost0
         report.log = self.ctx.log[log0:]
+        if report.percept is not None and report.percept in self.ctx.percepts:
+            report.detection = self.ctx.sensor_id(report.percept)
         return report
 
     def _run(

@@ -159,8 +159,8 @@ def execute_top_level(
                 return report
         elif task.kind == "inspect":
             anchor = recovery.store[task.arg]
-            view = robot.look(target=anchor.percept.id)
-            recovery.ctx.see(view)
+            known = anchor.percept.id in recovery.ctx.percepts
+            view = recovery.ctx.look(anchor.percept.id if known else None)
             report.actions += 1
             seen = any(p.id == anchor.percept.id for p in view)
             report.log.append(f"{task}: {'in view' if seen else 'not in view'}")

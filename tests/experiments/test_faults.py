@@ -73,16 +73,17 @@ def test_quick_fault_run_has_no_internal_error(quick: tuple[int, str, Path]) -> 
 def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() -> None:
     """Regression (found by this experiment): in b2 an object was moved during the plan, the
     belief rejected the anchor (P < 0.95), and a later look's match was anchored anyway --
-    the wrong bottle. The recovery now ends with the belief's probability as its reason."""
+    the wrong bottle. The recovery now ends with the belief's probability as its reason.
+    (The trial is repetition 1 since percept ids are fresh every look and associated.)"""
     spec = next(
         s
-        for s in trial_specs(2005, 3, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
-        if s.trial_id == "moved-object/0.2/b2/0002/probabilistic"
+        for s in trial_specs(2005, 2, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
+        if s.trial_id == "moved-object/0.2/b2/0001/probabilistic"
     )
     row = run_fault_trial(spec)
     assert row["outcome"] == CLEAN_FAILURE and row["wrong"] == 0 and row["clean"] == 1
     assert re.search(
-        r"the recovery's belief gives P\(anchor gb-b = pi2\) = 0\.\d+ < 0\.95", row["reason"]
+        r"the recovery's belief gives P\(anchor gb-b = pi\d+\) = 0\.\d+ < 0\.95", row["reason"]
     )
 
 

@@ -59,7 +59,7 @@ def test_an_injected_bug_is_an_internal_error_in_reproduce_and_faults(
 ) -> None:
     monkeypatch.setattr(target, fn)
     common = ["--no-progress", "--workers", "1", "--rows", "a2"]
-    code = reproduce.main(["--quick", *common, "--out", str(tmp_path / "t1")])
+    code = reproduce.main(["--quick", *common, "--ids", "fresh", "--out", str(tmp_path / "t1")])
     out, err = capsys.readouterr()
     assert code == EXIT_INTERNAL_ERROR
     totals = json.loads(out.strip().splitlines()[-1])
@@ -110,7 +110,7 @@ def test_the_loop_tells_an_exception_from_a_decision(monkeypatch: pytest.MonkeyP
 
 def _report(symbol: str, status: str, percept: str | None = None, reason: str = "", error=None):  # type: ignore[no-untyped-def]
     return SimpleNamespace(
-        symbol=symbol, status=status, percept=percept, reason=reason, error=error
+        symbol=symbol, status=status, percept=percept, detection=percept, reason=reason, error=error
     )
 
 

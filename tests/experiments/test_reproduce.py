@@ -9,38 +9,42 @@ from pathlib import Path
 import pytest
 
 from experiments.reproduce import main
-from experiments.table1 import MODES, ROWS
+from experiments.table1 import ALL_MODES, MODES, ROWS
 
 pytestmark = pytest.mark.open3d
 DETERMINISTIC = ("trials.csv", "summary.csv", "summary.md")
 
 
 def run(out: Path, *extra: str) -> None:
-    assert main(["--quick", "--no-progress", "--out", str(out), *extra]) == 0
+    """A quick run; with fresh percept ids only unless ``extra`` says ``--ids``."""
+    ids = [] if "--ids" in extra else ["--ids", "fresh"]
+    assert main(["--quick", "--no-progress", "--out", str(out), *ids, *extra]) == 0
 
 
 def test_quick_reproduction_writes_every_file_and_row(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    run(tmp_path / "serial", "--workers", "1")
+    run(tmp_path / "serial", "--workers", "1", "--ids", "both")
     out = capsys.readouterr().out
     assert "Table 1 in simulation" in out and "| d | Multiple recoveries | 24 | 79.0% |" in out
     for name in (*DETERMINISTIC, "timings.csv", "timing.md", "config.json", "trials.jsonl"):
         assert (tmp_path / "serial" / name).exists(), name
     trials = list(csv.DictReader((tmp_path / "serial/trials.csv").read_text().splitlines()))
-    assert len(trials) == 3 * len(ROWS)  # the default runs every mode
-    assert [r["mode"] for r in trials[:3]] == ["paper", "probabilistic", "possibilistic"]
+    assert len(trials) == 6 * len(ROWS)  # every mode, with fresh ids and the stable-id ablation
+    assert [r["mode"] for r in trials[:6]] == list(ALL_MODES)
+    assert list(ALL_MODES[:3]) == ["paper", "probabilistic", "possibilistic"] == list(MODES)
     summary = list(csv.DictReader((tmp_path / "serial/summary.csv").read_text().splitlines()))
-    assert [s["row"] for s in summary[::3]] == [r.key for r in ROWS]
-    assert [s["mode"] for s in summary[:3]] == list(MODES)
-    # the README's table: one line per row, a column per mode
+    assert [s["row"] for s in summary[::6]] == [r.key for r in ROWS]
+    assert [s["mode"] for s in summary[:6]] == list(ALL_MODES)
+    # the README's table: one line per row, a column per mode and per ablation
     table = (tmp_path / "serial/table1.md").read_text().splitlines()
     assert "ours, possibilistic mode [95% CI]" in table[0] and len(table) == 2 + len(ROWS)
+    assert "ours, paper mode, stable-id ablation [95% CI]" in table[0]
     assert "(poss.)" in table[0] and "| d | Multiple recoveries | 24 | 79% |" in out
     config = json.loads((tmp_path / "serial/config.json").read_text())
     assert config["arguments"]["seed"] == 2005 and "gtsam" in config["versions"]
     # the same seed on two worker processes gives byte-identical result files
-    run(tmp_path / "pool", "--workers", "2")
+    run(tmp_path / "pool", "--workers", "2", "--ids", "both")
     for name in DETERMINISTIC:
         assert (tmp_path / "serial" / name).read_bytes() == (
             tmp_path / "pool" / name
@@ -90,7 +94,7 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert "argument --trials: must be from 1 to 10000, got 0" in capsys.readouterr().err
     run(tmp_path / "x", "--workers", "1", "--rows", "a2")
     capsys.readouterr()
-    x = ["--quick", "--no-progress", "--out", str(tmp_path / "x"), "--rows", "a2"]
+    x = ["--quick", "--no-progress", "--out", str(tmp_path / "x"), "--rows", "a2", "--ids", "fresh"]
     assert main([*x, "--seed", "7"]) == 4  # another seed, same directory
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "holds trials of another run (seed: 2005 != 7)" in err

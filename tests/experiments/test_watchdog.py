@@ -225,7 +225,7 @@ def test_faults_and_reproduce_record_hangs_on_a_process_pool(
     assert json.loads(out.strip().splitlines()[-1])["hang"] == 2
     summary = list(csv.DictReader((tmp_path / "f/summary.csv").read_text().splitlines()))
     assert [int(s["hang"]) for s in summary] == [1, 1]
-    code = reproduce.main(["--quick", *args, "--out", str(tmp_path / "r")])
+    code = reproduce.main(["--quick", *args, "--ids", "fresh", "--out", str(tmp_path / "r")])
     out = capsys.readouterr().out
     assert code == EXIT_HANG and json.loads(out.strip().splitlines()[-1])["hang"] == 3
     assert "| 0 | 0 | 0 | 1 |" in (tmp_path / "r/summary.md").read_text()

@@ -62,7 +62,7 @@ def test_a_weight_scale_declared_as_data_is_recovered(mode: Mode, heavy: int) ->
     rep = rec.find("c1", "(and (shape c1 = cup) (color c1 = green) (mass c1 = heavy))")
     assert rep.recovered and rep.case == 2
     assert rep.status == "anchored", rep.reason
-    assert _truth(robot, rep.percept) == f"cup_{heavy + 1}"
+    assert _truth(robot, rep.detection) == f"cup_{heavy + 1}"
     assert any("(weigh " in p for p in rep.plans)
     if mode is Mode.PROBABILISTIC:
         assert rep.probability is not None and rep.probability >= 0.95
@@ -107,7 +107,7 @@ def test_b_an_unobserved_colour_is_recovered_with_a_lamp() -> None:
     rec = Recovery(_DarkRobot(robot), config=RecoveryConfig(Mode.PROBABILISTIC, noise=model))  # type: ignore[arg-type]
     rep = rec.find("c1", "(and (shape c1 = cup) (color c1 = red))")
     assert rep.recovered and rep.status == "anchored", rep.reason
-    assert _truth(robot, rep.percept) == "cup_2"
+    assert _truth(robot, rep.detection) == "cup_2"
     assert any("(light-up " in p for p in rep.plans)
 
 
@@ -280,7 +280,7 @@ def test_c_touching_seen_only_side_on_tells_two_cans_apart(first_touches: bool) 
     rep = rec.find("g1", "(and (shape g1 = garbage-can) (touching g1 b1 = t) (shape b1 = ball))")
     assert rep.recovered and rep.case == 2
     assert rep.status == "anchored", rep.reason
-    assert _truth(robot, rep.percept) == ("can_1" if first_touches else "can_2")
+    assert _truth(robot, rep.detection) == ("can_1" if first_touches else "can_2")
     assert any("(observe-touching " in p for p in rep.plans)
     assert rep.probability is not None and rep.probability >= 0.95
 
@@ -316,7 +316,7 @@ def test_turning_a_bottle_exposes_a_mark_no_place_sees(marked: int) -> None:
     assert still.status == "not-found"  # touring cannot see a mark that faces the wall
     robot, turned = reports[True]
     assert turned.status == "anchored", turned.reason
-    assert _truth(robot, turned.percept) == f"bottle_{marked + 1}"
+    assert _truth(robot, turned.detection) == f"bottle_{marked + 1}"
     assert any(line.startswith("turn ") for line in turned.log)
     assert any("(rotate " in p for p in turned.plans)
 

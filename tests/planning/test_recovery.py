@@ -28,7 +28,7 @@ def test_find_with_recovery_anchors_the_right_object(
     rep = recovery(sc, mode).find(sc.symbol, sc.description)
     assert rep.case == 2 and rep.recovered  # the paper's case 2: observe
     assert rep.status == "anchored", rep.reason
-    assert sc.is_correct(rep.percept)
+    assert sc.is_correct(rep.detection)
     assert rep.actions >= 2 and rep.plans and rep.planning_times
 
 
@@ -37,12 +37,12 @@ def test_reacquire_displaced_gas_bottle(mode: Mode) -> None:
     sc = make_scenario("b", 3, np.random.default_rng(5), noise=SensorNoise.perfect())
     rec = recovery(sc, mode)
     first = rec.find(sc.symbol, sc.description)
-    assert first.status == "anchored" and sc.is_correct(first.percept)
+    assert first.status == "anchored" and sc.is_correct(first.detection)
     sc.robot.idle(300.0)
     sc.rearrange(np.random.default_rng(105))
     rep = rec.reacquire(sc.symbol)
     assert rep.status == "anchored", rep.reason
-    assert sc.is_correct(rep.percept)
+    assert sc.is_correct(rep.detection)
     assert rec.store[sc.symbol].percept.id == rep.percept
 
 
@@ -56,7 +56,7 @@ def test_multiple_recoveries_top_level_plan() -> None:
     rec = recovery(sc, Mode.PAPER)
     rep = execute_top_level(plan, rec, {t.symbol: t.description for t in sc.targets})
     assert rep.completed, rep.halted_at
-    assert [sc.is_correct(a.percept, a.symbol) for a in rep.anchorings] == [True, True, True]
+    assert [sc.is_correct(a.detection, a.symbol) for a in rep.anchorings] == [True, True, True]
     assert [a.recovered for a in rep.anchorings] == [True, True, False]
     assert 13 < rep.actions <= 40
     assert sc.robot.at == "r1_1"
@@ -66,7 +66,7 @@ def test_probabilistic_mode_smells_again_when_one_sample_is_not_enough() -> None
     noise = SensorNoise(enose_accuracy=0.75)
     sc = make_scenario("a", 3, np.random.default_rng(1), noise=noise)
     rep = recovery(sc, Mode.PROBABILISTIC).find(sc.symbol, sc.description)
-    assert rep.status == "anchored" and sc.is_correct(rep.percept)
+    assert rep.status == "anchored" and sc.is_correct(rep.detection)
     assert rep.probability is not None and rep.probability >= 0.95
     smells = [line for line in rep.log if line.startswith("smell")]
     assert len(smells) >= 2

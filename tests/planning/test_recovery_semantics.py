@@ -34,7 +34,7 @@ def test_possibilistic_find_anchors_the_right_object(
     rep = rec.find(sc.symbol, sc.description)
     assert rep.case == 2 and rep.recovered
     assert rep.status == "anchored", rep.reason
-    assert sc.is_correct(rep.percept)
+    assert sc.is_correct(rep.detection)
     # the decision's degree is a necessity, never written into the probability field
     assert rep.probability is None and rep.necessity is not None
     if mode is Mode.PAPER:  # trusted observations: the plan's decision is certain on the support
@@ -54,12 +54,12 @@ def test_possibilistic_reacquire_displaced_gas_bottle_with_sensor_noise() -> Non
     sc = make_scenario("b", 3, np.random.default_rng(5))
     rec = recovery(sc, Mode.PROBABILISTIC)
     first = rec.find(sc.symbol, sc.description)
-    assert first.status == "anchored" and sc.is_correct(first.percept)
+    assert first.status == "anchored" and sc.is_correct(first.detection)
     sc.robot.idle(300.0)
     sc.rearrange(np.random.default_rng(105))
     rep = rec.reacquire(sc.symbol)
     assert rep.recovered and rep.status == "anchored", rep.reason
-    assert sc.is_correct(rep.percept)
+    assert sc.is_correct(rep.detection)
     assert rep.necessity is not None and rep.necessity >= 0.95 and rep.probability is None
 
 
@@ -77,7 +77,7 @@ def test_possibilistic_plans_minimize_the_worst_case_cost() -> None:
 
     rec._compile = spy  # type: ignore[method-assign]
     rep = rec.find(sc.symbol, sc.description)
-    assert rep.status == "anchored" and sc.is_correct(rep.percept)
+    assert rep.status == "anchored" and sc.is_correct(rep.detection)
     assert (POSS, True) in seen and (POSS, False) in seen  # noise-free plan, noisy belief
     assert {s for s, _ in seen} == {POSS}
 
@@ -107,7 +107,7 @@ def test_necessity_below_the_confidence_makes_the_loop_observe_more() -> None:
     """
     sc, loose = _no_mark_trial(0.85)
     assert loose.status == "not-found", loose.reason
-    assert sc.is_correct(loose.percept)
+    assert sc.is_correct(loose.detection)
     floor = 1 - (1 - DETECTION) / DETECTION
     assert loose.necessity == pytest.approx(floor, abs=1e-9)
     assert loose.probability is None
@@ -130,7 +130,7 @@ def test_the_probabilistic_semantics_certifies_the_same_absence_by_repeated_look
         "c2", None, np.random.default_rng(4), noise=SensorNoise.perfect(), with_mark=False
     )
     rep = recovery(sc, Mode.PROBABILISTIC, Semantics.PROBABILISTIC).find(sc.symbol, sc.description)
-    assert rep.status == "not-found" and sc.is_correct(rep.percept)
+    assert rep.status == "not-found" and sc.is_correct(rep.detection)
     assert rep.probability is not None and rep.probability >= 0.95 and rep.necessity is None
 
 

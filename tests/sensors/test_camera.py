@@ -49,7 +49,7 @@ def test_percept_fields(small_world: World, rng: np.random.Generator) -> None:
     robot = SimulatedRobot(small_world, rng, PERFECT)
     percepts = robot.look()
     can = next(p for p in percepts if robot.truth(p.id).name == "can")
-    assert can.id == "pi1" or can.id.startswith("pi")
+    assert can.id.startswith("d")
     assert can.modality == "vision"
     assert dict(can.properties["shape"]) == {"garbage-can": 1.0}
     assert dict(can.properties["color"]) == {"green": 1.0}
@@ -61,13 +61,23 @@ def test_percept_fields(small_world: World, rng: np.random.Generator) -> None:
     assert can.position.shape == (2,)
     assert can.covariance is not None
     assert can.covariance.shape == (2, 2)
-    # ids are stable across looks and moves, in first-seen order
+    # ids are fresh every look, as a real detector's
     ids = {robot.truth(p.id).name: p.id for p in percepts}
-    assert sorted(ids.values()) == [f"pi{i}" for i in range(1, len(ids) + 1)]
+    assert sorted(ids.values()) == sorted(f"d{i}" for i in range(1, len(ids) + 1))
+    robot.move_to("r1_3")
+    again = {robot.truth(p.id).name: p.id for p in robot.look()}
+    assert again["can"] != ids["can"] and set(again.values()).isdisjoint(ids.values())
+    assert robot.percept_id("can") == again["can"]  # the newest id of the object
+
+
+def test_stable_ids_are_the_oracle_ablation(small_world: World, rng: np.random.Generator) -> None:
+    robot = SimulatedRobot(small_world, rng, PERFECT, stable_ids=True)
+    ids = {robot.truth(p.id).name: p.id for p in robot.look()}
+    assert sorted(ids.values()) == [f"s{i}" for i in range(1, len(ids) + 1)]
     robot.move_to("r1_3")
     again = {robot.truth(p.id).name: p.id for p in robot.look()}
     assert again["can"] == ids["can"]
-    assert again["ball"] == f"pi{len(ids) + 1}"
+    assert again["ball"] == f"s{len(ids) + 1}"
 
 
 def test_surface_bias_is_corrected(small_world: World) -> None:
@@ -129,7 +139,7 @@ def test_same_seed_same_percepts(small_world: World) -> None:
         r.move_to("r1_3")
         out += r.look()
         r.move_to("r1_4")
-        out += r.look(target="pi1")
+        out += r.look(target=out[0].id)
         return out
 
     assert run(3) == run(3)

@@ -29,7 +29,7 @@ def test_odor_only_sensed_up_close(small_world: World, rng: np.random.Generator)
     assert "odor" in far.unobserved
     assert "odor" not in far.properties
     t0 = robot.clock
-    cup_pos = next(p.position for p in robot.look() if p.id == ids["cup"])
+    cup_pos = next(p.position for p in robot.look() if robot.truth(p.id).name == "cup")
     assert small_world.places_within(cup_pos, 0.4 + 0.0675) == ("r1_5",)
     robot.move_to("r1_5")
     assert small_world.smellable_from("cup", "r1_5")
@@ -124,7 +124,8 @@ def test_turn_object_faces_the_mark_to_the_robot_within_reach(small_world: World
     robot.move_to("r1_9")
     assert robot.within_reach(bottle)
     assert not small_world.mark_visible_from("bottle", "r1_9")
-    assert "mark" not in {p.id: p for p in robot.look(target=bottle)}[bottle].properties
+    seen = {robot.truth(p.id).name: p for p in robot.look(target=bottle)}
+    assert "mark" not in seen["bottle"].properties
     t1 = robot.clock
     assert robot.turn_object(bottle) is True
     assert robot.clock - t1 == pytest.approx(robot.config.handle_time)
@@ -136,8 +137,8 @@ def test_turn_object_faces_the_mark_to_the_robot_within_reach(small_world: World
     assert np.cos(direction - np.arctan2(ry - after.y, rx - after.x)) == pytest.approx(1.0)
     assert small_world.mark_visible_from("bottle", "r1_9")
     assert not small_world.mark_visible_from("bottle", "r1_4")
-    seen = {p.id: p for p in robot.look(target=bottle)}
-    assert dict(seen[bottle].properties["mark"]) == {"t": 1.0}  # the camera sees it now
+    seen = {robot.truth(p.id).name: p for p in robot.look(target=bottle)}
+    assert dict(seen["bottle"].properties["mark"]) == {"t": 1.0}  # the camera sees it now
 
 
 def test_turn_object_without_a_mark_or_unseen(small_world: World) -> None:

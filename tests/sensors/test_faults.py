@@ -97,14 +97,16 @@ def test_dropout_reflection_and_wild_positions_at_rate_one() -> None:
 
 def test_misclassification_burst_lasts_its_length() -> None:
     sc = scenario()
-    truth = {p.id: p for p in scenario().robot.look()}
+    clean = scenario().robot
+    truth = {clean.truth(p.id).name: p for p in clean.look()}
     robot = faulty(sc, Fault("misclassify", 1.0, burst=2))
     views = [robot.look() for _ in range(3)]
     assert robot.injected["misclassify"] == 2  # a second burst starts at the third look
     for view in views:
         for p in view:
-            assert p.most_likely("color") != truth[p.id].most_likely("color")
-            assert p.most_likely("shape") != truth[p.id].most_likely("shape")
+            was = truth[sc.robot.truth(p.id).name]
+            assert p.most_likely("color") != was.most_likely("color")
+            assert p.most_likely("shape") != was.most_likely("shape")
 
 
 def test_move_failures_end_elsewhere_or_do_not_start() -> None:

@@ -69,11 +69,11 @@ def test_b_bottles_mark_then_rearranged(n: int) -> None:
         assert any(np.linalg.norm(s.world.object(b).xy - before[b]) > 0.1 for b in bottles)
         again = _by_name(s, s.robot.look())
         assert not any("mark" in p.properties for p in again.values())
-        assert s.robot.percept_id(s.answer) == seen[s.answer].id  # the same object keeps its id
+        assert s.robot.percept_id(s.answer) == again[s.answer].id  # fresh ids: the newest
         views = [p for p in s.places[1:] if s.world.mark_visible_from(s.answer, p)]
         assert views
         s.robot.move_to(views[0])
-        assert "mark" in _by_name(s, s.robot.look(target=seen[s.answer].id))[s.answer].properties
+        assert "mark" in _by_name(s, s.robot.look(target=again[s.answer].id))[s.answer].properties
 
 
 def test_c1_ball_hidden_from_the_start() -> None:
@@ -180,7 +180,8 @@ def test_scenarios_pickle_for_workers() -> None:
         first = s.robot.look()
         copy = pickle.loads(pickle.dumps(s))
         assert copy.robot.look() == s.robot.look()
-        assert [p.id for p in first] == [p.id for p in copy.robot.look()]
+        names = [copy.robot.truth(p.id).name for p in copy.robot.look()]
+        assert [s.robot.truth(p.id).name for p in first] == names
     before = [(o.name, o.x) for o in s.world.objects]
     copy.rearrange(np.random.default_rng(0))
     assert copy.world is copy.robot.world
