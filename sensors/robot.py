@@ -334,6 +334,7 @@ class SimulatedRobot:
         not seen is unobserved, since it depends on the viewpoint), a 2-D
         position with covariance in the world frame of the believed pose,
         ``viewpoint`` = the current place (or ``None``), ``time`` = the clock.
+        Moving objects are first advanced to the clock (:meth:`World.advance`).
         """
         if target is not None:
             if target not in self._last:
@@ -345,6 +346,7 @@ class SimulatedRobot:
             p = self._last[target]
             self._turn_to(math.atan2(p[1] - bel[1], p[0] - bel[0]))
         self._clock += self.config.look_time
+        self.world.advance(self._clock)  # moving objects are where they are at the image's time
         view = cast(self.world, self._true, self.config.camera)
         dets = detect(self.world, view, self.noise, self.rng, self.believed_pose())
         self.last_view, self.last_detections = view, dets

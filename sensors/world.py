@@ -10,8 +10,11 @@ given side) can be seen, from which place an object is visible at all, and
 from which place it can be smelled.
 
 The world is mutable only through :meth:`World.set_pose`, :meth:`World.add_object`
-and :meth:`World.remove_object` (the paper's rearranging of the gas bottles);
-each change is validated and invalidates the cached scene.
+and :meth:`World.remove_object` (the paper's rearranging of the gas bottles), and
+through the motion of objects given a velocity (:meth:`World.set_velocity`), which
+:meth:`World.advance` carries forward to a time (the robot advances the world to
+its clock before each look); each change is validated and invalidates the cached
+scene.
 """
 
 from __future__ import annotations
@@ -33,9 +36,34 @@ from sensors.geometry import SceneGeometry, build_scene, cast
 from sensors.objects import Obstacle, Place, Room, WorldObject
 from sensors.paths import shortest_path
 
-__all__ = ["World"]
+__all__ = ["MOTION_STEP", "World"]
 
 Pose = tuple[float, float, float]
+
+MOTION_STEP = 0.01
+"""Spacing (m) of the points of a moving object's path checked for collisions."""
+
+
+def _number(value: object, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise InvalidWorldError(f"{what} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InvalidWorldError(f"{what} must be finite, got {value!r}")
+    return v
+
+
+def _fold(x: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unbounded straight-line coordinates folded into ``[lo, hi]`` (reflection at the bounds).
+
+    Returns the folded coordinates and the sign (+1 or -1) of the velocity there.
+    """
+    span = hi - lo
+    if span <= 0.0:
+        return np.full_like(x, lo), np.ones_like(x)
+    u = np.mod(x - lo, 2.0 * span)
+    back = u > span
+    return lo + np.where(back, 2.0 * span - u, u), np.where(back, -1.0, 1.0)
 
 
 class World:
@@ -81,6 +109,8 @@ class World:
         self._objects: dict[str, WorldObject] = {}
         self._obstacles: tuple[Obstacle, ...] = tuple(obstacles)
         self._scene: SceneGeometry | None = None
+        self._velocities: dict[str, np.ndarray] = {}
+        self._time = 0.0
         self._check_names([r.name for r in self.rooms], "room")
         self._check_names([o.name for o in self._obstacles], "obstacle")
         for ob in self._obstacles:
@@ -190,11 +220,12 @@ class World:
         """Remove and return the object called ``name``."""
         obj = self.object(name)
         del self._objects[name]
+        self._velocities.pop(name, None)
         self._scene = None
         return obj
 
     def set_pose(self, name: str, x: float, y: float, yaw: float | None = None) -> WorldObject:
-        """Move (and turn) an object, keeping its place in the scene order."""
+        """Move (and turn) an object, keeping its place in the scene order (and its velocity)."""
         old = self.object(name)
         new = old.moved(x, y, yaw)
         self._validate_object(new)
@@ -203,6 +234,109 @@ class World:
         self._objects[name] = new
         self._scene = None
         return new
+
+    # -------------------------------------------------------------- motion
+    @property
+    def time(self) -> float:
+        """The time (s) the moving objects have been advanced to (:meth:`advance`)."""
+        return self._time
+
+    @property
+    def moving(self) -> tuple[str, ...]:
+        """Names of the objects that have a velocity."""
+        return tuple(self._velocities)
+
+    def velocity(self, name: str) -> np.ndarray:
+        """The velocity ``(vx, vy)`` of an object (m/s; zeros for an object at rest)."""
+        self.object(name)
+        v = self._velocities.get(name)
+        return np.zeros(2) if v is None else v.copy()
+
+    def set_velocity(self, name: str, vx: float, vy: float) -> None:
+        """Give an object a constant floor velocity (m/s); ``(0, 0)`` stops it.
+
+        From :attr:`time` on the object moves in a straight line at that
+        velocity when the world is advanced (:meth:`advance`); see there how
+        it meets walls, objects, obstacles and places.
+
+        Raises
+        ------
+        UnknownObjectError
+            No object is called ``name``.
+        InvalidWorldError
+            ``vx`` or ``vy`` is not a finite number (NaN, infinity, a string...).
+        """
+        self.object(name)
+        v = np.array(
+            [_number(vx, f"velocity of {name!r}: vx"), _number(vy, f"velocity of {name!r}: vy")]
+        )
+        if np.any(v != 0.0):
+            self._velocities[name] = v
+        else:
+            self._velocities.pop(name, None)
+
+    def advance(self, time: float) -> None:
+        """Move every object that has a velocity on to ``time`` (s).
+
+        Motion is a straight line at constant velocity (no friction). An
+        object bounces off the walls of its room (the velocity component
+        normal to the wall is reversed: the object stays inside the room).
+        It stops, its velocity set to zero, at the last point of its path
+        (checked every :data:`MOTION_STEP` metres) before it would overlap
+        another object or an obstacle, or enter a place's footprint (the
+        clearance a robot needs there: places stay free floor, so an object
+        rolling towards a place stops short of it, as it would against the
+        robot). Objects move one after the other, each against the others'
+        new positions. Advancing to a time not after :attr:`time` changes
+        nothing (the world does not run backwards; a second robot whose clock
+        is behind sees the world as it is).
+
+        Raises
+        ------
+        InvalidWorldError
+            ``time`` is not a finite number.
+        """
+        t = _number(time, "World.advance: time")
+        dt = t - self._time
+        if dt <= 0.0:
+            return
+        moving = list(self._velocities)
+        for name in moving:
+            self._roll(name, dt)
+        self._time = t
+        if moving:
+            self._scene = None
+
+    def _roll(self, name: str, dt: float) -> None:
+        obj = self._objects[name]
+        v = self._velocities[name]
+        r = obj.kind.footprint_radius
+        room = self.room_of(obj.xy) or self.rooms[0]
+        bounds = ((room.xmin + r, room.xmax - r), (room.ymin + r, room.ymax - r))
+        n = max(1, math.ceil(float(np.linalg.norm(v)) * dt / MOTION_STEP))
+        places = np.array([p.xy for p in self._places.values()]).reshape(-1, 2)
+        last, signs = obj.xy, np.ones(2)
+        for start in range(1, n + 1, 4096):  # in chunks: a long advance stays small in memory
+            s = np.arange(start, min(n, start + 4095) + 1, dtype=np.float64) * (dt / n)
+            raw = obj.xy[None, :] + s[:, None] * v[None, :]
+            xs, sx = _fold(raw[:, 0], *bounds[0])
+            ys, sy = _fold(raw[:, 1], *bounds[1])
+            pts = np.stack([xs, ys], axis=1)
+            free = self.clearances(pts, ignore=name) >= r
+            if len(places):
+                d = np.linalg.norm(pts[:, None, :] - places[None], axis=2)
+                free &= np.all(d >= r + self.robot_radius, axis=1)
+            if not free.all():
+                k = int(np.argmin(free))
+                if k > 0:
+                    last = pts[k - 1]
+                self._velocities.pop(name)
+                break
+            last = pts[-1]
+            signs = np.array([sx[-1], sy[-1]])
+        else:
+            self._velocities[name] = v * signs  # reversed by each bounce off a wall
+        self._objects[name] = obj.moved(float(last[0]), float(last[1]))
 
     def _validate_object(self, obj: WorldObject) -> None:
         r = obj.kind.footprint_radius
@@ -438,12 +572,16 @@ class World:
         return float(np.linalg.norm(o.xy - p.xy)) - o.kind.footprint_radius <= enose_range
 
     # ---------------------------------------------------------------- paths
-    def clearances(self, pts: np.ndarray) -> np.ndarray:
-        """Clearance of many floor points, shape (n, 2) (``-inf`` outside every room)."""
+    def clearances(self, pts: np.ndarray, ignore: str | None = None) -> np.ndarray:
+        """Clearance of many floor points, shape (n, 2) (``-inf`` outside every room).
+
+        ``ignore`` names an object to leave out (the one whose room is asked for).
+        """
         best = np.full(len(pts), np.inf)
-        if self._objects:
-            centres = np.array([o.xy for o in self._objects.values()])
-            radii = np.array([o.kind.footprint_radius for o in self._objects.values()])
+        others = [o for o in self._objects.values() if o.name != ignore]
+        if others:
+            centres = np.array([o.xy for o in others])
+            radii = np.array([o.kind.footprint_radius for o in others])
             d = np.linalg.norm(pts[:, None, :] - centres[None], axis=2) - radii[None]
             best = np.minimum(best, d.min(axis=1))
         for ob in self._obstacles:
