@@ -19,7 +19,8 @@ a documented parameter (:class:`SensorNoise`) and an explicit
   classifier that takes time;
 * :class:`SimulatedRobot` (:mod:`sensors.robot`): ``move_to``, ``look``,
   ``smell``, ``believed_pose``: the narrow interface the plan executor drives;
-* the four setups (:mod:`sensors.scenarios`): :func:`make_scenario`;
+* the four setups, and the Track setups with moving objects (:mod:`sensors.scenarios`):
+  :func:`make_scenario`;
 * pictures (:mod:`sensors.plotting`): :func:`~sensors.plotting.plot_map` and
   :func:`~sensors.plotting.plot_view`.
 
@@ -53,12 +54,13 @@ from sensors.objects import (
 )
 from sensors.plotting import plot_map, plot_view
 from sensors.robot import MoveReport, RobotConfig, SimulatedRobot
-from sensors.scenarios import FAMILIES, Scenario, Target, make_scenario
+from sensors.scenarios import FAMILIES, TRACKING, Scenario, Target, make_scenario
 from sensors.world import World
 
 __all__ = [
     "FAMILIES",
     "KINDS",
+    "TRACKING",
     "CameraModel",
     "Detection",
     "ElectronicNose",

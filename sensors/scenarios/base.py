@@ -13,12 +13,13 @@ percept id with :meth:`Scenario.is_correct`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from anchoring.percept import Percept
 from sensors._layout import facing
 from sensors.errors import InvalidWorldError
 from sensors.noise import SensorNoise
@@ -29,6 +30,7 @@ from sensors.world import World
 __all__ = [
     "START",
     "SUBSTANCES",
+    "Look",
     "Scenario",
     "Target",
     "all_seen_from_start",
@@ -53,6 +55,30 @@ class Target:
     symbol: str
     description: str
     answer: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class Look:
+    """One look of a setup's script (:meth:`Scenario.looks`).
+
+    Attributes
+    ----------
+    phase : str
+        What the robot is doing: ``"find"`` (the first look at the target),
+        ``"away"`` (looking elsewhere), ``"back"`` (looking at the target's
+        place again) or ``"roll"`` (watching a moving object).
+    percepts : tuple of Percept
+        What the look reported.
+    time : float
+        The robot's clock after the look (the percepts' time).
+    place : str or None
+        Where the robot believes it is.
+    """
+
+    phase: str
+    percepts: tuple[Percept, ...]
+    time: float
+    place: str | None
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +109,7 @@ class Scenario:
     home: str = "r1_1"
     info: Mapping[str, Any] = field(default_factory=dict)
     _rearrange: Callable[[np.random.Generator], None] | None = None
+    _script: Callable[[Any], Iterator[Look]] | None = None
 
     @property
     def target(self) -> Target:
@@ -129,6 +156,27 @@ class Scenario:
         if self._rearrange is None:
             raise InvalidWorldError(f"setup {self.family!r} has no rearrange step (only 'b' does)")
         self._rearrange(rng)
+
+    def looks(self, robot: Any = None) -> Iterator[Look]:
+        """Play the setup's script of looks (the Track setups), yielding each :class:`Look`.
+
+        The script drives the robot (moves, looks, waits) and changes the
+        world between looks as the setup says (someone moves the cup); what
+        to do with the percepts is the caller's (Find, then Track).
+
+        Parameters
+        ----------
+        robot : optional
+            What to drive instead of :attr:`robot`: a wrapper with the same
+            ``look`` / ``move_to`` / ``idle`` / ``clock`` / ``at`` (one that
+            renames percept ids, or injects faults).
+        """
+        if self._script is None:
+            raise InvalidWorldError(
+                f"setup {self.family!r} has no script of looks (the Track setups "
+                "'moved-cup' and 'rolling-ball' do)"
+            )
+        return self._script(self.robot if robot is None else robot)
 
 
 def room() -> Room:
