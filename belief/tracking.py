@@ -25,6 +25,7 @@ when the first track is made, never by ``import belief``.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import partial
 from typing import Any, Literal
 
 import numpy as np
@@ -253,12 +254,18 @@ class KalmanTrack:
 def kalman_track_factory(
     model: Model = "static", q: float | None = None
 ) -> Callable[[Percept], KalmanTrack]:
-    """A ``track_factory`` for :class:`anchoring.AnchorStore`: Kalman tracks per anchor."""
+    """A ``track_factory`` for :class:`anchoring.AnchorStore`: Kalman tracks per anchor.
 
-    def make(percept: Percept) -> KalmanTrack:
-        return KalmanTrack.from_percept(percept, model=model, q=q)
-
-    return make
+    The factory is a :func:`functools.partial` of :meth:`KalmanTrack.from_percept`,
+    so a store that holds it pickles (trials run in worker processes).
+    """
+    if model not in ("static", "cv"):
+        raise BeliefError(f"model must be 'static' or 'cv', not {model!r}")
+    if q is not None:
+        q = _number(q, "q")
+        if q < 0:
+            raise BeliefError(f"q must be finite and >= 0, got {q}")
+    return partial(KalmanTrack.from_percept, model=model, q=q)
 
 
 def association_likelihoods(

@@ -141,3 +141,16 @@ def test_association_gates_out_far_percepts() -> None:
                                       bottle("far", [5.0, 0.0], 1.0)], 1.0)  # fmt: skip
     assert lik["far"] == 0.0
     assert lik["near"] > lik["f"]
+
+
+def test_the_track_factory_checks_its_model_and_pickles() -> None:
+    import pickle
+
+    with pytest.raises(BeliefError, match="model"):
+        kalman_track_factory("linear")  # type: ignore[arg-type]
+    for bad in (float("nan"), -1.0, "0.1"):
+        with pytest.raises(BeliefError, match="q"):
+            kalman_track_factory("static", bad)  # type: ignore[arg-type]
+    make = pickle.loads(pickle.dumps(kalman_track_factory("cv", 0.1)))
+    track = make(bottle("pi1", [1.0, 2.0], 3.0))
+    assert track.model == "cv" and track.q == 0.1 and track.time == 3.0
