@@ -57,6 +57,7 @@ from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.hypotheses import formulate
 from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
+from belief.tracking import kalman_track_factory
 from belief.worlds import Semantics, necessity
 from planning.domain import Domain
 from planning.errors import InvalidConfigError, NoPlanError, PlanningError
@@ -217,7 +218,10 @@ class Recovery:
     robot : Robot
         The robot (``sensors.SimulatedRobot`` or a real one).
     store : AnchorStore, optional
-        The anchoring module (a new one by default).
+        The anchoring module; by default a new one whose anchors keep a static
+        filterpy Kalman track (:func:`belief.tracking.kalman_track_factory`:
+        things stay where they are, known less well as time passes). Pass a
+        store with ``kalman_track_factory("cv")`` for objects that move.
     domain : Domain, optional
         The planning domain (default: the shipped ``anchoring.ptl``).
     config : RecoveryConfig
@@ -238,7 +242,11 @@ class Recovery:
     ) -> None:
         self.robot = robot
         self.config = config or RecoveryConfig()
-        self.store = store or AnchorStore(vocabulary, cautious=self.config.cautious)
+        if store is None:  # not ``store or ...``: an empty store is falsy (``len`` 0)
+            store = AnchorStore(
+                vocabulary, cautious=self.config.cautious, track_factory=kalman_track_factory()
+            )
+        self.store = store
         self.domain = domain
         """A user's domain for every problem; ``None``: the recovery domain with the sensing
         actions each problem needs (:func:`planning.recovery.formulation.recovery_domain`)."""
@@ -273,6 +281,16 @@ class Recovery:
         self.look()
         outcome = self.store.find(symbol, desc, list(self.ctx.percepts.values()))
         return self._resolve(symbol, desc, outcome, "find")
+
+    def track(self, symbol: str) -> Outcome:
+        """Track an anchored symbol (paper §2): look, and update its anchor from the view.
+
+        :meth:`AnchorStore.track` on the new look's percepts: the nearest
+        percept inside the anchor's gate that does not contradict its
+        remembered properties updates the anchor (``UPDATED``); none gives
+        ``LOST`` (then :meth:`reacquire` when the object is in view again).
+        """
+        return self.store.track(symbol, self.look())
 
     def reacquire(self, symbol: str) -> RecoveryReport:
         """Reacquire an anchored symbol after it was out of view."""

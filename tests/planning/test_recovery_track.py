@@ -1,0 +1,43 @@
+"""``Recovery.track`` and the recovery loop's default Kalman tracks (issue 12)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from anchoring import AnchorStore, Status
+from belief import KalmanTrack, kalman_track_factory
+from planning.recovery import Recovery
+from sensors.scenarios import make_scenario
+
+from ..fresh_ids import FreshIds
+
+pytestmark = pytest.mark.open3d
+
+
+def test_the_recovery_store_keeps_static_kalman_tracks_by_default() -> None:
+    s = make_scenario("moved-cup", None, np.random.default_rng(0))
+    robot = FreshIds(s.robot)
+    rec = Recovery(robot)
+    report = rec.find(s.symbol, s.description)
+    assert report.status == "anchored" and report.percept is not None
+    assert robot.truth(report.percept).name == s.target.answer
+    track = rec.store[s.symbol].track
+    assert isinstance(track, KalmanTrack) and track.model == "static"
+
+
+def test_recovery_track_follows_a_rolling_ball_with_a_given_cv_store() -> None:
+    s = make_scenario("rolling-ball", None, np.random.default_rng(1))
+    robot = FreshIds(s.robot)
+    store = AnchorStore(track_factory=kalman_track_factory("cv"))
+    rec = Recovery(robot, store)
+    assert rec.store is store  # an empty store is kept, not replaced
+    assert rec.find(s.symbol, s.description).status == "anchored"
+    outcomes = [rec.track(s.symbol) for _ in range(11)]  # one look a second
+    assert all(o.status in (Status.UPDATED, Status.LOST) for o in outcomes)
+    updated = [o for o in outcomes if o.status is Status.UPDATED]
+    assert len(updated) >= 8
+    assert all(robot.truth(o.anchor.percept.id).name == "ball" for o in updated if o.anchor)
+    assert robot.truth(store[s.symbol].percept.id).name == "ball"
+    mean, _ = store[s.symbol].position()  # type: ignore[misc]
+    assert np.linalg.norm(mean - s.world.object("ball").xy) < 0.3
