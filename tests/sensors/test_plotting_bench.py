@@ -59,3 +59,14 @@ def test_figures_script(tmp_path: Path) -> None:
     assert main(["--out", str(tmp_path), "--families", "c2", "b", "--seed", "0"]) == 0
     names = sorted(p.name for p in tmp_path.glob("*.png"))
     assert names == ["b_moved.png", "b_start.png", "c2_moved.png", "c2_start.png"]
+
+
+def test_tracks_figure(tmp_path: Path) -> None:
+    from experiments.sensors_figures import main, track_run
+
+    assert main(["--out", str(tmp_path), "--families", "--tracks"]) == 0
+    assert [p.name for p in tmp_path.glob("*.png")] == ["tracks.png"]
+    assert (tmp_path / "tracks.png").stat().st_size > 50_000
+    run = track_run("rolling-ball", 1)  # both stores saw the same looks
+    assert [k.time for k in run.looks["static"]] == [k.time for k in run.looks["cv"]]
+    assert all(k.gate is not None for k in run.looks["cv"][1:])
