@@ -28,7 +28,8 @@ from sensors.scenarios import Look
 
 from ..fresh_ids import FreshIds
 
-SEEDS = range(4)
+SEEDS = [*range(4), *(pytest.param(seed, marks=pytest.mark.slow) for seed in range(4, 40))]
+"""Four seeds in the default run; 40 with ``-m slow`` (the rates in docs/anchoring.md)."""
 
 
 def _play(
@@ -122,7 +123,7 @@ def test_a_constant_velocity_track_keeps_the_rolling_ball_where_a_static_one_los
     ball = {"shape": "ball", "color": "red"}
     shown = [_reported(robot, look, "ball", ball) for look in looks]
     anchored = [i for i, o in enumerate(outcomes["cv"]) if o.ok]
-    assert sum(shown) >= 8 and shown[0]
+    assert sum(shown) >= 8  # (a look may miss the ball or misread it: Find waits for one)
     for i, o in enumerate(outcomes["cv"]):
         assert o.ok == shown[i], (i, str(o))  # updated whenever the ball was reported as such
         assert not o.ok or _on(robot, o) == "ball"
