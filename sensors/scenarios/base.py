@@ -64,9 +64,9 @@ class Look:
     Attributes
     ----------
     phase : str
-        What the robot is doing: ``"find"`` (the first look at the target),
-        ``"away"`` (looking elsewhere), ``"back"`` (looking at the target's
-        place again) or ``"roll"`` (watching a moving object).
+        What the robot is doing: ``"find"`` (watching the target before it
+        turns away), ``"away"`` (looking elsewhere), ``"back"`` (looking at the
+        target's place again) or ``"roll"`` (watching a moving object).
     percepts : tuple of Percept
         What the look reported.
     time : float
@@ -168,8 +168,8 @@ class Scenario:
         ----------
         robot : optional
             What to drive instead of :attr:`robot`: a wrapper with the same
-            ``look`` / ``move_to`` / ``idle`` / ``clock`` / ``at`` (one that
-            renames percept ids, or injects faults).
+            ``look`` / ``move_to`` / ``idle`` / ``clock`` / ``at`` / ``config``
+            (one that renames percept ids, or injects faults).
         """
         if self._script is None:
             raise InvalidWorldError(

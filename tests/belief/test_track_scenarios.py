@@ -28,6 +28,8 @@ from sensors.scenarios import Look
 
 from ..fresh_ids import FreshIds
 
+pytestmark = pytest.mark.open3d
+
 SEEDS = [*range(4), *(pytest.param(seed, marks=pytest.mark.slow) for seed in range(4, 40))]
 """Four seeds in the default run; 40 with ``-m slow`` (the rates in docs/anchoring.md)."""
 
