@@ -41,6 +41,7 @@ from belief.sensor_models import ObservationModel, mark_detector
 __all__ = [
     "anchor_weights",
     "belief_from_hypotheses",
+    "chain_values",
     "hypothesis_probabilities",
     "rank_hypotheses",
     "structure_layout",
@@ -141,7 +142,7 @@ def _any_chain(belief: AnchorBelief, c: Coupling) -> None:
     name = " ".join(c.child)
     prev, hit = c.parents[0], v  # hit: the value index of prev meaning "some parent has v"
     for k, x in enumerate(c.parents[1:], 2):
-        aux: Atom = (f"{c.child[0]}-any", *c.child[1:], str(k))
+        aux = _chain_atom(c, k)
         belief.declare(aux, BOOLEAN)
         t = np.zeros((2, 2, 2))
         for i, j in itertools.product(range(2), repeat=2):
@@ -152,6 +153,34 @@ def _any_chain(belief: AnchorBelief, c: Coupling) -> None:
     rows = np.empty_like(c.table)
     rows[hit], rows[1 - hit] = c.table[0], c.table[1]
     belief.add_factor([prev, c.child], rows, f"P({name} | some parent)", kind="coupling")
+
+
+def _chain_atom(c: Coupling, k: int) -> Atom:
+    """The chain fluent "some of the first ``k`` parents of ``c`` has the ``any_of`` value"."""
+    return (f"{c.child[0]}-any", *c.child[1:], str(k))
+
+
+def chain_values(
+    belief: AnchorBelief, hset: HypothesisSet, world: Mapping[Atom, str]
+) -> dict[Atom, str]:
+    """The values of ``belief``'s chain fluents (:func:`_any_chain`) in a world of ``hset``.
+
+    A world of the hypotheses assigns every fluent of ``hset`` but not these
+    auxiliary ones. They are functions of the parents (``t`` when one of the
+    first ``k`` parents has the coupling's ``any_of`` value), so the chain's
+    factors are 1 at these values and 0 at any other: evaluating the graph at
+    the world completed with them is the sum over them.
+    """
+    out: dict[Atom, str] = {}
+    for c in hset.couplings:
+        if c.any_of is None or _chain_atom(c, 2) not in belief.registry:
+            continue
+        some = False
+        for k, x in enumerate(c.parents, 1):
+            some = some or hset.domain(x).index(world[x]) == c.any_of
+            if k >= 2:
+                out[_chain_atom(c, k)] = BOOLEAN[0] if some else BOOLEAN[1]
+    return out
 
 
 def _prior_of(h: HypothesisSet, atoms: Sequence[Atom], w: Mapping[Atom, str]) -> float:
