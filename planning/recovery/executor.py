@@ -9,12 +9,20 @@ user extends for other robots and sensors.
 
 After each action the executor
 
-* conditions the compiled belief (worlds and weights) on the real
-  observation and moves it through the action's effects on hidden fluents,
-  with the same outcome tables and transitions the planner used
-  (:func:`planning.progression.progress`), so the belief that replanning
-  starts from is exact (probabilities by Bayes' rule, or possibility degrees
-  by minimum and max-normalization, as the compiled problem's semantics says);
+* updates the belief over the compiled problem's worlds with the real
+  observation. In the probabilistic semantics the gtsam record of the
+  recovery's observations decides (:class:`belief.record.BeliefRecord`): the
+  observation enters the record, and the weights are the record's posterior
+  over the worlds (:meth:`~belief.record.BeliefRecord.world_weights`). Once
+  the record stops (an action changed hidden state, ``(rotate ?y)``; or an
+  observation it has no factor for tells worlds apart) the numpy progression
+  with the planner's own outcome tables and transitions
+  (:func:`planning.progression.progress`) goes on from the record's last
+  posterior; it is also the belief without a record, and in the possibilistic
+  semantics (possibility degrees by minimum and max-normalization, which
+  gtsam's sum-product does not compute; the record is then the reports'
+  probabilistic second opinion). Either way the belief that replanning
+  starts from is exact;
 * follows the branch of the plan that the observation selects;
 * stops with an :class:`Unforeseen` event when the world does something the
   plan did not foresee (an observation no world explains, a move that ended
@@ -39,10 +47,11 @@ from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.errors import InconsistentEvidence
 from belief.observation import Observation
 from belief.record import BeliefRecord
 from belief.sensor_model import From, SensorModel
-from belief.worlds import Semantics
+from belief.worlds import FloatArray, Semantics
 from planning.errors import PlanningError
 from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import ConditionalPlan
@@ -424,7 +433,9 @@ class Executor:
     registry : TaskRegistry, optional
         Tasks for the ``:execute`` forms (default :func:`default_registry`).
     record : BeliefRecord, optional
-        The gtsam record that each real observation is also entered into.
+        The gtsam record that each real observation is entered into, built
+        from the hypotheses of ``compiled``'s problem; in the probabilistic
+        semantics it decides the belief while it is not ``stale``.
     observation_map : callable, optional
         Maps a raw observation value to the problem's value set (an e-nose
         class the hypotheses lump into ``other``); default: identity, with
@@ -474,18 +485,67 @@ class Executor:
                 best, best_len = i, len(o)
         return best
 
+    def _record_decides(self) -> bool:
+        """True while the record decides the belief (probabilistic semantics, not stale)."""
+        rec = self.record
+        return (
+            rec is not None
+            and rec.stale is None
+            and self.compiled.semantics is Semantics.PROBABILISTIC
+        )
+
+    def _belief_after(
+        self, ga: GroundAction, o: int, observed: Observations, w: FloatArray
+    ) -> FloatArray | None:
+        """The belief after outcome ``o`` of ``ga`` (``None``: it contradicts every hypothesis).
+
+        The record's posterior while it decides; the numpy progression of ``w``
+        otherwise (the record, if any, still enters the observations it holds).
+        """
+        rec, place = self.record, self.ctx.robot.at
+        moved = ga.transitions is not None and any(tr is not None for tr in ga.transitions)
+        if rec is not None and moved:
+            rec.moved(ga.text())
+        if rec is not None and self._record_decides():
+            unheld = rec.unheld(observed, place)
+            lik = ga.prob_table[o][w > 0.0]  # the outcome's likelihood in the worlds left
+            if (unheld or not observed) and lik.size and float(lik.max() - lik.min()) > 1e-12:
+                what = " ".join(map(str, unheld)) or "nothing the record can enter"
+                rec.stop(f"{ga.text()} observed {what}, which tells worlds apart")
+        if rec is not None and self._record_decides():
+            if not observed:
+                return w  # nothing observed (a move), nothing told apart
+            try:
+                rec.observe(observed, place)
+            except InconsistentEvidence:
+                return None
+            return rec.world_weights(self.compiled.table)
+        p, post = progress(w, ga, o, self.compiled.semantics)
+        if p <= 0.0:
+            return None
+        if rec is not None and observed:
+            try:
+                rec.observe(observed, place)  # a no-op once the record is stale
+            except InconsistentEvidence as e:
+                rec.stop(f"the record found {ga.text()}'s observations contradictory: {e}")
+        return post
+
     def run(
         self, plan: ConditionalPlan, known: int | None = None, weights: np.ndarray | None = None
     ) -> ExecutionResult:
-        """Execute ``plan`` from the compiled problem's initial belief (or the given one)."""
+        """Execute ``plan`` from the given belief (default: the compiled problem's initial one).
+
+        While the record decides, the run starts from the record's posterior
+        (``weights`` is the belief of a run without one, or after it stopped).
+        """
         c = self.compiled
         k = c.initial_known if known is None else known
-        w = (
-            (c.prob_prior if c.semantics is Semantics.PROBABILISTIC else c.prior)
-            if weights is None
-            else weights
-        )
-        w = np.array(w, dtype=np.float64)
+        if self._record_decides():
+            assert self.record is not None
+            w = self.record.world_weights(c.table)
+        else:
+            prior = c.prob_prior if c.semantics is Semantics.PROBABILISTIC else c.prior
+            w = np.array(prior if weights is None else weights, dtype=np.float64)
         node: ConditionalPlan | None = plan
         done = 0
         history: list[tuple[tuple[str, ...], Observations]] = []
@@ -523,8 +583,8 @@ class Executor:
                         f"observation {' '.join(map(str, observed))} was not foreseen",
                         observations=history,
                     )
-                p, post = progress(w, ga, o, c.semantics)
-                if p <= 0.0:
+                post = self._belief_after(ga, o, observed, w)
+                if post is None:
                     return ExecutionResult(
                         None,
                         k,
@@ -534,11 +594,6 @@ class Executor:
                         observations=history,
                     )
                 w, k = post, ga.next_known[o]
-                moved = ga.transitions is not None and any(tr is not None for tr in ga.transitions)
-                if self.record is not None and moved:
-                    self.record.moved(ga.text())
-                if self.record is not None and observed:
-                    self.record.observe(observed, self.ctx.robot.at)
                 last_obs = ga.observations[o]
                 if ga.decision:
                     return ExecutionResult(self.ctx.decision, k, w, done, observations=history)

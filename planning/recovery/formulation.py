@@ -21,6 +21,7 @@ will be found in that relation to once it is seen.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -42,6 +43,7 @@ __all__ = [
     "needed_observables",
     "recovery_domain",
     "recovery_problem",
+    "world_facts",
     "worlds_problem",
 ]
 
@@ -187,8 +189,7 @@ def recovery_problem(
         For the domain :func:`recovery_domain` gives for it.
     """
     worlds = [(w.weight, dict(w.facts)) for w in hset.worlds()]
-    missing = [a[1] for _, world in worlds for a in world if a[0] == "visible-from"]
-    missing = list(dict.fromkeys(missing))
+    missing = _missing(hset)
     percepts: list[str] = []
     for _, world in worlds:
         for atom, value in world.items():
@@ -197,8 +198,9 @@ def recovery_problem(
                     percepts.append(value)
             elif atom[0] != "visible-from":
                 percepts += [a for a in atom[1:] if a not in missing]
+    facts = world_facts(hset)
     return worlds_problem(
-        [(w, domain_facts(f, missing)) for w, f in worlds],
+        [(w, facts(f)) for w, f in worlds],
         symbols=[hset.symbol],
         percepts=list(dict.fromkeys(percepts)),
         searched=missing,
@@ -207,6 +209,23 @@ def recovery_problem(
         world_map=world_map,
         name=name,
     )
+
+
+def _missing(hset: HypothesisSet) -> list[str]:
+    """The secondary symbols not seen yet (those with a ``visible-from`` fluent)."""
+    return list(
+        dict.fromkeys(a[1] for w in hset.worlds() for a in w.facts if a[0] == "visible-from")
+    )
+
+
+def world_facts(hset: HypothesisSet) -> Callable[[World], DomainFacts]:
+    """How :func:`recovery_problem` writes a world of ``hset`` in the domain's terms.
+
+    :func:`domain_facts` with the symbols ``hset`` has not seen yet; the gtsam
+    record (:class:`belief.record.BeliefRecord`) reads its posterior over a
+    compiled problem's worlds through it.
+    """
+    return functools.partial(domain_facts, missing=_missing(hset))
 
 
 def needed_observables(problem: Problem) -> frozenset[tuple[str, int]]:

@@ -37,6 +37,15 @@ weights are probabilities (Bayes' rule, expected-cost plans, the anchor's
 probability against the confidence) or possibility degrees (min-combination
 and max-normalization, worst-case-cost plans, the anchor's necessity against
 the confidence). See the docstring of :class:`RecoveryConfig`.
+
+In the probabilistic semantics the gtsam record of each round's real
+observations (:class:`belief.record.BeliefRecord`) decides: the executor's
+weights are its posterior over the compiled worlds, so the anchor's probability
+against the confidence (:func:`_anchor_degree`), :meth:`Recovery._believed` and
+every replan's problem (:meth:`Recovery._posterior_problem`) read it. Once an
+action changes hidden state the record stops and the numpy progression goes on
+from its posterior (see :mod:`planning.recovery.executor`). The possibility
+degrees stay numpy's: the record decides only the probabilistic semantics.
 """
 
 from __future__ import annotations
@@ -67,6 +76,7 @@ from planning.recovery.formulation import (
     MapInfo,
     recovery_domain,
     recovery_problem,
+    world_facts,
     worlds_problem,
 )
 from planning.recovery.robot import Robot
@@ -190,10 +200,12 @@ class RecoveryReport:
     log: list[str] = field(default_factory=list)
     reason: str = ""
     probability: float | None = None
-    """The anchor's posterior probability in the executor's compiled belief
-    (probabilistic semantics; ``None`` in the possibilistic one)."""
+    """The anchor's posterior probability in the belief that decides: the gtsam record's
+    (the numpy progression's once the round's record stopped, after a hidden effect);
+    probabilistic semantics; ``None`` in the possibilistic one."""
     record_probability: float | None = None
-    """The same probability in the gtsam record of the observations (either semantics)."""
+    """The same probability in the gtsam record of the observations (either semantics: in the
+    possibilistic one a second opinion that decides nothing); ``None`` once the record stopped."""
     necessity: float | None = None
     """Possibilistic semantics: the anchor's necessity ``N(anchor s = x)`` in the
     executor's compiled belief (``None`` in the probabilistic semantics)."""
@@ -430,7 +442,7 @@ class Recovery:
                 hset, robot_at=here, world_map=self._map(nearby), name=f"recover-{symbol}"
             )
             noise = cfg.noise if cfg.mode is Mode.PROBABILISTIC else cfg.noise.perfect()
-            record = BeliefRecord(hset, views, noise)
+            record = BeliefRecord(hset, views, noise, facts=world_facts(hset))
             decided = self._plan_and_execute(problem, report, record)
             if decided is not None:
                 sym, x = decided
@@ -511,7 +523,8 @@ class Recovery:
         belief_model = (
             plan_model if cfg.mode is Mode.PAPER else self._compile(domain, problem, cfg.noise)
         )
-        # probabilities (sum 1) or possibility degrees (max 1)
+        # probabilities (sum 1) or possibility degrees (max 1); while the round's record decides,
+        # the executor starts from its posterior (before any observation: this prior)
         known, weights = belief_model.initial_known, belief_model.prior
         self._belief = (belief_model, weights)
         key = problem
@@ -572,6 +585,8 @@ class Recovery:
         self, model: CompiledProblem, known: int, weights: np.ndarray
     ) -> tuple[Problem, CompiledProblem] | None:
         """The noise-free planning model of the current posterior (worlds of weight > 1e-6).
+
+        ``weights`` are the executor's: the gtsam record's posterior while it decides.
 
         Compiled in the configured semantics (the weights are probabilities or
         possibility degrees); returned with its problem (the key of the plan cache).

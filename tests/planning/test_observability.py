@@ -314,11 +314,16 @@ def test_turning_a_bottle_exposes_a_mark_no_place_sees(marked: int) -> None:
         reports[turn] = (robot, rec.find("b1", desc))
     robot, still = reports[False]
     assert still.status == "not-found"  # touring cannot see a mark that faces the wall
+    assert still.record_probability == still.probability  # the gtsam record decided
     robot, turned = reports[True]
     assert turned.status == "anchored", turned.reason
     assert _truth(robot, turned.percept) == f"bottle_{marked + 1}"
     assert any(line.startswith("turn ") for line in turned.log)
     assert any("(rotate " in p for p in turned.plans)
+    # the turn changed hidden state: the record stopped, and the numpy progression went on
+    # from its posterior through the effect and decided
+    assert turned.record_probability is None
+    assert turned.probability is not None and turned.probability >= 0.95
 
 
 @pytest.mark.open3d

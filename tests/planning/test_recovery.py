@@ -91,7 +91,8 @@ def test_simulated_robot_implements_the_robot_protocol() -> None:
 def test_gtsam_record_agrees_with_the_executors_belief(
     family: str, n: int | None, seed: int
 ) -> None:
-    """Each real observation also enters the gtsam record; both give the same anchor posterior."""
+    """The decision's probability (read from the executor's weights over the compiled worlds)
+    is the gtsam record's anchor posterior (the numpy cross-check: test_record_decides.py)."""
     sc = make_scenario(family, n, np.random.default_rng(seed))
     rep = recovery(sc, Mode.PROBABILISTIC).find(sc.symbol, sc.description)
     assert rep.status == "anchored"
