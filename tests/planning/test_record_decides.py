@@ -70,7 +70,7 @@ def _numpy_progression(run: Run) -> np.ndarray:
     return w
 
 
-CASES = [("a", 3, 11), ("c1", None, 3), ("c2", None, 4), ("d", None, 2)]
+CASES = [("a", 3, 11), ("c1", None, 3), ("c2", None, 4), ("d", None, 3)]
 """Recoveries with several real observations in both modes (``d``: several plans)."""
 
 
@@ -109,7 +109,7 @@ def test_without_the_gtsam_update_the_recovery_decides_otherwise(
     sc = make_scenario("a", 4, np.random.default_rng(7))
     decided = Recovery(sc.robot, config=RecoveryConfig(Mode.PROBABILISTIC))
     real = decided.find(sc.symbol, sc.description)
-    assert real.status == "anchored" and sc.is_correct(real.percept)
+    assert real.status == "anchored" and sc.is_correct(real.detection)
     assert real.probability is not None and real.probability >= 0.95
     assert real.record_probability == real.probability
 

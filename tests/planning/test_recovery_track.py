@@ -21,7 +21,7 @@ def test_the_recovery_store_keeps_static_kalman_tracks_by_default() -> None:
     rec = Recovery(robot)
     report = rec.find(s.symbol, s.description)
     assert report.status == "anchored" and report.percept is not None
-    assert robot.truth(report.percept).name == s.target.answer
+    assert robot.truth(report.detection).name == s.target.answer
     track = rec.store[s.symbol].track
     assert isinstance(track, KalmanTrack) and track.model == "static"
 
@@ -37,7 +37,10 @@ def test_recovery_track_follows_a_rolling_ball_with_a_given_cv_store() -> None:
     assert all(o.status in (Status.UPDATED, Status.LOST) for o in outcomes)
     updated = [o for o in outcomes if o.status is Status.UPDATED]
     assert len(updated) >= 8
-    assert all(robot.truth(o.anchor.percept.id).name == "ball" for o in updated if o.anchor)
-    assert robot.truth(store[s.symbol].percept.id).name == "ball"
+    def seen(oid: str) -> str:  # the robot's own id of a perceived object's newest percept
+        return robot.truth(rec.ctx.sensor_id(oid)).name
+
+    assert all(seen(o.anchor.percept.id) == "ball" for o in updated if o.anchor)
+    assert seen(store[s.symbol].percept.id) == "ball"
     mean, _ = store[s.symbol].position()  # type: ignore[misc]
     assert np.linalg.norm(mean - s.world.object("ball").xy) < 0.3
