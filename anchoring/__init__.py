@@ -7,7 +7,8 @@ The anchoring core connects symbols to percepts:
   built in Python;
 * vocabularies (:mod:`anchoring.vocabulary`): which properties and relations
   exist, as data;
-* percepts (:mod:`anchoring.percept`) and matching (:mod:`anchoring.matching`):
+* percepts (:mod:`anchoring.percept`), with the robot-relative measurements
+  behind their positions (:mod:`anchoring.measurement`), and matching (:mod:`anchoring.matching`):
   full, partial or none, with graded degrees;
 * the table of cases 1-5 (:mod:`anchoring.cases`) and relational anchoring
   candidates (:mod:`anchoring.relational`);
@@ -33,6 +34,7 @@ from anchoring.errors import (
     ContradictoryDescriptionError,
     DescriptionError,
     DescriptionInsufficient,
+    InvalidMeasurementError,
     InvalidPerceptError,
     InvalidTrackError,
     InvalidValueError,
@@ -42,6 +44,7 @@ from anchoring.errors import (
     UnknownSymbolError,
 )
 from anchoring.matching import Match, MatchKind, match, relation_degree
+from anchoring.measurement import Odometry, PoseFix, RelativeMeasurement
 from anchoring.percept import Percept
 from anchoring.relational import CandidateKind, RelationalCandidate, Situation, find_situation
 from anchoring.syntax import parse_description
@@ -68,15 +71,18 @@ __all__ = [
     "DescriptionError",
     "DescriptionInsufficient",
     "Functionality",
+    "InvalidMeasurementError",
     "InvalidPerceptError",
     "InvalidTrackError",
     "InvalidValueError",
     "Match",
     "MatchKind",
     "ObjectDescription",
+    "Odometry",
     "Outcome",
     "ParseError",
     "Percept",
+    "PoseFix",
     "PositionTrack",
     "PropertyConstraint",
     "PropertySpec",
@@ -86,6 +92,7 @@ __all__ = [
     "RelationMeasure",
     "RelationSpec",
     "RelationalCandidate",
+    "RelativeMeasurement",
     "Result",
     "Situation",
     "StaticTrack",

@@ -14,6 +14,7 @@ __all__ = [
     "ContradictoryDescriptionError",
     "DescriptionError",
     "DescriptionInsufficient",
+    "InvalidMeasurementError",
     "InvalidPerceptError",
     "InvalidTrackError",
     "InvalidValueError",
@@ -78,6 +79,10 @@ class UnknownSymbolError(AnchoringError, KeyError):
 
 class InvalidPerceptError(AnchoringError, ValueError):
     """A percept with malformed data (NaN position, bad covariance, bad distribution)."""
+
+
+class InvalidMeasurementError(AnchoringError, ValueError):
+    """A robot-relative measurement, odometry step or pose fix with bad values."""
 
 
 class InvalidTrackError(AnchoringError, ValueError):

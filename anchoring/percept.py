@@ -15,7 +15,12 @@ sample). A :class:`Percept` carries
 * an estimated position (1-D, 2 or 3 coordinates, metres) with covariance;
 * the viewpoint (a place name or a pose label) and the time of the observation;
 * relation degrees a sensor reported directly (``touching``), by relation
-  name and the other percept's id.
+  name and the other percept's id;
+* optionally, the measurement behind the position as the detector made it: a
+  :class:`~anchoring.measurement.RelativeMeasurement` (bearing and range in
+  the robot frame, with covariance, stamped with the robot pose), which
+  :class:`belief.localization.PoseGraph` places in the world through the
+  robot's uncertain pose.
 
 Percepts are immutable values; invalid data (NaN or infinite coordinates, a
 covariance that is not symmetric positive definite, a distribution with
@@ -32,8 +37,10 @@ from types import MappingProxyType
 import numpy as np
 import numpy.typing as npt
 
+from anchoring._checks import checked_covariance
 from anchoring._typing import FloatArray
 from anchoring.errors import InvalidPerceptError
+from anchoring.measurement import RelativeMeasurement
 from anchoring.sexpr import is_atom
 from anchoring.vocabulary import Vocabulary
 
@@ -96,29 +103,9 @@ def _vector(pid: str, raw: object) -> FloatArray:
 
 
 def _covariance(pid: str, raw: object, dim: int) -> FloatArray:
-    try:
-        cov = np.array(raw, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InvalidPerceptError(f"percept {pid!r}: covariance is not numeric") from None
-    if cov.shape != (dim, dim):
-        raise InvalidPerceptError(
-            f"percept {pid!r}: covariance must have shape ({dim}, {dim}) to match the "
-            f"position, got {cov.shape}"
-        )
-    if not np.all(np.isfinite(cov)):
-        raise InvalidPerceptError(f"percept {pid!r}: covariance is not finite")
-    if not np.allclose(cov, cov.T, atol=1e-9, rtol=1e-7):
-        raise InvalidPerceptError(f"percept {pid!r}: covariance is not symmetric")
-    try:
-        np.linalg.cholesky(cov)
-    except np.linalg.LinAlgError:
-        raise InvalidPerceptError(
-            f"percept {pid!r}: covariance is not positive definite (eigenvalues "
-            f"{np.round(np.linalg.eigvalsh(cov), 6).tolist()})"
-        ) from None
-    cov = 0.5 * (cov + cov.T)
-    cov.flags.writeable = False
-    return cov
+    return checked_covariance(
+        raw, dim, f"percept {pid!r}", InvalidPerceptError, " to match the position"
+    )
 
 
 @dataclass(frozen=True, slots=True, eq=False, init=False)
@@ -146,6 +133,9 @@ class Percept:
         Observation time in seconds.
     relations : mapping of (str, str) to float
         Relation degrees reported by a sensor: ``{("touching", "pi3"): 0.9}``.
+    measurement : RelativeMeasurement, optional
+        The robot-relative measurement that ``position`` was computed from
+        (it needs a position: ``position`` stays the world-frame estimate).
     """
 
     id: str
@@ -157,6 +147,7 @@ class Percept:
     viewpoint: str | None
     time: float
     relations: Mapping[tuple[str, str], float]
+    measurement: RelativeMeasurement | None
 
     def __init__(
         self,
@@ -169,6 +160,7 @@ class Percept:
         viewpoint: str | None = None,
         time: float = 0.0,
         relations: Mapping[tuple[str, str], float] | None = None,
+        measurement: RelativeMeasurement | None = None,
     ) -> None:
         # An explicit __init__ so that the parameters accept what users write
         # (plain values, lists) while the attributes keep the checked types.
@@ -182,6 +174,7 @@ class Percept:
             ("viewpoint", viewpoint),
             ("time", time),
             ("relations", {} if relations is None else relations),
+            ("measurement", measurement),
         ):
             object.__setattr__(self, name, value)
         self.__post_init__()
@@ -235,6 +228,16 @@ class Percept:
                 )
             rels[(str(key[0]), str(key[1]))] = d
         object.__setattr__(self, "relations", MappingProxyType(rels))
+        if self.measurement is not None:
+            if not isinstance(self.measurement, RelativeMeasurement):
+                raise InvalidPerceptError(
+                    f"percept {pid!r}: measurement must be a RelativeMeasurement, got "
+                    f"{type(self.measurement).__name__}"
+                )
+            if self.position is None:
+                raise InvalidPerceptError(
+                    f"percept {pid!r}: a measurement needs a position (its world-frame estimate)"
+                )
 
     # ------------------------------------------------------------------ queries
     def observes(self, name: str) -> bool:
@@ -282,8 +285,8 @@ class Percept:
         * a property in ``newest`` (viewpoint-dependent, such as the mark) takes
           the later report;
         * a property only one reports keeps that report;
-        * the later position (with its covariance) wins, since objects move; the
-          earlier is kept when the later has none;
+        * the later position (with its covariance and measurement) wins, since
+          objects move; the earlier is kept when the later has none;
         * relations are united (the later wins), the modality becomes ``"a+b"``,
           the viewpoint and the time are the later ones.
         """
@@ -304,9 +307,9 @@ class Percept:
             wa, wb = (w.get(name, 1.0), 1.0) if first is self else (1.0, w.get(name, 1.0))
             values = dict.fromkeys([*a, *b])
             props[name] = {v: (wa * a.get(v, 0.0) + wb * b.get(v, 0.0)) / (wa + wb) for v in values}
-        pos, cov = first.position, first.covariance
+        pos, cov, meas = first.position, first.covariance, first.measurement
         if last.position is not None:
-            pos, cov = last.position, last.covariance
+            pos, cov, meas = last.position, last.covariance, last.measurement
         mods = list(dict.fromkeys([*first.modality.split("+"), *last.modality.split("+")]))
         return Percept(
             self.id,
@@ -318,6 +321,7 @@ class Percept:
             last.viewpoint or first.viewpoint,
             last.time,
             {**first.relations, **last.relations},
+            meas,
         )
 
     # ---------------------------------------------------------------- printing
@@ -356,6 +360,7 @@ class Percept:
             and self.viewpoint == other.viewpoint
             and self.time == other.time
             and dict(self.relations) == dict(other.relations)
+            and self.measurement == other.measurement
         )
 
     def __hash__(self) -> int:
