@@ -263,6 +263,12 @@ class Detection:
     covariance : ndarray, shape (2, 2)
         The sensor model's covariance of ``position`` (range and bearing noise,
         plus the self-localization variance).
+    bearing_range_covariance : ndarray, shape (2, 2), optional
+        The covariance of ``(bearing, range)`` alone, in the robot frame: the
+        measurement a detector reports before any pose enters. The range and
+        bearing noise of ``covariance`` (same 1 cm floors) plus the
+        segmentation error of a partly visible object (about its radius times
+        the hidden fraction, sideways), which ``covariance`` leaves out.
     """
 
     name: str
@@ -276,6 +282,7 @@ class Detection:
     bearing: float
     position: np.ndarray
     covariance: np.ndarray
+    bearing_range_covariance: np.ndarray | None = None
 
 
 def mark_geometrically_visible(world: World, view: View, index: int, noise: SensorNoise) -> bool:
@@ -361,6 +368,14 @@ def detect(
         sr, sl = max(sd_r, 0.01), max(rho * noise.bearing_sd, 0.01)
         rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
         cov = rot @ np.diag([sr**2, sl**2]) @ rot.T + loc_var * np.eye(2)
+        # The measurement's covariance adds the segmentation error: the centroid of a
+        # partly visible object (occluded, cut by the image border) is off by up to its
+        # radius, mostly sideways, and the detector knows that its segment is cut
+        # (measured here: lateral rms ~ radius * (1 - visible fraction), range rms a
+        # quarter of it). The world-frame ``cov`` above stays as it was.
+        seg = get_kind(shape).footprint_radius * (1.0 - frac)
+        lat_m, rng_m = math.hypot(sl, seg), math.hypot(sr, 0.25 * seg)
+        br_cov = np.diag([(lat_m / max(rho, 1e-9)) ** 2, rng_m**2])  # rho > 0: outside the robot
         out.append(
             Detection(
                 obj.name,
@@ -374,6 +389,7 @@ def detect(
                 math.remainder(beta_m, 2 * math.pi),
                 pos,
                 0.5 * (cov + cov.T),
+                br_cov,
             )
         )
     return out

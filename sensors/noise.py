@@ -136,6 +136,15 @@ class SensorNoise:
     move_failure_prob : float
         Probability that a move stops part-way (blocked path, aborted
         behaviour). Default 0.02.
+    odometry_sd : float
+        Odometry noise on each of ``dx`` and ``dy`` per metre driven (m/m).
+        Default 0.02 (2 % of the distance: a slow indoor base on a hard floor).
+    odometry_sd_theta : float
+        Odometry heading noise per radian turned on the spot (rad/rad).
+        Default 0.03.
+    odometry_sd_theta_per_m : float
+        Odometry heading drift per metre driven (rad/m). Default 0.01 (about
+        0.6 degrees per metre).
     """
 
     shape_confusion: float = field(default_factory=lambda: 1 - _accuracy("shape"))
@@ -160,6 +169,9 @@ class SensorNoise:
     gross_localization_rate: float = 0.01
     gross_localization_sd: float = 0.4
     move_failure_prob: float = 0.02
+    odometry_sd: float = 0.02
+    odometry_sd_theta: float = 0.03
+    odometry_sd_theta_per_m: float = 0.01
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -199,7 +211,7 @@ class SensorNoise:
 
     @classmethod
     def perfect(cls, **overrides: Any) -> SensorNoise:
-        """No noise at all: exact classes, positions, marks, odours and localization."""
+        """No noise at all: exact classes, positions, marks, odours, localization and odometry."""
         base = cls(
             shape_confusion=0.0,
             color_confusion=0.0,
@@ -215,6 +227,9 @@ class SensorNoise:
             localization_sd_theta=0.0,
             gross_localization_rate=0.0,
             move_failure_prob=0.0,
+            odometry_sd=0.0,
+            odometry_sd_theta=0.0,
+            odometry_sd_theta_per_m=0.0,
         )
         return replace(base, **overrides)
 

@@ -11,6 +11,17 @@ perceived object and runs the vision system, the e-nose samples an object.
   self-localization error (``localization_sd``, occasionally a gross error);
 * :meth:`SimulatedRobot.look` casts the camera from the true pose and reports
   percepts whose positions are computed from the believed pose;
+* as a real robot does, it also reports what it measured relative to itself
+  (:mod:`anchoring.measurement`): every vision percept carries its bearing and
+  range in the robot frame (:attr:`Percept.measurement`), every motion an
+  :class:`~anchoring.measurement.Odometry` step with noise proportional to the
+  distance driven and the angle turned (``SensorNoise.odometry_sd*``), and a
+  move that relocalizes a :class:`~anchoring.measurement.PoseFix` (the
+  believed pose with the ``localization_sd`` covariance). The robot numbers
+  its poses: :attr:`SimulatedRobot.pose_stamp` is the current one, and
+  :attr:`SimulatedRobot.odometry` lists every step (``odometry[k]`` goes
+  from pose ``k`` to ``k + 1``), which is how a
+  :class:`belief.localization.PoseGraph` is fed;
 * :meth:`SimulatedRobot.smell` samples a perceived object with the e-nose;
 * :meth:`SimulatedRobot.turn_object` turns a perceived object within reach so
   that its mark faces the robot (the domain's ``(rotate ?y)``, whose
@@ -31,6 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from anchoring.measurement import Odometry, PoseFix, RelativeMeasurement
 from anchoring.percept import Percept
 from belief.sensor_model import Detection as DetectionRates
 from belief.sensor_model import SensorModel
@@ -45,6 +57,9 @@ from sensors.world import World
 __all__ = ["MoveReport", "RobotConfig", "SimulatedRobot"]
 
 Pose = tuple[float, float, float]
+
+_FLOOR_M, _FLOOR_RAD = 1e-4, 1e-4
+"""Smallest odometry / fix sd reported (m, rad), so that covariances stay positive definite."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,6 +117,13 @@ class MoveReport:
         ``"arrived"``, ``"already there"``, ``"stopped part-way"`` or ``"no path"``.
     duration : float
         Seconds the move took (driving and turning).
+    odometry : Odometry or None
+        The motion the wheels measured (``None`` when the robot did not move:
+        ``"no path"``).
+    fix : PoseFix or None
+        The self-localization fix the robot got at the end of the move (the
+        believed pose), ``None`` when it did not relocalize (``"already
+        there"``, ``"no path"``).
     """
 
     target: str
@@ -110,6 +132,8 @@ class MoveReport:
     ok: bool
     reason: str
     duration: float = 0.0
+    odometry: Odometry | None = None
+    fix: PoseFix | None = None
 
 
 def _wrap(a: float) -> float:
@@ -167,6 +191,12 @@ class SimulatedRobot:
         """Sensors declared as data, by name (:meth:`add_sensor`)."""
         self.contact_rates: DetectionRates = _contact_rates()
         """How the camera sees an observed relation (``touching``) that its view shows."""
+        # odometry noise from a child stream: the draws of ``rng`` (and so every
+        # percept of a seed) are those of a robot without odometry
+        self._odometry_rng = rng.spawn(1)[0]
+        self._odometry: list[Odometry] = []
+        self.start_fix = PoseFix(0, self._true, np.diag([_FLOOR_M**2, _FLOOR_M**2, _FLOOR_RAD**2]))
+        """The start pose (pose stamp 0), known exactly (to 0.1 mm and 0.1 mrad)."""
 
     # ---------------------------------------------------------------- state
     @property
@@ -192,6 +222,20 @@ class SimulatedRobot:
         """The pose the robot believes it has: the true pose plus the localization error."""
         x, y, th = self._true
         return (x + float(self._err[0]), y + float(self._err[1]), _wrap(th + float(self._err[2])))
+
+    @property
+    def pose_stamp(self) -> int:
+        """The number of the current pose: 0 at the start, one more after every motion."""
+        return len(self._odometry)
+
+    @property
+    def odometry(self) -> tuple[Odometry, ...]:
+        """Every odometry step so far, in order: ``odometry[k]`` goes from pose ``k`` to ``k + 1``.
+
+        Moves report theirs (:attr:`MoveReport.odometry`); a look at a target
+        turns the robot first, and that turn is a step too.
+        """
+        return tuple(self._odometry)
 
     def truth(self, percept_id: str) -> WorldObject:
         """The ground-truth object behind a percept id (scoring only)."""
@@ -259,10 +303,13 @@ class SimulatedRobot:
         """
         goal = self.world.place(place)
         u = self.rng.random(2)
+        z_odo = self._odometry_rng.standard_normal(3)
+        start = self._true
         gx, gy, gth = self.world.place_pose(place)
         if self._at == place:
             dt = self._turn_to(gth)
-            return MoveReport(place, place, 0.0, True, "already there", dt)
+            odo = self._step(start, 0.0, dt * self.config.turn_rate, z_odo)
+            return MoveReport(place, place, 0.0, True, "already there", dt, odo)
         bel = self.believed_pose()
         path = self.world.path(self._true[:2], goal.xy)
         if path is None:
@@ -273,7 +320,9 @@ class SimulatedRobot:
         length = float(sum(seg))
         t0 = self._clock
         first = path[1] if len(path) > 1 else path[0]
-        self._turn_to(math.atan2(first[1] - bel[1], first[0] - bel[0]) if length > 0 else bel[2])
+        turned = self.config.turn_rate * self._turn_to(
+            math.atan2(first[1] - bel[1], first[0] - bel[0]) if length > 0 else bel[2]
+        )
         if u[0] < self.noise.move_failure_prob and length > 0:
             stop = (0.2 + 0.6 * u[1]) * length
             travelled, pos = 0.0, path[0]
@@ -283,12 +332,16 @@ class SimulatedRobot:
                     break
                 travelled += s
             heading = math.atan2(pos[1] - path[0][1], pos[0] - path[0][0])
+            turned += abs(_wrap(heading - self._true[2]))
             self._true = (float(pos[0]), float(pos[1]), heading)
             self._relocalize()
             self._at = None
             self._clock += stop / self.config.speed
             self.path.append(self._true)
-            return MoveReport(place, None, stop, False, "stopped part-way", self._clock - t0)
+            odo = self._step(start, stop, turned, z_odo)
+            return MoveReport(
+                place, None, stop, False, "stopped part-way", self._clock - t0, odo, self._fix()
+            )
         self._clock += length / self.config.speed
         # arrival: believed pose = the place's pose; truth = place minus the new error
         self._relocalize()
@@ -302,10 +355,50 @@ class SimulatedRobot:
             self._err[:2] = 0.0
             tx, ty = gx, gy
         self._true = (tx, ty, self._true[2])
-        self._turn_to(gth)
+        turned += self.config.turn_rate * self._turn_to(gth)
         self._at = place
         self.path.append(self._true)
-        return MoveReport(place, place, length, True, "arrived", self._clock - t0)
+        odo = self._step(start, length, turned, z_odo)
+        return MoveReport(place, place, length, True, "arrived", self._clock - t0, odo, self._fix())
+
+    def _step(self, start: Pose, driven: float, turned: float, z: np.ndarray) -> Odometry:
+        """Log the odometry of the motion from ``start`` to the true pose now.
+
+        The noise is proportional to the distance driven and the angle turned on
+        the spot (``SensorNoise.odometry_sd*``), independent per axis; the
+        covariance reported is the one drawn from (floored at 0.1 mm / 0.1 mrad
+        so that it stays positive definite without noise).
+        """
+        n = self.noise
+        # Pose2.between by hand: sensors does not depend on gtsam
+        x0, y0, th0 = start
+        x1, y1, th1 = self._true
+        c, s = math.cos(th0), math.sin(th0)
+        dx, dy = x1 - x0, y1 - y0
+        true = np.array([c * dx + s * dy, -s * dx + c * dy, _wrap(th1 - th0)])
+        sd_xy = n.odometry_sd * driven
+        sd = np.array(
+            [
+                sd_xy,
+                sd_xy,
+                math.hypot(n.odometry_sd_theta * turned, n.odometry_sd_theta_per_m * driven),
+            ]
+        )
+        floor = np.array([_FLOOR_M, _FLOOR_M, _FLOOR_RAD])
+        step = Odometry(len(self._odometry), true + sd * z, np.diag(np.maximum(sd, floor) ** 2))
+        self._odometry.append(step)
+        return step
+
+    def _fix(self) -> PoseFix:
+        """The self-localization fix of the current pose (what :meth:`_relocalize` gave).
+
+        Its covariance is the ``localization_sd`` one even after a gross error:
+        the robot does not know when its localization failed.
+        """
+        n = self.noise
+        sd = np.array([n.localization_sd, n.localization_sd, n.localization_sd_theta])
+        sd = np.maximum(sd, [_FLOOR_M, _FLOOR_M, _FLOOR_RAD])
+        return PoseFix(self.pose_stamp, self.believed_pose(), np.diag(sd**2))
 
     def _relocalize(self) -> None:
         n = self.noise
@@ -333,7 +426,10 @@ class SimulatedRobot:
         confused), ``mark = t`` when a mark is seen (absent otherwise: a mark
         not seen is unobserved, since it depends on the viewpoint), a 2-D
         position with covariance in the world frame of the believed pose,
-        ``viewpoint`` = the current place (or ``None``), ``time`` = the clock.
+        ``viewpoint`` = the current place (or ``None``), ``time`` = the clock,
+        and ``measurement`` = the bearing and range the detector measured from
+        the robot (stamped :attr:`pose_stamp`; the turn to a target is an
+        odometry step of its own, so its percepts carry the new stamp).
         """
         if target is not None:
             if target not in self._last:
@@ -343,7 +439,10 @@ class SimulatedRobot:
                 )
             bel = self.believed_pose()
             p = self._last[target]
-            self._turn_to(math.atan2(p[1] - bel[1], p[0] - bel[0]))
+            z_odo = self._odometry_rng.standard_normal(3)
+            start = self._true
+            dt = self._turn_to(math.atan2(p[1] - bel[1], p[0] - bel[0]))
+            self._step(start, 0.0, dt * self.config.turn_rate, z_odo)
         self._clock += self.config.look_time
         view = cast(self.world, self._true, self.config.camera)
         dets = detect(self.world, view, self.noise, self.rng, self.believed_pose())
@@ -355,6 +454,11 @@ class SimulatedRobot:
             props: dict[str, dict[str, float]] = {"shape": {d.shape: 1.0}, "color": {d.color: 1.0}}
             if d.mark_seen:
                 props["mark"] = {"t": 1.0}
+            meas = None
+            if d.bearing_range_covariance is not None and d.range > 0:
+                meas = RelativeMeasurement(
+                    d.bearing, d.range, d.bearing_range_covariance, self.pose_stamp
+                )
             out.append(
                 Percept(
                     pid,
@@ -365,6 +469,7 @@ class SimulatedRobot:
                     frozenset() if d.mark_seen else frozenset({"mark"}),
                     self._at,
                     self._clock,
+                    measurement=meas,
                 )
             )
         return out
