@@ -11,7 +11,8 @@
 * :mod:`belief.dense` and :mod:`belief.possibilistic`: the same belief as a
   dense numpy joint (for the planner) and as possibility degrees;
 * :mod:`belief.tracking` (filterpy Kalman tracks, imported lazily) and
-  :mod:`belief.landmarks` (gtsam ISAM2 landmarks).
+  :mod:`belief.landmarks` (gtsam ISAM2 landmarks), fed with a robot's stamped
+  odometry, fixes and relative measurements by :mod:`belief.localization`.
 
 ``import belief`` does not import filterpy.
 """
@@ -26,7 +27,13 @@ from belief.construct import (
 )
 from belief.dense import CompiledObservation, DenseBelief, Layout
 from belief.discrete import AnchorBelief, Evidence
-from belief.errors import BeliefError, BeliefTooLarge, InconsistentEvidence, UnknownFluentError
+from belief.errors import (
+    BeliefError,
+    BeliefTooLarge,
+    InconsistentEvidence,
+    PoseStampError,
+    UnknownFluentError,
+)
 from belief.formula import FALSE, TRUE, And, Fact, Formula, Not, Or, conj, disj, models, neg
 from belief.hypotheses import formulate
 from belief.hypothesis_set import (
@@ -41,6 +48,7 @@ from belief.hypothesis_set import (
 )
 from belief.keys import Atom, KeyRegistry, Variable
 from belief.landmarks import LandmarkMap, near_degree
+from belief.localization import PoseGraph
 from belief.possibilistic import PossibilisticBelief, possibilistic_likelihood
 from belief.sensor_models import (
     ConfusionModel,
@@ -84,6 +92,8 @@ __all__ = [
     "ObservationModel",
     "Or",
     "OutcomeTable",
+    "PoseGraph",
+    "PoseStampError",
     "PossibilisticBelief",
     "Semantics",
     "UnknownFluentError",

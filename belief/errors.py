@@ -17,6 +17,7 @@ __all__ = [
     "BeliefTooLarge",
     "InconsistentEvidence",
     "InvalidNoiseError",
+    "PoseStampError",
     "UnknownFluentError",
 ]
 
@@ -53,3 +54,7 @@ class BeliefTooLarge(BeliefError, ValueError):
 
 class InvalidNoiseError(BeliefError, ValueError):
     """A sensor model (:mod:`belief.sensor_model`) with bad parameters."""
+
+
+class PoseStampError(BeliefError, ValueError):
+    """A robot report stamped with a pose the pose graph does not have (or skips one)."""
