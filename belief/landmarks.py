@@ -22,6 +22,7 @@ map with a robot's stamped reports (:mod:`anchoring.measurement`).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -60,6 +61,17 @@ def _noise(raw: npt.ArrayLike, dim: int, what: str) -> Any:
     return _gtsam().noiseModel.Gaussian.Covariance(_covariance(raw, dim, what))
 
 
+@functools.lru_cache(maxsize=8)
+def _quadrature(order: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss-Hermite points (scaled for a standard normal) and weights on a 2-D grid, cached."""
+    t, w = np.polynomial.hermite.hermgauss(order)
+    u = np.sqrt(2.0) * np.stack(np.meshgrid(t, t, indexing="ij"), axis=-1).reshape(-1, 2)
+    ww = np.outer(w, w).ravel() / np.pi
+    u.flags.writeable = False
+    ww.flags.writeable = False
+    return u, ww
+
+
 def near_degree(
     spec: RelationSpec,
     mean_a: FloatArray,
@@ -91,9 +103,7 @@ def near_degree(
         c = c - x - x.T
     c = 0.5 * (c + c.T) + np.eye(2) * 1e-12
     lchol = np.linalg.cholesky(c)
-    t, w = np.polynomial.hermite.hermgauss(order)
-    u = np.sqrt(2.0) * np.stack(np.meshgrid(t, t, indexing="ij"), axis=-1).reshape(-1, 2)
-    ww = np.outer(w, w).ravel() / np.pi
+    u, ww = _quadrature(order)
     d = (mb - ma)[None, :] + u @ lchol.T
     dist = np.linalg.norm(d, axis=1)
     mu = np.array([spec.membership(float(x)) for x in dist])
@@ -169,6 +179,7 @@ class LandmarkMap:
             else _covariance(pose_covariance, 3, "the first pose")
         )
         self._estimate: Any = None
+        self._marginals: Any = None  # gtsam.Marginals of the estimate, made on demand
         self._add(
             gtsam.PriorFactorPose2(
                 self._x(0), self._pose_guess, _noise(prior, 3, "the prior on pose 0")
@@ -310,6 +321,7 @@ class LandmarkMap:
         self._pending = []
         self._guesses = {}
         self._estimate = self._isam.calculateEstimate()
+        self._marginals = None
         self._pose_guess = self._estimate.atPose2(self._x(self._k))
 
     def _ready(self) -> Any:
@@ -386,21 +398,25 @@ class LandmarkMap:
         """The 4x4 joint covariance of two objects' positions (relinearized at the estimate).
 
         Its diagonal blocks can differ from :meth:`landmark`'s by about 1 %
-        (ISAM2 keeps an older linearization point).
+        (ISAM2 keeps an older linearization point). The linearization and
+        elimination (``gtsam.Marginals``) is made once per estimate and shared
+        by every pair asked until the next update.
         """
         gtsam = _gtsam()
         est = self._ready()
         kv = gtsam.KeyVector()
         kv.append(self._key(a))
         kv.append(self._key(b))
-        m = gtsam.Marginals(self._isam.getFactorsUnsafe(), est)
-        return np.asarray(m.jointMarginalCovariance(kv).fullMatrix(), float)
+        if self._marginals is None:
+            self._marginals = gtsam.Marginals(self._isam.getFactorsUnsafe(), est)
+        return np.asarray(self._marginals.jointMarginalCovariance(kv).fullMatrix(), float)
 
     def near(self, a: str, b: str, spec: RelationSpec | None = None) -> float:
         """Degree of ``(near a b)`` from the joint estimate (correlations included)."""
         s = spec or DEFAULT_VOCABULARY.relation("near")
-        ma, _ = self.landmark(a)
-        mb, _ = self.landmark(b)
+        est = self._ready()
+        ma = np.asarray(est.atPoint2(self._key(a)), float)
+        mb = np.asarray(est.atPoint2(self._key(b)), float)
         j = self.joint(a, b)  # one linearization for all blocks (keeps the difference PSD)
         return near_degree(s, ma, j[:2, :2], mb, j[2:, 2:], cross=j[:2, 2:])
 
