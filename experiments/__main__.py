@@ -15,6 +15,7 @@ COMMANDS = {
     "reproduce": ("experiments.reproduce", "reproduce the paper's Table 1 in simulation"),
     "demo": ("experiments.demo", "walk through the paper's anchoring situations"),
     "faults": ("experiments.faults", "recovery under injected faults, both modes"),
+    "explain": ("experiments.explain", "why a reproduce run's rows come out as they do"),
 }
 
 

@@ -18,7 +18,11 @@ repetition). Writes into ``--out`` (default ``results/table1/``):
   one trial per setup with the robot's path.
 
 Every finished trial is persisted as it completes (``trials.jsonl``); run the
-same command again after an interruption and it resumes where it stopped. A
+same command again after an interruption and it resumes where it stopped.
+Beside the ``trials.csv`` columns its rows keep each anchoring's record and the
+wrong readings of the sensors while it ran (:data:`experiments.table1.DETAIL_FIELDS`);
+``python -m experiments explain --results DIR`` classifies every failure's cause
+from them (:mod:`experiments.explain`). A
 trial that runs longer than ``--hang-limit`` seconds (default 60) is stopped
 and recorded as a hang (:mod:`experiments.watchdog`).
 
@@ -63,6 +67,7 @@ from experiments.runner import (
     write_csv,
 )
 from experiments.table1 import (
+    DETAIL_FIELDS,
     MODES,
     MODES_BY_SEMANTICS,
     ROWS,
@@ -163,10 +168,13 @@ def _main(args: argparse.Namespace) -> int:
         "modes": list(modes),
         "hang_limit": args.hang_limit,
         **({"true_sensors": args.true_sensors} if args.true_sensors else {}),
-        "version": 1,
+        "version": 2,  # 2: rows keep every anchoring's record and wrong readings (explain)
     }
     with TrialStore(
-        out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
+        out,
+        fingerprint,
+        required=[*TRIAL_COLUMNS[1:], *DETAIL_FIELDS, "timing"],
+        restart=args.restart,
     ) as store:
         return _run(args, trials, rows, specs, store)
 

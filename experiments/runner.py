@@ -87,6 +87,7 @@ __all__ = [
     "describe_error",
     "exit_code",
     "make_executor",
+    "parse_row",
     "run_trials",
     "write_csv",
 ]
@@ -455,21 +456,7 @@ class TrialStore:
             self._lines[tid] = n
 
     def _parse(self, n: int, line: bytes) -> Row:
-        try:
-            row = json.loads(line.decode("utf-8"), parse_constant=_no_constant)
-        except (ValueError, UnicodeDecodeError) as e:
-            raise CorruptStore(self.path, n, f"not a valid JSON row ({e})") from None
-        if not isinstance(row, dict):
-            raise CorruptStore(self.path, n, "not a JSON object")
-        missing = [k for k in (*self.required, "run", "check") if k not in row]
-        if missing:
-            raise CorruptStore(self.path, n, f"missing field(s) {', '.join(missing)}")
-        if not isinstance(row["trial_id"], str):
-            raise CorruptStore(self.path, n, "trial_id is not a string")
-        if row["check"] != _checksum(row):
-            raise CorruptStore(
-                self.path, n, "its checksum does not match its content (edited or fabricated)"
-            )
+        row = parse_row(self.path, n, line, self.required)
         if row["run"] != self.identity:
             what = _diff(row["run"] if isinstance(row["run"], dict) else {}, self.identity)
             raise ResumeMismatch(
@@ -511,6 +498,33 @@ class TrialStore:
     def rows(self, order: Iterable[str]) -> list[Row]:
         """The recorded rows in the given trial order (missing ones are skipped)."""
         return [self._rows[t] for t in order if t in self._rows]
+
+
+def parse_row(path: Path, n: int, line: bytes, required: Sequence[str] = ("trial_id",)) -> Row:
+    """Line ``n`` of a ``trials.jsonl`` as the store wrote it, with its ``run`` and ``check``.
+
+    Raises :class:`CorruptStore` (naming the file and line) for a line that is
+    not a row this library wrote: bad JSON, NaN or infinity, not an object, a
+    missing field (of ``required``, ``run`` or ``check``), a trial id that is
+    not a string, a checksum that does not match. Whether the row is of the
+    run at hand is the caller's question (:class:`TrialStore` asks it).
+    """
+    try:
+        row = json.loads(line.decode("utf-8"), parse_constant=_no_constant)
+    except (ValueError, UnicodeDecodeError) as e:
+        raise CorruptStore(path, n, f"not a valid JSON row ({e})") from None
+    if not isinstance(row, dict):
+        raise CorruptStore(path, n, "not a JSON object")
+    missing = [k for k in (*required, "run", "check") if k not in row]
+    if missing:
+        raise CorruptStore(path, n, f"missing field(s) {', '.join(missing)}")
+    if not isinstance(row.get("trial_id"), str):
+        raise CorruptStore(path, n, "trial_id is not a string")
+    if row["check"] != _checksum(row):
+        raise CorruptStore(
+            path, n, "its checksum does not match its content (edited or fabricated)"
+        )
+    return row
 
 
 def _strip(row: Row) -> Row:

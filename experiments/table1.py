@@ -50,6 +50,7 @@ from experiments.stats import median, wilson_interval
 __all__ = [
     "AWAY_TIME",
     "COUNT_COLUMNS",
+    "DETAIL_FIELDS",
     "MODES",
     "MODES_BY_SEMANTICS",
     "ROWS",
@@ -57,6 +58,7 @@ __all__ = [
     "Anchoring",
     "Played",
     "TableRow",
+    "anchoring_records",
     "anchorings",
     "classify",
     "failure_row",
@@ -182,8 +184,16 @@ def recovery_config(mode: str) -> Any:
 
 
 def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
-    """The scenario and the recovery module of a trial (also used for the figures)."""
-    from planning.recovery import Recovery
+    """The scenario and the recovery module of a trial (also used for the figures).
+
+    The recovery drives the robot through a :class:`experiments.witness.Witness`
+    (outermost, around ``wrap``'s robot if any), which records every wrong
+    reading against the ground truth; the recovery is a
+    :class:`~experiments.witness.WitnessedRecovery`, which tells it which
+    anchoring operation runs. Neither draws a random number: a trial's
+    readings and decisions are those of the bare robot.
+    """
+    from experiments.witness import Witness, WitnessedRecovery
     from sensors.scenarios import make_scenario
 
     row = ROW_BY_KEY[spec.params["row"]]
@@ -198,9 +208,15 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
         noise = SensorNoise.from_model(true_model)
     scenario = make_scenario(row.family, row.n, rng, noise=noise)
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
-    recovery = Recovery(robot, config=recovery_config(spec.params["mode"]))
+    witness = Witness(robot, scenario.robot)
+    recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"]))
     return scenario, recovery
 
+
+DETAIL_FIELDS = ("anchorings", "top_slips")
+"""The fields of a trial's row beyond its table columns, for :mod:`experiments.explain`: every
+counted anchoring's record (:func:`anchoring_records`) and the wrong readings and moves of the
+top-level plan outside any anchoring (``[kind, object]``, :mod:`experiments.witness`)."""
 
 COUNT_COLUMNS = {
     CORRECT: "correct",
@@ -236,7 +252,7 @@ def failure_row(spec: TrialSpec, failure: TrialFailure) -> Row:
         "n": row.n if row.n is not None else "", "setup": "", "anchors": n,
         "outcome": failure.outcome, **counts, "truth": "", "anchored": "",
         "statuses": failure.outcome, "cases": "", "recoveries": 0, "replans": 0, "actions": 0,
-        "reason": f"{failure.outcome}: {failure.reason}"[:160],
+        "reason": f"{failure.outcome}: {failure.reason}"[:160], "anchorings": [], "top_slips": [],
         "timing": {"planning_s": [], "wall_s": failure.wall_s},
     }  # fmt: skip
 
@@ -294,12 +310,7 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
     classes = classify(scenario, reports, halted)
     internal = next((a.reason for a in classes if a.outcome == INTERNAL_ERROR), "")
     truth = [scenario.targets[i].answer or "f" for i in range(len(symbols))]
-    got = []
-    for r in reports:
-        if r.percept:
-            got.append(scenario.truth(r.percept).name)
-        else:
-            got.append("f" if r.status == "not-found" else "-")
+    got = [_anchored_object(scenario, r) for r in reports]
     plan_times = [t for r in reports for t in r.planning_times]
     result = {
         "row": row.key,
@@ -323,12 +334,74 @@ def play_reports(spec: TrialSpec, wrap: Wrap | None = None) -> Played:
         "reason": (
             internal or next((r.reason for r in reports if r.status not in ("anchored",)), "")
         )[:160],
+        "anchorings": anchoring_records(scenario, recovery, reports, classes),
+        "top_slips": [s.as_list() for s in recovery.witness.of(-1)],
         "timing": {
             "planning_s": plan_times,
             "wall_s": time.perf_counter() - t0,
         },
     }
     return Played(result, scenario, recovery.robot, reports, halted)
+
+
+def _anchored_object(scenario: Any, report: Any) -> str:
+    """The ground-truth object a report anchored; ``f`` for not-found, ``-`` for no decision."""
+    if report.percept:
+        return str(scenario.truth(report.percept).name)
+    return "f" if report.status == "not-found" else "-"
+
+
+def _hypotheses(problem_text: str) -> int:
+    """The number of hypotheses of a recovery problem (its ``format_problem`` text)."""
+    from planning.parser import parse_problem
+
+    return len(parse_problem(problem_text, "<recovery problem>").hypotheses)
+
+
+def anchoring_records(
+    scenario: Any, recovery: Any, reports: Sequence[Any], classes: Sequence[Anchoring]
+) -> list[dict[str, Any]]:
+    """What a trial row keeps of each counted anchoring, to explain it later.
+
+    One dict per target, in the scenario's order (:mod:`experiments.explain`
+    reads them): ``symbol``, ``status`` and ``outcome`` (of :func:`classify`),
+    ``truth`` (the right object, ``f`` for none), ``anchored`` (the object
+    anchored, ``f`` for not-found, ``-`` for no decision), ``case`` (the
+    paper's case of the first classification, 0 when not reached),
+    ``recovered`` (a recovery plan was made), ``plans`` (planning rounds),
+    ``hypotheses`` (the most hypotheses of its recovery problems), ``actions``,
+    ``reason``, ``properties`` (the properties its description names, of the
+    primary and the secondaries), ``objects`` (the objects whose true shape it
+    names: which objects' readings can matter) and ``slips`` (``[kind,
+    object]`` of every wrong reading or move while it ran,
+    :mod:`experiments.witness`).
+    """
+    from anchoring.syntax import parse_description
+
+    out = []
+    for target, a in zip(scenario.targets, classes, strict=True):
+        rep = next((r for r in reports if r.symbol == a.symbol), None)
+        desc = parse_description(target.description, primary=target.symbol)
+        shapes = {v for o in desc.iter_objects() if (c := o.property("shape")) for v in c.values}
+        out.append(
+            {
+                "symbol": a.symbol,
+                "status": a.status,
+                "outcome": a.outcome,
+                "truth": target.answer or "f",
+                "anchored": "-" if rep is None else _anchored_object(scenario, rep),
+                "case": 0 if rep is None else int(rep.case),
+                "recovered": rep is not None and bool(rep.recovered),
+                "plans": 0 if rep is None else len(rep.plans),
+                "hypotheses": 0 if rep is None else max(map(_hypotheses, rep.problems), default=0),
+                "actions": 0 if rep is None else int(rep.actions),
+                "reason": a.reason[:160],
+                "properties": sorted({c.name for o in desc.iter_objects() for c in o.properties}),
+                "objects": sorted(o.name for o in scenario.world.objects if o.kind.name in shapes),
+                "slips": [] if rep is None else [s.as_list() for s in recovery.slips_of(rep)],
+            }
+        )
+    return out
 
 
 @dataclass(frozen=True, slots=True)
