@@ -11,15 +11,18 @@ cause of every failure, classified from the trial's own record
   a missed mark, an e-nose misreading, a shape or colour misreading, an object
   in view the camera did not report, a move that failed, bad self
   localization; the reading that concerns the object anchored (a false mark
-  on the wrong bottle) comes first, then the one that hid the right object (a
+  on the wrong bottle; in a conflict, on any object but the right one) comes
+  first, then the one that hid the right object (a
   missed mark on it), then any other reading of the anchoring. Only readings
   that can matter count (:func:`relevant`): a wrong mark, odour, shape or
   colour where the description names that property (a false mark on a cup
   does not matter to "the green cup that smells of ethanol"), of an object of
   a shape the description names (or of the object anchored), and every move;
-* otherwise the decision the recovery reported: no observation resolves it
-  (the planner proved it), a case-5 conflict, a belief below the confidence,
-  no decision within the recovery rounds;
+* otherwise what the recovery reported: no observation resolves it (the
+  planner proved it), the e-nose could not sample the object from the place
+  the plan went to (its position estimate put the place out of reach), a
+  case-5 conflict, a belief below the confidence, no decision within the
+  recovery rounds;
 * an anchoring not reached because an earlier one failed (row d), an
   internal error, a hang;
 * ``no wrong reading``: a failure none of the above explains (the data were
@@ -92,6 +95,7 @@ SLIP_CAUSES = {
 """The cause a wrong reading of each kind stands for."""
 
 NO_PLAN = "no plan: no observation resolves it"
+NO_SAMPLE = "e-nose out of reach"
 CONFLICT = "conflict (case 5)"
 BELOW_CONFIDENCE = "belief below the confidence"
 NO_DECISION = "no decision within the rounds"
@@ -101,8 +105,8 @@ INTERNAL = "internal error"
 HUNG = "hang"
 NO_SLIP = "no wrong reading"
 CAUSES = (
-    *SLIP_CAUSES.values(), NO_PLAN, CONFLICT, BELOW_CONFIDENCE, NO_DECISION, NOT_REACHED, HALTED,
-    INTERNAL, HUNG, NO_SLIP,
+    *SLIP_CAUSES.values(), NO_PLAN, NO_SAMPLE, CONFLICT, BELOW_CONFIDENCE, NO_DECISION,
+    NOT_REACHED, HALTED, INTERNAL, HUNG, NO_SLIP,
 )  # fmt: skip
 """Every cause :func:`causes` gives a failure, in the order the summary lists them."""
 
@@ -233,10 +237,13 @@ def _cause(rec: Mapping[str, Any], earlier_failed: bool, top: set[tuple[str, str
         return SLIP_CAUSES[moved[0]] if moved else HALTED
     slips = set(relevant(rec))
     got, truth = rec["anchored"], rec["truth"]
-    if got not in ("f", "-", truth):
-        for kind in FOR_THE_ANCHORED:
-            if (kind, got) in slips:
-                return SLIP_CAUSES[kind]
+    # the objects that fit where they should not: the one anchored, or in a conflict the others
+    fitting = {got} - {"f", "-", truth}
+    if status == "conflict":
+        fitting |= set(rec["objects"]) - {truth}
+    for kind in FOR_THE_ANCHORED:
+        if any((kind, o) in slips for o in sorted(fitting)):
+            return SLIP_CAUSES[kind]
     if truth != "f":
         for kind in AGAINST_THE_RIGHT:
             if (kind, truth) in slips:
@@ -248,6 +255,8 @@ def _cause(rec: Mapping[str, Any], earlier_failed: bool, top: set[tuple[str, str
         return CONFLICT
     if "no available observation" in reason:
         return NO_PLAN
+    if "could not sample" in reason:
+        return NO_SAMPLE
     if status == "failed" and "< " in reason:
         return BELOW_CONFIDENCE
     if status == "failed" and "no decision" in reason:
@@ -280,7 +289,9 @@ def explain(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Per row and mode (in Table 1's order): anchorings, recoveries, cases, successes, causes.
 
     Keys: ``row``, ``mode``, ``trials``, ``anchors``, ``plain`` (anchored or
-    decided without a recovery plan), ``recovered``, ``cases`` (a Counter of
+    decided without a recovery plan), ``not_reached`` (row d: after an earlier
+    failure), ``drawn`` (a Counter of the layout choices that were true in
+    how many trials, e.g. setup d's ``mark_hidden``), ``recovered``, ``cases`` (a Counter of
     the paper's case of the first look, 0 for not reached), ``correct``,
     ``recovered_correct`` (the recovered anchorings that came out right),
     ``failures`` (a Counter of :data:`CAUSES`), ``slips`` (a Counter of the
@@ -316,7 +327,11 @@ def explain(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                     "paper_high": hi,
                     "trials": len(sel),
                     "anchors": len(recs),
-                    "plain": sum(not rec["recovered"] for rec, _ in recs),
+                    "plain": sum(
+                        not rec["recovered"] and rec["status"] != "not-reached" for rec, _ in recs
+                    ),
+                    "not_reached": sum(rec["status"] == "not-reached" for rec, _ in recs),
+                    "drawn": Counter(k for r in sel for k, v in _setup(r).items() if v is True),
                     "recovered": sum(bool(rec["recovered"]) for rec, _ in recs),
                     "recovered_correct": sum(bool(rec["recovered"]) for rec in ok),
                     "cases": Counter(int(rec["case"]) for rec, _ in recs),
@@ -329,6 +344,15 @@ def explain(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 }
             )
     return out
+
+
+def _setup(row: Mapping[str, Any]) -> dict[str, Any]:
+    """What the seed chose for a trial's layout (its ``setup`` column; empty when it gave none)."""
+    try:
+        info = json.loads(row.get("setup") or "{}")
+    except ValueError:
+        return {}
+    return info if isinstance(info, dict) else {}
 
 
 def failures(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -356,7 +380,8 @@ def _counts(c: Mapping[Any, int], order: Sequence[Any] | None = None) -> str:
 def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     """The explanation as a Markdown table, one line per row and mode."""
     head = (
-        "| row | mode | anchorings | no recovery | recovered (right) | cases (first look) "
+        "| row | mode | anchorings | layouts drawn | no recovery | not reached "
+        "| recovered (right) | cases (first look) "
         "| success | paper [95% CI] | failures by cause | wrong readings that matter (all) "
         "| right despite one | hypotheses, failures / successes (max) |"
     )
@@ -364,7 +389,8 @@ def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     for s in summary:
         cases = ", ".join(f"{k}: {v}" for k, v in sorted(s["cases"].items()))
         lines.append(
-            f"| {s['row']} | {s['mode']} | {s['anchors']} | {s['plain']} "
+            f"| {s['row']} | {s['mode']} | {s['anchors']} | {_counts(s['drawn'])} "
+            f"| {s['plain']} | {s['not_reached']} "
             f"| {s['recovered']} ({s['recovered_correct']}) "
             f"| {cases} | {s['correct']} ({s['correct'] / max(s['anchors'], 1):.0%}) "
             f"| {s['paper_success'] * 100:g}% [{s['paper_low']:.0%}, {s['paper_high']:.0%}] "

@@ -9,10 +9,38 @@ described so that its anchoring may need a recovery:
   near one; in some setups the ball is hidden behind its can;
 * ``g3`` "the yellow garbage can": a single can (anchored directly).
 
-Which complications a setup has is drawn from the seed (or fixed with
-``mark_hidden`` / ``ball_hidden``); both are recorded in :attr:`Scenario.info`.
+Which complications a setup has is drawn from the seed, each with probability
+:data:`COMPLICATION_RATE` and independently (or fixed with ``mark_hidden`` /
+``ball_hidden``); both are recorded in :attr:`Scenario.info`.
 Places: ``r1_1`` home, ``r1_2`` ... ``r1_4`` the inspection places of g1, g2,
 g3, and ``r1_5`` ... ``r1_10`` two recovery views around each group.
+
+How many anchorings are ambiguous, against the paper (checked for issue 12;
+nothing changed). The paper ran (d) 8 times, 3 top-level anchorings each (24);
+its 15-step plan "was executed successfully in only some of the setups. In
+some other setups perceptual ambiguities were encountered during the
+execution: a mark was not visible and/or a nearby ball was occluded. In
+different cases different top-level anchoring operations required additional
+actions resulting in the total execution of up to 27 actions." That fixes:
+
+* two kinds of ambiguity, alone or together: a hidden mark (here g1) and an
+  occluded ball (g2);
+* at most two recoveries in a run: 27 - 15 = 12 extra actions are two
+  recoveries of the paper's own length (its printed plan looks from up to
+  three places, a move and a look each: up to 6 actions besides the anchor),
+  so no run had a third;
+* runs with no ambiguity at all: "only some" of the 8, more than one and
+  fewer than half.
+
+So between a quarter and a half of the paper's 24 anchorings were ambiguous
+(2-3 plain runs, the others with one or two: 5-12 of 24), and the even
+reading (2 plain runs, 2 with the mark hidden, 2 with the ball, 2 with both)
+gives 8 of 24, a third. The rate 0.5 gives exactly that: a plain run with
+probability 1/4 (2 of 8), one ambiguity 1/2, both 1/4, a third of the
+anchorings ambiguous. A third complicated can (g3), or both complications in
+every run, would contradict "only some of the setups" and the 27 actions.
+Noisy readings add recoveries of their own (a visible mark missed), as they
+did for the paper's robot.
 """
 
 from __future__ import annotations
@@ -29,7 +57,12 @@ from sensors.robot import RobotConfig
 from sensors.scenarios.base import Scenario, Target, make_robot, retry
 from sensors.world import World
 
-__all__ = ["multiple"]
+__all__ = ["COMPLICATION_RATE", "multiple"]
+
+COMPLICATION_RATE = 0.5
+"""Probability that g1's mark is turned away, and (independently) that g2's ball is hidden:
+a third of the anchorings ambiguous and a quarter of the runs plain, as the paper's runs
+(see the module docstring)."""
 
 G1 = "(and (shape g1 = garbage-can) (color g1 = green) (mark g1 = t))"
 G2 = (
@@ -53,8 +86,8 @@ def multiple(
     """Setup (d): three garbage cans to inspect (g1, g2, g3), then return home (``r1_1``)."""
 
     def build() -> Scenario | None:
-        mh = bool(rng.random() < 0.5) if mark_hidden is None else mark_hidden
-        bh = bool(rng.random() < 0.5) if ball_hidden is None else ball_hidden
+        mh = bool(rng.random() < COMPLICATION_RATE) if mark_hidden is None else mark_hidden
+        bh = bool(rng.random() < COMPLICATION_RATE) if ball_hidden is None else ball_hidden
         world = World([Room("r1", 0.0, 0.0, 8.0, 6.0)], [HOME])
         centres, insp = [], []
         for k, ((cx, cy), a) in enumerate(GROUPS):

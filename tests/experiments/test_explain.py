@@ -16,6 +16,7 @@ from experiments.explain import (
     HALTED,
     INTERNAL,
     NO_PLAN,
+    NO_SAMPLE,
     NO_SLIP,
     NOT_REACHED,
     MissingTrials,
@@ -102,6 +103,26 @@ WRONG = {"outcome": "wrong", "reason": "wrong (anchored pi2)"}
             BELOW_CONFIDENCE,
         ),
         (rec(outcome="internal-error", status="failed", reason="IndexError: x"), INTERNAL),
+        (
+            rec(
+                outcome="clean-failure",
+                status="failed",
+                anchored="-",
+                reason="the e-nose could not sample pi1 from r1_6",
+            ),
+            NO_SAMPLE,
+        ),
+        # a conflict: the false mark on the other can, not the right can's missed look, made two fit
+        (
+            rec(
+                outcome="clean-failure",
+                status="conflict",
+                anchored="-",
+                slips=[["missed-mark", "can_1"], ["false-mark", "can_2"]],
+                reason="case 5",
+            ),
+            "false mark",
+        ),
         # the data were right and the decision was not
         (rec(**WRONG, anchored="can_2"), NO_SLIP),
         # the conflict's reading comes first: a false mark made two bottles fit
@@ -155,7 +176,12 @@ def test_anchorings_not_reached_follow_the_first_failure() -> None:
 
 def test_the_summary_counts_recoveries_cases_and_causes() -> None:
     rows = [
-        trial(rec(recovered=False, case=3), trial_id="d/0000/paper", row="d"),
+        trial(
+            rec(recovered=False, case=3),
+            trial_id="d/0000/paper",
+            row="d",
+            setup=json.dumps({"ball_hidden": False, "mark_hidden": True}),
+        ),
         trial(
             rec(slips=[["shape", "can_2"]]),
             rec(**WRONG, anchored="can_2", slips=[["false-mark", "can_2"]], hypotheses=40),
@@ -169,13 +195,14 @@ def test_the_summary_counts_recoveries_cases_and_causes() -> None:
     s = summary[0]
     assert (s["trials"], s["anchors"], s["plain"], s["recovered"], s["correct"]) == (2, 3, 1, 2, 2)
     assert dict(s["cases"]) == {3: 1, 2: 2}
+    assert dict(s["drawn"]) == {"mark_hidden": 1}
     assert dict(s["failures"]) == {"false mark": 1}
     assert dict(s["slips"]) == {"shape": 1, "false-mark": 1}
     assert s["absorbed"] == 1 and s["recovered_correct"] == 1
     assert (s["failure_hypotheses"], s["success_hypotheses"]) == (40, 6)
     text = explain.markdown(summary)
     assert (
-        "| d | paper | 3 | 1 | 2 (1) | 2: 2, 3: 1 | 2 (67%) | 79% [60%, 91%] | false mark 1 |"
+        "| d | paper | 3 | mark_hidden 1 | 1 | 0 | 2 (1) | 2: 2, 3: 1 | 2 (67%) | 79% [60%, 91%] | false mark 1 |"
         in text
     )
     [f] = explain.failures(rows)
@@ -247,7 +274,10 @@ def test_the_command_prints_the_table_and_exits_4_on_a_bad_file(
     stored(tmp_path, [trial(rec(**WRONG, anchored="bottle_2", slips=[["false-mark", "bottle_2"]]))])
     assert explain.main(["--results", str(tmp_path), "--failures"]) == EXIT_OK
     out = capsys.readouterr().out
-    assert "| b4 | paper | 1 | 0 | 1 (0) | 2: 1 | 0 (0%) | 90% [60%, 98%] | false mark 1 |" in out
+    assert (
+        "| b4 | paper | 1 | - | 0 | 0 | 1 (0) | 2: 1 | 0 (0%) | 90% [60%, 98%] | false mark 1 |"
+        in out
+    )
     assert (
         "b4/0000/paper g1: anchored bottle_2 (right: can_1; case 2, 6 hypotheses) -> false mark"
         in out

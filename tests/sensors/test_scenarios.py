@@ -147,6 +147,17 @@ def test_d_three_cans_with_complications() -> None:
     assert s.info["ball_hidden"]
 
 
+def test_d_has_as_many_ambiguous_anchorings_as_the_papers_runs() -> None:
+    # sensors.scenarios.multiple: the paper's 8 runs had 2-3 plain ones and a hidden mark and/or
+    # an occluded ball in the others, between a quarter and a half of the 24 anchorings
+    infos = [make_scenario("d", None, np.random.default_rng(s), PERFECT).info for s in range(24)]
+    ambiguous = sum(i["mark_hidden"] + i["ball_hidden"] for i in infos)
+    plain = sum(not (i["mark_hidden"] or i["ball_hidden"]) for i in infos)
+    assert 3 * 24 / 4 <= ambiguous <= 3 * 24 / 2
+    assert 24 / 8 < plain < 24 / 2
+    assert any(i["mark_hidden"] and i["ball_hidden"] for i in infos)
+
+
 @pytest.mark.parametrize("family", FAMILIES)
 def test_same_seed_same_world_and_percepts(family: str) -> None:
     def run(seed: int) -> tuple[list[tuple[str, float, float, float]], list[Percept]]:
