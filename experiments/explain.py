@@ -11,9 +11,10 @@ cause of every failure, classified from the trial's own record
   a missed mark, an e-nose misreading, a shape or colour misreading, an object
   in view the camera did not report, a move that failed, bad self
   localization; the reading that concerns the object anchored (a false mark
-  on the wrong bottle; in a conflict, on any object but the right one) comes
-  first, then the one that hid the right object (a
-  missed mark on it), then any other reading of the anchoring. Only readings
+  on the wrong bottle; in a conflict or a failure, a false mark or odour on
+  any object but the right one) comes first, then the one that hid the right
+  object (a missed mark on it), then any other reading of the anchoring
+  (:data:`ANY_READING`). Only readings
   that can matter count (:func:`relevant`): a wrong mark, odour, shape or
   colour where the description names that property (a false mark on a cup
   does not matter to "the green cup that smells of ethanol"), of an object of
@@ -117,9 +118,15 @@ FOR_THE_ANCHORED = (FALSE_MARK, ODOUR, COLOUR, SHAPE)
 """Readings that make a wrong object fit (on the object anchored)."""
 AGAINST_THE_RIGHT = (MISSED_MARK, ODOUR, MISSED_OBJECT, COLOUR, SHAPE)
 """Readings that make the right object not fit (on the right object)."""
-ANY_READING = (FALSE_MARK, MISSED_MARK, ODOUR, MISSED_OBJECT, COLOUR, SHAPE, MOVE_FAILURE,
-               LOCALIZATION)  # fmt: skip
-"""Any other reading of the anchoring, in this order."""
+ADDS_A_MATCH = (FALSE_MARK, ODOUR)
+"""Readings that report a value an object does not have (a mark, a substance): on an object but
+the right one, what makes a second candidate fit in a conflict or doubt in a failure."""
+ANY_READING = (MISSED_MARK, MISSED_OBJECT, ODOUR, FALSE_MARK, LOCALIZATION, MOVE_FAILURE, COLOUR,
+               SHAPE)  # fmt: skip
+"""Any other reading of the anchoring, in this order (but a false mark on the right object, which
+speaks for it): what was not seen (on a secondary object, say), what was seen that is not
+there, the robot's motion (what it sees after a bad localization it sees from elsewhere), then
+shapes and colours misread on other objects (which make them fit less, not more)."""
 
 
 class MissingTrials(StoreError):
@@ -237,19 +244,20 @@ def _cause(rec: Mapping[str, Any], earlier_failed: bool, top: set[tuple[str, str
         return SLIP_CAUSES[moved[0]] if moved else HALTED
     slips = set(relevant(rec))
     got, truth = rec["anchored"], rec["truth"]
-    # the objects that fit where they should not: the one anchored, or in a conflict the others
-    fitting = {got} - {"f", "-", truth}
-    if status == "conflict":
-        fitting |= set(rec["objects"]) - {truth}
-    for kind in FOR_THE_ANCHORED:
-        if any((kind, o) in slips for o in sorted(fitting)):
-            return SLIP_CAUSES[kind]
+    if got not in ("f", "-", truth):  # a wrong object fitted
+        for kind in FOR_THE_ANCHORED:
+            if (kind, got) in slips:
+                return SLIP_CAUSES[kind]
+    if status in ("conflict", "failed"):  # another object may have fitted (case 5, or doubt)
+        for kind in ADDS_A_MATCH:
+            if any(k == kind and o != truth for k, o in slips):
+                return SLIP_CAUSES[kind]
     if truth != "f":
         for kind in AGAINST_THE_RIGHT:
             if (kind, truth) in slips:
                 return SLIP_CAUSES[kind]
     for kind in ANY_READING:
-        if any(k == kind for k, _ in slips):
+        if any(k == kind and (k, o) != (FALSE_MARK, truth) for k, o in slips):
             return SLIP_CAUSES[kind]
     if status == "conflict":
         return CONFLICT

@@ -112,6 +112,27 @@ WRONG = {"outcome": "wrong", "reason": "wrong (anchored pi2)"}
             ),
             NO_SAMPLE,
         ),
+        # doubt: a false mark on another bottle kept the belief below the confidence (b2/0030)
+        (
+            rec(
+                outcome="clean-failure",
+                status="failed",
+                anchored="-",
+                slips=[["shape", "can_1"], ["false-mark", "bottle_2"]],
+                reason="pi1 matches the description, but ... P(anchor gb-b = pi1) = 0.900 < 0.95",
+            ),
+            "false mark",
+        ),
+        # a false mark on the right object speaks for it: the bad localization is the cause (d/0030)
+        (
+            rec(
+                outcome="wrong",
+                status="not-found",
+                anchored="f",
+                slips=[["move-failure", "r1_3"], ["false-mark", "can_1"], ["localization", "r1_6"]],
+            ),
+            "bad self-localization",
+        ),
         # a conflict: the false mark on the other can, not the right can's missed look, made two fit
         (
             rec(
