@@ -206,6 +206,16 @@ def _check_records(file: Path, n: int, row: Mapping[str, Any]) -> None:
                 raise CorruptStore(file, n, f"a wrong reading is not [kind, object]: {slip!r}")
 
 
+REPORTED = (
+    ("no available observation", NO_PLAN),
+    ("could not sample", NO_SAMPLE),
+    (" < ", BELOW_CONFIDENCE),
+    ("no decision after", NO_DECISION),
+)
+"""What a failure with no wrong reading reported, by the words of its reason (the recovery
+loop's and the executor's messages, ``planning.recovery``), in this order."""
+
+
 def _slips(items: Iterable[Sequence[str]]) -> set[tuple[str, str]]:
     return {(str(k), str(o)) for k, o in items}
 
@@ -240,7 +250,7 @@ def _cause(rec: Mapping[str, Any], earlier_failed: bool, top: set[tuple[str, str
     if status == "not-reached":
         if earlier_failed:
             return NOT_REACHED
-        moved = [k for k, _ in sorted(top) if k in (MOVE_FAILURE, LOCALIZATION)]
+        moved = [k for k, _ in sorted(top) if k in MOVES]
         return SLIP_CAUSES[moved[0]] if moved else HALTED
     slips = set(relevant(rec))
     got, truth = rec["anchored"], rec["truth"]
@@ -261,15 +271,7 @@ def _cause(rec: Mapping[str, Any], earlier_failed: bool, top: set[tuple[str, str
             return SLIP_CAUSES[kind]
     if status == "conflict":
         return CONFLICT
-    if "no available observation" in reason:
-        return NO_PLAN
-    if "could not sample" in reason:
-        return NO_SAMPLE
-    if status == "failed" and "< " in reason:
-        return BELOW_CONFIDENCE
-    if status == "failed" and "no decision" in reason:
-        return NO_DECISION
-    return NO_SLIP
+    return next((c for phrase, c in REPORTED if phrase in reason), NO_SLIP)
 
 
 def causes(row: Mapping[str, Any]) -> list[str]:
