@@ -187,6 +187,7 @@ class Confusion:
             raise InvalidNoiseError(
                 f"confusion matrix row {vals[int(bad[0])]} sums to {m[bad[0]].sum():.6g}, not 1"
             )
+        m = m / m.sum(axis=1, keepdims=True)  # rows within the tolerance: exact distributions
         object.__setattr__(self, "values", vals)
         object.__setattr__(self, "matrix", tuple(tuple(float(x) for x in row) for row in m))
 
