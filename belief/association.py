@@ -72,13 +72,17 @@ class Association:
         Sensor id -> every object whose gate (and properties) it fits, when it
         fits more than one: the assignment chose the cheapest, with doubt.
     costs : mapping of str to float
-        Sensor id -> the cost of its association (0 for a new object).
+        Sensor id -> the cost of its association (absent for a new object).
+    offset : tuple of float
+        The look's estimated self-localization offset ``(dx, dy)`` (metres), added to
+        its percepts' positions: ``(0, 0)`` unless the look fits the objects better so.
     """
 
     objects: Mapping[str, str] = field(default_factory=dict)
     new: tuple[str, ...] = ()
     ambiguous: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     costs: Mapping[str, float] = field(default_factory=dict)
+    offset: tuple[float, ...] = (0.0, 0.0)
 
 
 class TrackedMemory(Mapping[str, Percept]):
@@ -98,6 +102,13 @@ class TrackedMemory(Mapping[str, Percept]):
         the camera's covariance leaves out the lever arm of the heading error).
     property_floor : float
         The least compatibility of two reports of a property (a confused colour).
+    localization_sd : float
+        The prior spread (m) of a look's self-localization offset.
+    max_offset : float
+        The largest offset (m) a look is searched for.
+    pose_sd : (float, float)
+        The believed pose's everyday uncertainty: position (m) and heading (rad), through
+        which a percept's relative measurement is placed in the world.
     prefix : str
         Ids are ``f"{prefix}{n}"``.
     """
@@ -110,9 +121,17 @@ class TrackedMemory(Mapping[str, Percept]):
         process_noise: float = 1e-4,
         gate: float | None = None,
         property_floor: float = 0.02,
+        localization_sd: float = 0.1,
+        max_offset: float = 1.0,
+        pose_sd: tuple[float, float] = (0.04, 0.02),
         prefix: str = "pi",
     ) -> None:
-        for name, v in (("process_noise", process_noise), ("property_floor", property_floor)):
+        for name, v in (
+            ("process_noise", process_noise),
+            ("property_floor", property_floor),
+            ("localization_sd", localization_sd),
+            ("max_offset", max_offset),
+        ):
             if not (isinstance(v, int | float) and np.isfinite(v) and v >= 0):
                 raise BeliefError(f"TrackedMemory: {name} must be finite and >= 0, got {v!r}")
         if not 0 < property_floor <= 1:
@@ -126,6 +145,15 @@ class TrackedMemory(Mapping[str, Percept]):
         self.process_noise = float(process_noise)
         self.gate = float(gate) if gate is not None else 13.815511
         self.property_floor = float(property_floor)
+        if not localization_sd > 0:
+            raise BeliefError(f"TrackedMemory: localization_sd must be > 0, got {localization_sd}")
+        self.localization_sd = float(localization_sd)
+        self.max_offset = float(max_offset)
+        if len(pose_sd) != 2 or not all(np.isfinite(v) and v >= 0 for v in pose_sd):
+            raise BeliefError(
+                f"TrackedMemory: pose_sd must be two finite sds >= 0, got {pose_sd!r}"
+            )
+        self.pose_sd = (float(pose_sd[0]), float(pose_sd[1]))
         self.prefix = prefix
         self._fused = PerceptMemory(vocabulary)
         self._tracks: dict[str, KalmanTrack] = {}
@@ -199,50 +227,138 @@ class TrackedMemory(Mapping[str, Percept]):
             cost += -2.0 * float(np.log(max(agree, self.property_floor)))
         return cost
 
-    def _cost(self, oid: str, p: Percept) -> float | None:
-        track = self._tracks.get(oid)
-        if track is None or p.position is None or p.covariance is None:
-            return None
-        d2 = track.mahalanobis2(p.position, p.covariance, p.time)
-        if d2 > self.gate:
-            return None
-        return float(d2) + self._compatibility(oid, p)
+    def _pair_costs(
+        self, placed: list[Percept], objects: list[str], shift: np.ndarray
+    ) -> np.ndarray:
+        """Squared Mahalanobis distances of the (shifted) percepts from every track's prediction.
+
+        Vectorized over the look (one batched 2x2 inverse): the offset search below asks
+        for it once per candidate offset.
+        """
+        z = np.array([p.position[:2] for p in placed]) + shift  # type: ignore[index]
+        r = np.array([p.covariance[:2, :2] for p in placed])  # type: ignore[index]
+        preds = [self._tracks[o].predict(placed[0].time) for o in objects]
+        mu = np.array([m[:2] for m, _ in preds])
+        pc = np.array([c[:2, :2] for _, c in preds])
+        diff = z[:, None, :] - mu[None, :, :]
+        s_inv = np.linalg.inv(r[:, None] + pc[None, :])
+        return np.asarray(np.einsum("nmi,nmij,nmj->nm", diff, s_inv, diff))
+
+    def _offsets(
+        self, placed: list[Percept], objects: list[str], props: np.ndarray
+    ) -> list[np.ndarray]:
+        """Candidate offsets of a whole look: none, and each compatible percept-object pair's.
+
+        A look is taken from one pose: a self-localization error shifts all its percepts
+        alike (DESIGN.md: positions relative to an uncertain robot pose). Pairs whose
+        properties agree (cost < 1) propose the shift that would make them coincide, within
+        ``max_offset``; rounded to 5 cm, duplicates dropped.
+        """
+        out = [np.zeros(2)]
+        seen = {(0, 0)}
+        for i, p in enumerate(placed):
+            for j, oid in enumerate(objects):
+                if props[i, j] >= 1.0:
+                    continue
+                mean, _ = self._tracks[oid].predict(p.time)
+                d = mean[:2] - p.position[:2]  # type: ignore[index]
+                if float(np.hypot(*d)) > self.max_offset:
+                    continue
+                key = (round(float(d[0]) / 0.05), round(float(d[1]) / 0.05))
+                if key not in seen:
+                    seen.add(key)
+                    out.append(np.asarray(d, dtype=np.float64))
+        return out
 
     def _assign(
         self, placed: list[Percept], taken: set[str]
-    ) -> tuple[dict[str, str], dict[str, float], dict[str, list[str]]]:
-        """Optimal assignment of positioned percepts to objects (or to new objects)."""
+    ) -> tuple[dict[str, str], dict[str, float], dict[str, list[str]], np.ndarray]:
+        """Optimal assignment of positioned percepts to objects (or to new objects).
+
+        Inside an object's position gate a percept is that object whatever its
+        properties say (two objects cannot be where one is; a camera misreads a
+        shape and a colour now and then): the properties only choose among the
+        objects whose gates it is in, and "a new object" costs more than any gated
+        pair. The look's offset (a self-localization error) is the candidate that
+        associates the most percepts, then the cheapest with the offset's own prior
+        cost ``|d|^2 / localization_sd^2``; an offset other than none must associate
+        at least two percepts, and more than none does.
+        """
         from scipy.optimize import linear_sum_assignment
 
         objects = [o for o in self._tracks if o not in taken]
         n, m = len(placed), len(objects)
+        none = np.zeros(2)
         if n == 0:
-            return {}, {}, {}
-        cost = np.full((n, m + n), _IMPOSSIBLE)
-        fits: dict[str, list[str]] = {}
-        for i, p in enumerate(placed):
-            for j, oid in enumerate(objects):
-                c = self._cost(oid, p)
-                if c is not None:
-                    cost[i, j] = c
-                    if c <= self.gate:
-                        fits.setdefault(p.id, []).append(oid)
-            cost[i, m + i] = self.gate  # "a new object": no association costs more than this
-        rows, cols = linear_sum_assignment(cost)
-        out: dict[str, str] = {}
-        costs: dict[str, float] = {}
-        for i, j in zip(rows.tolist(), cols.tolist(), strict=True):
-            if j < m and cost[i, j] < self.gate:
-                out[placed[i].id] = objects[j]
-                costs[placed[i].id] = float(cost[i, j])
-        return out, costs, {sid: fit for sid, fit in fits.items() if len(fit) > 1 and sid in out}
+            return {}, {}, {}, none
+        if m == 0:
+            return {}, {}, {}, none
+        props = np.array([[self._compatibility(o, p) for o in objects] for p in placed])
+        new_cost = self.gate + float(props.max(initial=0.0)) + 1.0
+        best: tuple[tuple[int, float], dict[str, str], dict[str, float], np.ndarray, np.ndarray]
+        best = ((-1, 0.0), {}, {}, none, np.zeros((n, m), dtype=bool))
+        at_zero = 0
+        for shift in self._offsets(placed, objects, props):
+            d2 = self._pair_costs(placed, objects, shift)
+            gated = d2 <= self.gate
+            cost = np.full((n, m + n), _IMPOSSIBLE)
+            cost[:, :m] = np.where(gated, d2 + props, _IMPOSSIBLE)
+            cost[np.arange(n), m + np.arange(n)] = new_cost
+            rows, cols = linear_sum_assignment(cost)
+            out: dict[str, str] = {}
+            costs: dict[str, float] = {}
+            for i, j in zip(rows.tolist(), cols.tolist(), strict=True):
+                if j < m and gated[i, j]:
+                    out[placed[i].id] = objects[j]
+                    costs[placed[i].id] = float(cost[i, j])
+            if not np.any(shift):
+                at_zero = len(out)
+            elif len(out) < 2 or len(out) <= at_zero:
+                continue  # an offset must explain more of the look than none does
+            prior = float(shift @ shift) / self.localization_sd**2
+            score = (len(out), -(sum(costs.values()) + prior))
+            if score > best[0]:
+                best = (score, out, costs, shift, gated)
+        _, out, costs, shift, gated = best
+        fits = {
+            placed[i].id: [objects[j] for j in np.nonzero(gated[i])[0]]
+            for i in range(n)
+            if placed[i].id in out and gated[i].sum() > 1
+        }
+        return out, costs, fits, shift
 
-    def see(self, percepts: Iterable[Percept]) -> set[str]:
+    def _through_pose(self, p: Percept, pose: tuple[float, float, float] | None) -> Percept:
+        """``p`` with the covariance of its relative measurement placed through the pose.
+
+        A percept that carries the detector's bearing and range (with their covariance,
+        segmentation error included) measured from the believed ``pose`` gets the world
+        covariance ``J (S + diag(heading_sd^2, 0)) J^T + position_sd^2 I``: the
+        measurement's, the lever arm of the heading's uncertainty, and the position's. A
+        percept without one keeps its own.
+        """
+        m = p.measurement
+        if pose is None or m is None or p.position is None or p.covariance is None:
+            return p
+        phi = float(pose[2]) + float(m.bearing)
+        r = float(m.range)
+        jac = np.array([[-r * np.sin(phi), np.cos(phi)], [r * np.cos(phi), np.sin(phi)]])
+        sigma = np.asarray(m.covariance, dtype=np.float64) + np.diag([self.pose_sd[1] ** 2, 0.0])
+        cov = np.array(p.covariance, dtype=np.float64)
+        world = jac @ sigma @ jac.T + np.eye(2) * self.pose_sd[0] ** 2
+        cov[:2, :2] = 0.5 * (world + world.T)
+        return dataclasses.replace(p, covariance=cov)
+
+    def see(
+        self, percepts: Iterable[Percept], pose: tuple[float, float, float] | None = None
+    ) -> set[str]:
         """Associate and fuse one look's percepts; returns the ids of the objects new in it.
 
-        :attr:`last` holds the association and :meth:`view` the look in objects' ids.
+        ``pose`` is the robot's believed pose when the look was taken: with it, a percept's
+        relative measurement gives its covariance through the pose's uncertainty
+        (:meth:`_through_pose`). :attr:`last` holds the association and :meth:`view` the
+        look in objects' ids.
         """
-        ps = merge_percepts(percepts)
+        ps = [self._through_pose(p, pose) for p in merge_percepts(percepts)]
         taken: set[str] = set()
         assigned: dict[str, str] = {}
         placed: list[Percept] = []
@@ -259,7 +375,17 @@ class TrackedMemory(Mapping[str, Percept]):
                     f"percept {p.id!r} has no position and is about no object seen before: "
                     "it cannot be associated"
                 )
-        matched, costs, fits = self._assign(placed, taken)
+        if self.trust_ids:  # the oracle: an id never seen is an object never seen
+            matched: dict[str, str] = {}
+            costs: dict[str, float] = {}
+            fits: dict[str, list[str]] = {}
+            shift = np.zeros(2)
+        else:
+            matched, costs, fits, shift = self._assign(placed, taken)
+        if np.any(shift):  # the look was taken from a pose off by -shift: its positions too
+            placed_ids = {p.id for p in placed}
+            ps = [_shifted(p, shift) if p.id in placed_ids else p for p in ps]
+            placed = [p for p in ps if p.id in placed_ids]
         assigned.update(matched)
         new: list[str] = []
         for p in placed:
@@ -286,7 +412,7 @@ class TrackedMemory(Mapping[str, Percept]):
         }
         for sid, fit in ambiguous.items():
             self.ambiguous.append((self._fused[assigned[sid]].time, assigned[sid], fit))
-        self.last = Association(dict(assigned), tuple(new), ambiguous, costs)
+        self.last = Association(dict(assigned), tuple(new), ambiguous, costs, tuple(shift.tolist()))
         return set(new)
 
     def _as_object(self, p: Percept, assigned: Mapping[str, str]) -> Percept:
@@ -308,3 +434,11 @@ class TrackedMemory(Mapping[str, Percept]):
     def view(self, percepts: Iterable[Percept]) -> list[Percept]:
         """A look's percepts (already :meth:`see`-n) under their objects' ids."""
         return [self._as_object(p, self._object_of) for p in merge_percepts(percepts)]
+
+
+def _shifted(p: Percept, shift: np.ndarray) -> Percept:
+    """``p`` with its position moved by ``shift`` in x and y."""
+    assert p.position is not None
+    pos = np.array(p.position, dtype=np.float64)
+    pos[:2] += shift
+    return dataclasses.replace(p, position=pos)

@@ -170,7 +170,8 @@ class ExecutionContext:
         Returns the report under the objects' ids. An association that more
         than one object fits is logged (the assignment took the cheapest).
         """
-        self.fresh = self.percepts.see(percepts)
+        pose = getattr(self.robot, "believed_pose", None)
+        self.fresh = self.percepts.see(percepts, pose() if callable(pose) else None)
         for sid, fit in self.percepts.last.ambiguous.items():
             self.log.append(f"associate {sid}: {fit[0]} (also fits {', '.join(fit[1:])})")
         return self.percepts.view(percepts)

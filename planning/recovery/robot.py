@@ -55,6 +55,13 @@ class Robot(Protocol):
     (:class:`belief.sensor_model.SensorModel`): the camera through
     :meth:`look`, the electronic nose through :meth:`smell`, and any sensor
     through :meth:`sense`.
+
+    Percept ids are the robot's own and need not be stable: a detector may
+    give fresh ids every frame. The recovery associates each look's percepts
+    to its perceived objects (:class:`belief.association.TrackedMemory`) and
+    passes the robot, as ``target``, the robot's id of the object's newest
+    percept; a report about a target (an e-nose sample, a sensor's reading, a
+    contact) carries the target's id and no position.
     """
 
     @property
@@ -94,6 +101,10 @@ class Robot(Protocol):
         relation to ``targets[1]`` in :attr:`Percept.relations`); a viewpoint-
         dependent feature not visible from here is left unobserved. ``None``
         when the sensor cannot observe from where the robot is (too far).
+        The executor observes the camera's properties and position relations
+        with :meth:`look` itself (which percept of the image is the target is
+        the association's answer); only a relation a camera reports directly
+        (``touching``) comes through here from the camera.
         """
         ...
 

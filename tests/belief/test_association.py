@@ -105,3 +105,32 @@ def test_clear_forgets_everything_but_ids_stay_unique() -> None:
 def test_bad_parameters_are_typed_errors(kwargs: dict[str, float], match: str) -> None:
     with pytest.raises(BeliefError, match=match):
         TrackedMemory(**kwargs)  # type: ignore[arg-type]
+
+
+def test_a_look_off_by_a_localization_error_is_associated_as_a_whole() -> None:
+    """A gross self-localization error shifts every percept of a look alike (0.3 m here, 6
+    gates' widths): the look's offset is estimated from the objects and its percepts go to
+    their objects, with their positions corrected."""
+    mem = TrackedMemory()
+    mem.see([_p("a1", 0.0, 0.0), _p("a2", 1.0, 0.0, "red"), _p("a3", 0.0, 1.0, "blue")])
+    shift = np.array([0.3, -0.1])
+    look = [
+        _p("b1", 0.0 + shift[0], 0.0 + shift[1], t=1.0),
+        _p("b2", 1.0 + shift[0], 0.0 + shift[1], "red", t=1.0),
+        _p("b3", 0.0 + shift[0], 1.0 + shift[1], "blue", t=1.0),
+    ]
+    assert mem.see(look) == set()
+    assert mem.last.objects == {"b1": "pi1", "b2": "pi2", "b3": "pi3"}
+    np.testing.assert_allclose(mem.last.offset, -shift, atol=0.051)
+    # one percept alone is never moved onto an object by an offset
+    assert mem.see([_p("c1", 0.6, 0.0, t=2.0)]) == {"pi4"}
+
+
+def test_inside_the_gate_a_misread_shape_and_colour_is_still_the_object() -> None:
+    mem = TrackedMemory()
+    mem.see([_p("a1", 0.0, 0.0)])
+    odd = Percept(
+        "b1", "vision", {"shape": "gas-bottle", "color": "cyan"}, [0.01, 0.0], COV, time=1.0
+    )
+    assert mem.see([odd]) == set() and mem.last.objects == {"b1": "pi1"}
+    assert dict(mem["pi1"].properties["color"]) == {"green": 0.5, "cyan": 0.5}
