@@ -74,17 +74,22 @@ def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() ->
     """Regression (found by this experiment): in b2 an object was moved during the plan, the
     belief rejected the anchor (P < 0.95), and a later look's match was anchored anyway --
     the wrong bottle. The recovery now ends with the belief's probability as its reason.
-    (The trial is repetition 1 since percept ids are fresh every look and associated.)"""
-    spec = next(
+    (Which repetitions take that path depends on the association of fresh percept ids, so
+    every one of the first 8 that does is checked, and at least one must.)"""
+    below = re.compile(
+        r"matches the description, but the recovery's belief gives "
+        r"P\(anchor gb-b = pi\d+\) = 0\.\d+ < 0\.95"
+    )
+    specs = [
         s
-        for s in trial_specs(2005, 2, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
-        if s.trial_id == "moved-object/0.2/b2/0001/probabilistic"
-    )
-    row = run_fault_trial(spec)
-    assert row["outcome"] == CLEAN_FAILURE and row["wrong"] == 0 and row["clean"] == 1
-    assert re.search(
-        r"the recovery's belief gives P\(anchor gb-b = pi\d+\) = 0\.\d+ < 0\.95", row["reason"]
-    )
+        for s in trial_specs(2005, 8, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
+        if s.params["mode"] == "probabilistic"
+    ]
+    rows = [run_fault_trial(s) for s in specs]
+    hits = [r for r in rows if below.search(r["reason"])]
+    assert hits, [r["reason"] for r in rows]
+    for row in hits:
+        assert row["outcome"] == CLEAN_FAILURE and row["wrong"] == 0 and row["clean"] == 1
 
 
 def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
