@@ -5,6 +5,12 @@ says what was wrong and where (the symbol, property, percept or text position).
 They all derive from :class:`AnchoringError`, so a caller can catch the whole
 family at once; errors that are also plain value errors derive from
 :class:`ValueError` too, so generic code that expects one keeps working.
+
+:class:`RobotError` is the one exception here that is *not* the library's: a
+robot (its driver) raises it when it cannot do what it was asked. It lives in
+this bottom layer because both sides of the robot protocol need it: ``sensors``
+(the simulated robot) raises it, ``planning.recovery`` (which never imports
+``sensors``) catches it.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ __all__ = [
     "InvalidTrackError",
     "InvalidValueError",
     "ParseError",
+    "RobotError",
     "UndeclaredSymbolError",
     "UnknownPropertyError",
     "UnknownSymbolError",
@@ -99,3 +106,19 @@ class DescriptionInsufficient(AnchoringError):
     def __init__(self, message: str, situation: object | None = None) -> None:
         super().__init__(message)
         self.situation = situation
+
+
+class RobotError(Exception):
+    """A robot could not do what it was asked: a driver or its hardware failed.
+
+    Raised by an implementation of :class:`planning.recovery.robot.Robot` (a
+    real robot's driver, or the simulated one of :mod:`sensors`), never by the
+    library's own reasoning: a camera whose driver gives no frame, a sensor
+    that does not answer within its driver's timeout, a detection that cannot
+    be made into a valid :class:`~anchoring.percept.Percept` (the driver
+    raises this error with the :class:`InvalidPerceptError` as its cause), or
+    a report that breaks the protocol. The recovery loop reports it as a
+    clean failure with its message as the reason (the robot could not go on);
+    any other exception out of a robot call stays an internal error.
+    Deliberately not an :class:`AnchoringError`: it is not the library's.
+    """

@@ -23,13 +23,14 @@ from planning.recovery.executor import (
 )
 from planning.recovery.formulation import MapInfo, recovery_problem
 from planning.recovery.loop import Mode, Recovery, RecoveryConfig, RecoveryReport
-from planning.recovery.robot import MoveReport, Robot
+from planning.recovery.robot import MalformedReportError, MoveReport, Robot, RobotError
 from planning.recovery.toplevel import TopLevelPlan, TopLevelReport, execute_top_level
 
 __all__ = [
     "ExecutionContext",
     "ExecutionResult",
     "Executor",
+    "MalformedReportError",
     "MapInfo",
     "Mode",
     "MoveReport",
@@ -37,6 +38,7 @@ __all__ = [
     "RecoveryConfig",
     "RecoveryReport",
     "Robot",
+    "RobotError",
     "TaskRegistry",
     "TopLevelPlan",
     "TopLevelReport",

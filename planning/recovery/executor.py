@@ -56,7 +56,7 @@ from planning.errors import PlanningError
 from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import ConditionalPlan
 from planning.progression import progress
-from planning.recovery.robot import Robot
+from planning.recovery.robot import Robot, checked_report
 
 __all__ = [
     "ExecutionContext",
@@ -164,12 +164,15 @@ class ExecutionContext:
     def __post_init__(self) -> None:
         self.percepts = TrackedMemory(self.vocabulary, trust_ids=self.trust_ids)
 
-    def see(self, percepts: list[Percept]) -> list[Percept]:
+    def see(self, percepts: list[Percept], sensor: str = "robot") -> list[Percept]:
         """Associate what a sensor reported to the perceived objects, fuse it with earlier looks.
 
         Returns the report under the objects' ids. An association that more
-        than one object fits is logged (the assignment took the cheapest).
+        than one object fits is logged (the assignment took the cheapest). A
+        report that breaks the robot protocol (two detections under one id)
+        raises :class:`~planning.recovery.robot.MalformedReportError`.
         """
+        percepts = checked_report(percepts, sensor)
         self.fresh = self.percepts.see(percepts)
         for sid, fit in self.percepts.last.ambiguous.items():
             self.log.append(f"associate {sid}: {fit[0]} (also fits {', '.join(fit[1:])})")
@@ -182,7 +185,7 @@ class ExecutionContext:
     def look(self, at: str | None = None) -> list[Percept]:
         """Look (aimed at perceived object ``at``, if given), remember and return the view."""
         target = None if at is None else self.sensor_id(at)
-        view = self.see(self.robot.look(target=target))
+        view = self.see(self.robot.look(target=target), "camera")
         self.last_view = view
         return view
 

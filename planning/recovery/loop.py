@@ -38,6 +38,13 @@ probability against the confidence) or possibility degrees (min-combination
 and max-normalization, worst-case-cost plans, the anchor's necessity against
 the confidence). See the docstring of :class:`RecoveryConfig`.
 
+A robot that raises :class:`~planning.recovery.robot.RobotError` (its driver
+failed, or its report broke the protocol) ends the anchoring as ``failed``
+with ``the robot failed: ...`` as its reason and no ``error``: the robot could
+not go on, which is not the library's fault. Any other exception propagates
+(an internal error); a planning error on a problem the loop generated is
+caught and recorded as one (:attr:`RecoveryReport.error`).
+
 In the probabilistic semantics the gtsam record of each round's real
 observations (:class:`belief.record.BeliefRecord`) decides: the executor's
 weights are its posterior over the compiled worlds, so the anchor's probability
@@ -80,7 +87,7 @@ from planning.recovery.formulation import (
     world_facts,
     worlds_problem,
 )
-from planning.recovery.robot import Robot
+from planning.recovery.robot import Robot, RobotError
 from planning.search import PlanResult, solve
 
 __all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
@@ -226,7 +233,9 @@ class RecoveryReport:
     """``"Type: message"`` of an exception the loop caught (status ``failed``): the failure
     is an internal error of the library (a planning error raised on a problem the loop itself
     generated), not a decision. ``None`` when the status is a decision: an anchor, not-found,
-    a conflict, no decision after the recovery rounds, or a robot that could not go on."""
+    a conflict, no decision after the recovery rounds, or a robot that could not go on (it could
+    not reach a place, or raised :class:`~planning.recovery.robot.RobotError`: its driver
+    failed, which is not the library's error)."""
 
     @property
     def recovered(self) -> bool:
@@ -304,7 +313,10 @@ class Recovery:
             else description
         )
         self._describe(desc)
-        self.look()
+        try:
+            self.look()
+        except RobotError as e:
+            return self._robot_failed(RecoveryReport(symbol, "find", "failed"), e)
         outcome = self.store.find(symbol, desc, list(self.ctx.percepts.values()))
         return self._resolve(symbol, desc, outcome, "find")
 
@@ -315,6 +327,8 @@ class Recovery:
         percept inside the anchor's gate that does not contradict its
         remembered properties updates the anchor (``UPDATED``); none gives
         ``LOST`` (then :meth:`reacquire` when the object is in view again).
+        A :class:`~planning.recovery.robot.RobotError` of the look propagates
+        (there is no report to carry it).
         """
         return self.store.track(symbol, self.look())
 
@@ -326,7 +340,10 @@ class Recovery:
         # what was seen before the object went out of view may no longer hold
         self.ctx.percepts.clear()
         self._searched_for.clear()
-        view = self.look()
+        try:
+            view = self.look()
+        except RobotError as e:
+            return self._robot_failed(RecoveryReport(symbol, "reacquire", "failed"), e)
         outcome = self.store.reacquire(symbol, view)
         return self._resolve(symbol, desc, outcome, "reacquire", view)
 
@@ -392,6 +409,8 @@ class Recovery:
         cost0, log0 = self.ctx.cost, len(self.ctx.log)
         try:
             self._run(symbol, desc, outcome, functionality, report)
+        except RobotError as e:  # not our code: the robot (its driver) could not go on
+            self._robot_failed(report, e)
         except _CannotGoOn as e:  # a decision: the robot cannot carry on
             report.status, report.reason = "failed", str(e)
         except PlanningError as e:  # not a decision: an error on a problem the loop generated
@@ -401,6 +420,14 @@ class Recovery:
         report.log = self.ctx.log[log0:]
         if report.percept is not None and report.percept in self.ctx.percepts:
             report.detection = self.ctx.sensor_id(report.percept)
+        return report
+
+    def _robot_failed(self, report: RecoveryReport, e: RobotError) -> RecoveryReport:
+        """The anchoring ends as a clean failure: the robot raised ``e`` (it could not go on)."""
+        report.status, report.percept = "failed", None
+        report.reason = f"the robot failed: {e}"
+        self.ctx.log.append(report.reason)
+        report.log.append(report.reason)  # ``_resolve`` replaces it with the whole log slice
         return report
 
     def _run(

@@ -2,17 +2,65 @@
 
 Paper §4, "Plan execution": actions such as ``(look-at pi2)`` are translated
 into executable perceptive and movement tasks (the ``:execute`` field).
-``planning`` never imports ``sensors`` (DESIGN.md); the executor (a later
-issue) talks to any object with this shape.
+``planning`` never imports ``sensors`` (DESIGN.md); the executor talks to any
+object with this shape.
+
+A robot that cannot do what it was asked raises :class:`RobotError` (a driver
+that gives no frame, a sensor that does not answer within its driver's
+timeout, a detection that cannot be made into a valid :class:`Percept`). The
+recovery loop reports it as a clean failure with its reason: the robot could
+not go on. It checks every report at the boundary too (:func:`checked_report`):
+a report that breaks the protocol raises :class:`MalformedReportError`, a
+:class:`RobotError`. Any other exception out of a robot call is an internal
+error, as an exception from the library's own code is.
 """
 
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Iterable
 from typing import Protocol, runtime_checkable
 
+from anchoring.errors import RobotError
 from anchoring.percept import Percept
 
-__all__ = ["MoveReport", "Robot"]
+__all__ = ["MalformedReportError", "MoveReport", "Robot", "RobotError", "checked_report"]
+
+
+class MalformedReportError(RobotError):
+    """A robot's report that breaks the protocol (the loop refuses it, with this reason)."""
+
+
+def checked_report(percepts: Iterable[Percept], sensor: str = "robot") -> list[Percept]:
+    """A robot's report as a list, refused when it breaks the protocol.
+
+    Within one report, percepts that share an id are one object seen by several
+    sensors (:func:`anchoring.relational.merge_percepts`); two percepts with the
+    same id *and* modality are two detections under one name, which no later
+    task can address (an aimed look or a sniff at that id could mean either):
+    :class:`MalformedReportError`, naming the id. Anything that is not a
+    :class:`Percept` is refused too.
+
+    Parameters
+    ----------
+    percepts : iterable of Percept
+        What the robot returned.
+    sensor : str
+        Who reported it, for the message (``"camera"``, ``"e-nose"``...).
+    """
+    out = list(percepts)
+    for p in out:
+        if not isinstance(p, Percept):
+            raise MalformedReportError(
+                f"the {sensor} reported {type(p).__name__} {p!r}, not a Percept"
+            )
+    twice = sorted(k for k, n in Counter((p.id, p.modality) for p in out).items() if n > 1)
+    if twice:
+        which = ", ".join(f"{pid} ({modality})" for pid, modality in twice)
+        raise MalformedReportError(
+            f"the {sensor} reported two percepts under one id in one report: {which}"
+        )
+    return out
 
 
 @runtime_checkable
@@ -54,7 +102,8 @@ class Robot(Protocol):
     are addressed by the names the sensor model gives them
     (:class:`belief.sensor_model.SensorModel`): the camera through
     :meth:`look`, the electronic nose through :meth:`smell`, and any sensor
-    through :meth:`sense`.
+    through :meth:`sense`. A member that cannot do what it was asked raises
+    :class:`RobotError` (see the module docstring).
     """
 
     @property

@@ -16,7 +16,9 @@ with the symbols' descriptions given separately. Tasks: ``move PLACE``,
 ``find SYMBOL``, ``reacquire SYMBOL``, ``go-near SYMBOL`` (to the place closest
 to the anchored object), ``inspect SYMBOL`` (look at the anchored object).
 An anchoring that fails halts the plan: the tasks after it are not executed,
-and their anchorings count as failures, as the paper counts them.
+and their anchorings count as failures, as the paper counts them. So does a
+:class:`~planning.recovery.robot.RobotError` of the robot (its driver
+failed): the plan halts with the error as its reason.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 from anchoring.sexpr import Atom, SList, parse_one
 from planning.errors import PlanningParseError
 from planning.recovery.loop import Recovery, RecoveryReport
+from planning.recovery.robot import RobotError
 
 __all__ = ["TASKS", "Task", "TopLevelPlan", "TopLevelReport", "execute_top_level"]
 
@@ -99,7 +102,11 @@ class TopLevelReport:
 
 def _move(rec: Recovery, place: str, report: TopLevelReport, tries: int = 3) -> bool:
     for _ in range(tries):
-        rep = rec.robot.move_to(place)
+        try:
+            rep = rec.robot.move_to(place)
+        except RobotError as e:  # the robot's driver failed: it cannot get there
+            report.log.append(f"move to {place} failed: the robot failed: {e}")
+            return False
         report.actions += 1
         rec.ctx.cost += float(rep.cost)
         if rep.ok:
@@ -160,7 +167,11 @@ def execute_top_level(
         elif task.kind == "inspect":
             anchor = recovery.store[task.arg]
             known = anchor.percept.id in recovery.ctx.percepts
-            view = recovery.ctx.look(anchor.percept.id if known else None)
+            try:
+                view = recovery.ctx.look(anchor.percept.id if known else None)
+            except RobotError as e:  # the robot's driver failed: the plan halts with its reason
+                report.halted_at = f"{task}: the robot failed: {e}"
+                return report
             report.actions += 1
             seen = any(p.id == anchor.percept.id for p in view)
             report.log.append(f"{task}: {'in view' if seen else 'not in view'}")

@@ -24,6 +24,7 @@ from experiments.runner import (
 )
 from experiments.table1 import classify, trial_outcome
 from planning.errors import InvalidProblemError
+from planning.recovery.robot import RobotError
 
 pytestmark = pytest.mark.open3d
 
@@ -106,6 +107,48 @@ def test_the_loop_tells_an_exception_from_a_decision(monkeypatch: pytest.MonkeyP
     decided = run_raising(loop._CannotGoOn("the robot could not reach a place (last: blocked)"))
     assert decided.status == "failed" and decided.error is None
     assert decided.reason == "the robot could not reach a place (last: blocked)"
+    # the robot's driver failed: not the library's error, a failure with the robot's reason
+    robot = run_raising(RobotError("the camera gave no frame"))
+    assert robot.status == "failed" and robot.error is None
+    assert robot.reason == "the robot failed: the camera gave no frame"
+    with pytest.raises(KeyError):  # anything else is not caught: the runner records it
+        run_raising(KeyError("d7"))
+
+
+@pytest.mark.parametrize(
+    ("error", "outcome", "code"),
+    [
+        (RobotError("injected: the camera driver failed"), CLEAN_FAILURE, EXIT_OK),
+        (OSError("injected: a bug in a driver's own code"), INTERNAL_ERROR, EXIT_INTERNAL_ERROR),
+    ],
+)
+def test_a_robot_error_is_a_clean_failure_and_any_other_exception_an_internal_error(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    error: Exception,
+    outcome: str,
+    code: int,
+) -> None:
+    """Every look of the simulated robot raises: the robot protocol's own error is the robot
+    that cannot go on, with its reason; any other exception is counted as an internal error."""
+
+    def look(*args: object, **kwargs: object) -> object:
+        raise error
+
+    monkeypatch.setattr("sensors.robot.SimulatedRobot.look", look)
+    args = ["--quick", "--no-progress", "--workers", "1", "--rows", "a2", "--kinds", "none"]
+    assert faults.main([*args, "--out", str(tmp_path)]) == code
+    out, err = capsys.readouterr()
+    totals = json.loads(out.strip().splitlines()[-1])
+    assert totals[outcome] == totals["trials"] == 2
+    assert ("INTERNAL-ERROR none/0/a2/0000/paper: " in err) == (outcome == INTERNAL_ERROR)
+    for t in _rows(tmp_path / "trials.csv"):
+        assert t["outcome"] == outcome and str(error) in t["reason"]
+        if outcome == CLEAN_FAILURE:
+            assert "the robot failed: injected" in t["reason"] and "Error: " not in t["reason"]
+        else:
+            assert "OSError: injected" in t["reason"]
 
 
 def _report(symbol: str, status: str, percept: str | None = None, reason: str = "", error=None):  # type: ignore[no-untyped-def]
