@@ -121,16 +121,23 @@ def test_kalman_track(
     burst=numbers,
     move_distance=numbers,
     position_error=numbers,
+    block_time=numbers,
 )
 def test_fault(
-    kind: str, rate: object, burst: object, move_distance: object, position_error: object
+    kind: str,
+    rate: object,
+    burst: object,
+    move_distance: object,
+    position_error: object,
+    block_time: object,
 ) -> None:
     try:
-        f = Fault(kind, rate, burst, move_distance, position_error)  # type: ignore[arg-type]
+        f = Fault(kind, rate, burst, move_distance, position_error, block_time)  # type: ignore[arg-type]
     except AnchoringError as e:
         assert isinstance(e, ValueError) and str(e).startswith(("fault ", "unknown fault")), str(e)
         return
     assert 0.0 <= f.rate <= 1.0 and f.burst >= 1
+    assert f.block_time == float("inf") or 0.0 < f.block_time < 1e3
 
 
 @pytest.mark.parametrize(
