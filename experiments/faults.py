@@ -6,13 +6,26 @@ per kind, rate and mode: trials, faults injected, and the anchorings of each
 outcome class (:func:`experiments.table1.classify`): correct, wrong, clean
 failures (the system decided it cannot anchor, with its reason), internal
 errors (an exception of the library, also one the recovery loop caught on a
-problem it generated) and hangs; and the anchors below the confidence
-threshold (probabilistic mode). Writes into ``--out`` (default ``results/faults/``):
+problem it generated) and hangs; and, in the probabilistic mode, every
+decision (an anchor, or "no object matches") by what the recovery's belief says
+of it: below the confidence threshold (``unconfident``: there must be none),
+or no belief at all (``unbelieved``: the anchoring module's unique match, made
+directly or on a later look at a percept the belief did not hold; counted, with
+the wrong ones among them, ``unbelieved_wrong``). Writes into ``--out``
+(default ``results/faults/``):
 
 * ``config.json``: arguments, seed, versions, git commit;
 * ``trials.csv``: one row per trial (deterministic: same seed, same bytes);
 * ``summary.csv`` and ``summary.md``: the table (deterministic);
-* ``timings.csv``: wall time per trial (machine-dependent).
+* ``timings.csv``: wall time per trial (machine-dependent);
+* ``faults_success.png``: success by fault kind and rate, one line per kind and a
+  panel per mode (not with ``--quick``).
+
+A robot that raises :class:`~anchoring.errors.RobotError` (the ``sensor-error``,
+``sensor-block`` and ``nan-position`` faults; a report with two detections
+under one id, ``duplicate-id``) ends its anchoring as a clean failure with the
+error as its reason: the robot could not go on, which is not the library's
+fault. Any other exception is an internal error.
 
 A trial that raises is an *internal error*; one that runs longer than
 ``--hang-limit`` seconds (wall clock) is stopped and recorded as a *hang*
@@ -52,6 +65,7 @@ from experiments.runner import (
     HANG,
     INTERNAL_ERROR,
     OUTCOMES,
+    WRONG,
     Row,
     TrialFailure,
     TrialSpec,
@@ -73,6 +87,7 @@ from experiments.table1 import (
     trial_outcome,
 )
 from experiments.watchdog import DEFAULT_HANG_LIMIT, MAX_HANG_LIMIT
+from sensors.faults import FAULT_KINDS
 
 __all__ = [
     "KINDS",
@@ -89,16 +104,8 @@ __all__ = [
 NONE = "none"
 """The baseline: no fault injected."""
 
-KINDS = (
-    NONE,
-    "dropout",
-    "misclassify",
-    "reflection",
-    "moved-object",
-    "move-failure",
-    "enose-failure",
-    "wild-position",
-)
+KINDS = (NONE, *FAULT_KINDS)
+"""The baseline, then every kind of :mod:`sensors.faults` in its order."""
 RATES = (0.05, 0.2, 0.5)
 
 MODES = MODES_BY_SEMANTICS["probabilistic"]
@@ -108,11 +115,15 @@ QUICK_ROWS = ("a2", "c2")
 DEFAULT_TRIALS = 5
 HANG_LIMIT = DEFAULT_HANG_LIMIT
 CONFIDENCE_SLACK = 1e-9
+FIGURE = "faults_success.png"
 
 TRIAL_COLUMNS = [
     "trial_id", "kind", "rate", "row", "rep", "mode", "outcome", "anchors", "injected",
-    "correct", "wrong", "clean", "internal", "hang", "unconfident", "statuses", "reason",
+    "correct", "wrong", "clean", "internal", "hang", "unconfident", "unbelieved",
+    "unbelieved_wrong", "statuses", "reason",
 ]  # fmt: skip
+DECIDED = ("anchored", "not-found")
+"""The statuses of a decision (an anchor, or "no object matches": an anchor to nothing)."""
 
 
 def trial_specs(
@@ -153,12 +164,19 @@ def trial_specs(
 
 
 def _wrapper(spec: TrialSpec) -> Any:
-    from sensors.faults import FAULT_KINDS, Fault, FaultyRobot
+    """The trial's robot, wrapped in its fault.
+
+    The fault's parameters other than the rate are :class:`~sensors.faults.Fault`'s
+    defaults, or those of ``spec.params["fault"]`` (a mapping; the watchdog's test
+    sets ``block_time = inf``: a sensor that never returns).
+    """
+    from sensors.faults import Fault, FaultyRobot
 
     kind = spec.params["kind"]
+    params = dict(spec.params.get("fault", {}))
 
     def wrap(robot: Any, scenario: Any) -> Any:
-        faults = [] if kind == NONE else [Fault(kind, spec.params["rate"])]
+        faults = [] if kind == NONE else [Fault(kind, spec.params["rate"], **params)]
         index = FAULT_KINDS.index(kind) if kind != NONE else len(FAULT_KINDS)
         seq = np.random.SeedSequence(spec.seed, spawn_key=(*spec.key, 2, index))
         return FaultyRobot(robot, faults, np.random.default_rng(seq), world=scenario.world)
@@ -188,13 +206,12 @@ def run_fault_trial(spec: TrialSpec) -> Row:
     }
     for a in classes:
         rep = next((r for r in played.reports if r.symbol == a.symbol), None)
-        if (
-            p["mode"] == "probabilistic"
-            and rep is not None
-            and a.status == "anchored"
-            and rep.probability is not None
-            and rep.probability < confidence - CONFIDENCE_SLACK
-        ):
+        if p["mode"] != "probabilistic" or rep is None or a.status not in DECIDED:
+            continue
+        if rep.probability is None:  # the recovery's belief has no say on this decision
+            out["unbelieved"] += 1
+            out["unbelieved_wrong"] += a.outcome == WRONG
+        elif rep.probability < confidence - CONFIDENCE_SLACK:
             out["unconfident"] += 1
     out["statuses"] = "|".join(a.status for a in classes)
     reasons = [f"{a.symbol}: {a.status}: {a.reason}" for a in classes if a.outcome != CORRECT]
@@ -208,8 +225,8 @@ def _base(spec: TrialSpec) -> Row:
     counts = dict.fromkeys(COUNT_COLUMNS.values(), 0)
     return {
         "kind": p["kind"], "rate": p["rate"], "row": p["row"], "rep": p["rep"], "mode": p["mode"],
-        "anchors": anchorings(spec), "injected": 0, **counts, "unconfident": 0, "statuses": "",
-        "reason": "",
+        "anchors": anchorings(spec), "injected": 0, **counts, "unconfident": 0, "unbelieved": 0,
+        "unbelieved_wrong": 0, "statuses": "", "reason": "",
     }  # fmt: skip
 
 
@@ -230,16 +247,20 @@ def _t(t0: float) -> dict[str, float]:
     return {"wall_s": time.perf_counter() - t0}
 
 
-SUMMED = ("anchors", "injected", *COUNT_COLUMNS.values(), "unconfident")
+SUMMED = (
+    "anchors", "injected", *COUNT_COLUMNS.values(), "unconfident", "unbelieved",
+    "unbelieved_wrong",
+)  # fmt: skip
 
 
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Per kind, rate and mode: trials, injected faults and what became of the anchorings.
 
     The anchorings of each outcome class (``correct``, ``wrong``, ``clean``,
-    ``internal``, ``hang``: they add up to ``anchors``), the anchors below the
-    confidence, and the trials that ended in an internal error or a hang
-    (``internal_trials``, ``hang_trials``).
+    ``internal``, ``hang``: they add up to ``anchors``), the probabilistic mode's
+    decisions below the confidence (``unconfident``) and without a belief
+    (``unbelieved``, ``unbelieved_wrong`` of them wrong), and the trials that ended
+    in an internal error or a hang (``internal_trials``, ``hang_trials``).
     """
     keys = list(dict.fromkeys((r["kind"], float(r["rate"]), r["mode"]) for r in rows))
     out = []
@@ -263,8 +284,8 @@ def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     """The faults table in Markdown: a column per outcome class of the anchorings."""
     lines = [
         "| fault | rate | mode | trials | injected | anchorings | correct | wrong "
-        "| clean failures | internal errors | hangs | below threshold |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| clean failures | internal errors | hangs | below threshold | no belief (wrong) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summary:
         a = max(int(s["anchors"]), 1)
@@ -273,7 +294,8 @@ def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
         )
         lines.append(
             f"| {s['kind']} | {s['rate']:g} | {s['mode']} | {s['trials']} | {s['injected']} "
-            f"| {s['anchors']} | {cells} | {s['unconfident']} |"
+            f"| {s['anchors']} | {cells} | {s['unconfident']} "
+            f"| {s['unbelieved']} ({s['unbelieved_wrong']}) |"
         )
     return "\n".join(lines) + "\n"
 
@@ -302,7 +324,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quick",
         action="store_true",
-        help=f"rows {' '.join(QUICK_ROWS)}, rate {QUICK_RATES[0]:g}, 1 trial (for the tests)",
+        help=f"rows {' '.join(QUICK_ROWS)}, rate {QUICK_RATES[0]:g}, 1 trial, no figure "
+        "(for the tests)",
     )
     p.add_argument(
         "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
@@ -354,7 +377,7 @@ def _main(args: argparse.Namespace) -> int:
         "kinds": kinds,
         "rates": [float(r) for r in rates],
         "hang_limit": args.hang_limit,
-        "version": 1,
+        "version": 2,  # 2: the unbelieved columns and the kinds of issue 14
     }
     with TrialStore(
         out, fingerprint, required=[*TRIAL_COLUMNS[1:], "timing"], restart=args.restart
@@ -387,16 +410,23 @@ def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: T
     write_csv(out / "summary.csv", summary)
     table = markdown(summary)
     atomic_write_text(out / "summary.md", table)
+    files = "trials.csv, summary.csv, summary.md, timings.csv, config.json"
+    if not args.quick:
+        from experiments.figures import faults_figure
+
+        faults_figure(summary, out / FIGURE)
+        files += f", {FIGURE}"
     write_csv(
         out / "timings.csv",
         [{"trial_id": r["trial_id"], "wall_s": r["timing"]["wall_s"]} for r in results],
     )
     print(f"\nRecovery under faults ({trials} trials per setup, kind, rate and mode):\n")
     print(table)
-    print(f"results in {out}/ (trials.csv, summary.csv, summary.md, timings.csv, config.json)")
+    print(f"results in {out}/ ({files})")
     totals: dict[str, int] = {"trials": len(results)}
     totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
-    totals["unconfident"] = sum(int(r["unconfident"]) for r in results)
+    for c in ("unconfident", "unbelieved", "unbelieved_wrong"):
+        totals[c] = sum(int(r[c]) for r in results)
     print(json.dumps(totals))
     for r in results:
         if r["outcome"] in (INTERNAL_ERROR, HANG):

@@ -37,10 +37,11 @@ def test_quick_fault_run_writes_the_table_with_every_outcome_class(
     assert "faults" in COMMANDS
     assert (
         "| fault | rate | mode | trials | injected | anchorings | correct | wrong "
-        "| clean failures | internal errors | hangs | below threshold |"
+        "| clean failures | internal errors | hangs | below threshold | no belief (wrong) |"
     ) in out
     for name in ("trials.csv", "summary.csv", "summary.md", "timings.csv", "config.json"):
         assert (folder / name).exists(), name
+    assert not (folder / "faults_success.png").exists()  # no figure with --quick
     summary = list(csv.DictReader((folder / "summary.csv").read_text().splitlines()))
     assert [(s["kind"], s["mode"]) for s in summary] == [
         (k, m) for k in KINDS for m in ("paper", "probabilistic")
@@ -50,6 +51,9 @@ def test_quick_fault_run_writes_the_table_with_every_outcome_class(
         parts = sum(int(s[c]) for c in ("correct", "wrong", "clean", "internal", "hang"))
         assert parts == int(s["anchors"])
         assert int(s["unconfident"]) == 0
+        assert int(s["unbelieved_wrong"]) <= int(s["unbelieved"]) <= int(s["anchors"])
+        if s["mode"] == "paper":  # the paper mode keeps no belief to ask
+            assert int(s["unbelieved"]) == 0
     injected = {s["kind"]: int(s["injected"]) for s in summary}
     assert injected["none"] == 0 and sum(injected.values()) > 0
     assert set(KINDS[1:]) == set(FAULT_KINDS)
@@ -95,3 +99,39 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert "argument --trials: must be from 1 to 10000, got 0" in err
     assert "argument --rates: must be a probability in [0, 1], got 1.5" in err
     assert "argument --hang-limit: a time limit must be a positive" in err
+
+
+def test_a_decision_without_the_recoverys_belief_is_counted_not_skipped() -> None:
+    """c2 under reflections, repetition 0: the anchoring module's unique full match (case 3)
+    anchors at once, so no belief was formed and the report has no probability. It is one
+    of the decisions, counted as ``unbelieved`` (and correct here), not left out."""
+    spec = next(
+        s
+        for s in trial_specs(2005, 1, [ROW_BY_KEY["c2"]], ["reflection"], [0.2])
+        if s.params["mode"] == "probabilistic"
+    )
+    row = run_fault_trial(spec)
+    assert row["statuses"] == "anchored" and row["correct"] == 1
+    assert (row["unbelieved"], row["unbelieved_wrong"], row["unconfident"]) == (1, 0, 0)
+
+
+def test_the_figure_has_a_line_per_kind_from_the_baseline(tmp_path: Path) -> None:
+    """A run that is not ``--quick`` draws ``faults_success.png``; the plot has one line per
+    fault kind, each starting at rate 0 from the baseline, and the baseline's own line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from experiments.faults import summarize
+    from experiments.figures import plot_fault_success
+
+    args = ["--no-progress", "--workers", "1", "--rows", "a2", "--trials", "1", "--rates", "0.5"]
+    assert main([*args, "--kinds", "none", "sensor-error", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "faults_success.png").stat().st_size > 10_000
+    rows = list(csv.DictReader((tmp_path / "trials.csv").read_text().splitlines()))
+    summary = summarize(rows)
+    ax = plot_fault_success(summary, "paper")
+    (base,) = [ln for ln in ax.get_lines() if ln.get_label() == "no fault (baseline)"]
+    (line,) = [ln for ln in ax.get_lines() if ln.get_label() == "sensor-error"]
+    s = next(s for s in summary if (s["kind"], s["mode"]) == ("sensor-error", "paper"))
+    assert list(line.get_xdata()) == [0.0, 0.5]
+    assert list(line.get_ydata()) == [base.get_ydata()[0], s["correct"] / s["anchors"]]

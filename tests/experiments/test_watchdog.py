@@ -245,3 +245,66 @@ def test_faults_records_hangs_under_dask(
     out = capsys.readouterr().out
     assert code == EXIT_HANG
     assert json.loads(out.strip().splitlines()[-1])["hang"] == 2
+
+
+def _blocking_sensor_trials(kind: str) -> list[TrialSpec]:
+    """a2 (one repetition, both modes) under ``kind``; ``sensor-block`` at rate 1 with no
+    driver timeout (``block_time = inf``): the first look never returns."""
+    from experiments import faults
+    from experiments.table1 import ROW_BY_KEY
+
+    specs = faults.trial_specs(2005, 1, [ROW_BY_KEY["a2"]], [kind], [1.0])
+    for spec in specs:
+        spec.params["fault"] = {"block_time": float("inf")}
+    return specs
+
+
+def _run_faults(tmp_path: Path, executor: object, specs: list[TrialSpec], limit: float):  # type: ignore[no-untyped-def]
+    from experiments import faults
+
+    return run_trials(
+        faults.run_fault_trial,
+        specs,
+        TrialStore(tmp_path, {}),
+        executor=executor,  # type: ignore[arg-type]
+        on_failure=faults.failure_row,
+        time_limit=limit,
+    )
+
+
+def _check_blocked(rows: list[dict[str, object]], limit: float) -> None:
+    for r in rows:
+        assert r["outcome"] == HANG and r["hang"] == r["anchors"] == 1
+        assert r["reason"] == f"hang: no result after {limit:g} s"
+
+
+@pytest.mark.open3d
+def test_a_blocking_sensor_is_a_hang_on_a_process_pool(tmp_path: Path) -> None:
+    """The injector's own never-returning sensor (no monkeypatch): the parent kills the
+    worker past the limit, records a hang, and the trials after it run on new workers."""
+    from experiments import faults
+
+    fine = _blocking_sensor_trials("none")
+    # this process imports everything first, so that the forked workers start warm and a
+    # fault-free a2 trial takes well under the limit: a hang is the blocked sensor
+    assert faults.run_fault_trial(fine[0])["outcome"] == "correct"
+    with make_executor(workers=2) as pool:
+        rows = _run_faults(tmp_path, pool, [*_blocking_sensor_trials("sensor-block"), *fine], 3.0)
+    _check_blocked(rows[:2], 3.0)
+    assert [r["outcome"] for r in rows[2:]] == ["correct", "correct"]
+
+
+@pytest.mark.slow  # 25 s (a cluster, a restart); test_faults_records_hangs_under_dask by default
+@pytest.mark.open3d
+@pytest.mark.dask
+def test_a_blocking_sensor_is_a_hang_under_dask(tmp_path: Path) -> None:
+    """The same under ``--dask local``: the parent cancels the task and restarts its worker
+    through the nanny (a Python thread blocked in ``time.sleep`` cannot be stopped otherwise).
+    The workers run a fault-free trial each first (a cold worker imports open3d, filterpy and
+    gtsam), so that a hang is the blocked sensor."""
+    with make_executor(workers=2, dask="local") as pool:
+        warm = _run_faults(tmp_path / "warm", pool, _blocking_sensor_trials("none"), 120.0)
+        assert [r["outcome"] for r in warm] == ["correct", "correct"]
+        _check_blocked(
+            _run_faults(tmp_path, pool, _blocking_sensor_trials("sensor-block"), 3.0), 3.0
+        )
