@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.faults import main
+from experiments.faults import KINDS, main
 
 pytestmark = [
     pytest.mark.open3d,
@@ -36,7 +36,7 @@ def test_sigkill_at_random_moments_then_resume_gives_identical_files(tmp_path: P
     code = main([*ARGS, "--out", str(full)])
     assert code in (0, 1)  # 1: the run's internal errors (tests/experiments/test_faults.py)
     n_trials = _lines(full / "trials.jsonl")
-    assert n_trials == 32
+    assert n_trials == 2 * 2 * len(KINDS)  # --quick: rows a2 and c2, two modes, one rate
 
     rng = np.random.default_rng(8)  # the kill moments are seeded
     cmd = [sys.executable, "-m", "experiments", "faults", *ARGS, "--out", str(killed)]
