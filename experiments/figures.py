@@ -59,7 +59,10 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
     ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("correct anchorings")
-    ax.set_title("Table 1: success per experiment, paper vs simulation", pad=24)
+    rows_of_legend = -(-(len(modes) + 1) // 4)  # the legend's rows above the axes
+    ax.set_title(
+        "Table 1: success per experiment, paper vs simulation", pad=12 + 12 * rows_of_legend
+    )
     ax.legend(
         fontsize=8,
         loc="lower center",
