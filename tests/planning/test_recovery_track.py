@@ -37,6 +37,7 @@ def test_recovery_track_follows_a_rolling_ball_with_a_given_cv_store() -> None:
     assert all(o.status in (Status.UPDATED, Status.LOST) for o in outcomes)
     updated = [o for o in outcomes if o.status is Status.UPDATED]
     assert len(updated) >= 8
+
     def seen(oid: str) -> str:  # the robot's own id of a perceived object's newest percept
         return robot.truth(rec.ctx.sensor_id(oid)).name
 
