@@ -13,7 +13,9 @@ Every measurement is stamped with the robot pose it belongs to. The robot
 numbers its poses ``0, 1, 2, ...`` (one more after every motion), so an
 :class:`Odometry` step goes from pose ``start`` to pose ``start + 1``, a
 :class:`RelativeMeasurement` is taken at pose ``pose`` and a :class:`PoseFix`
-fixes pose ``stamp``.
+fixes pose ``stamp``. A :class:`FieldOfView` says what a look could have shown
+(the camera's cone from the believed pose, cut by the walls and furniture of the
+robot's map): an object there that the look did not report was missed or is gone.
 
 Angles are in radians, wrapped to ``[-pi, pi)``; lengths in metres. The
 bearing-range covariance is ordered ``(bearing, range)``, as gtsam's
@@ -33,7 +35,7 @@ from anchoring._checks import checked_covariance
 from anchoring._typing import FloatArray
 from anchoring.errors import InvalidMeasurementError
 
-__all__ = ["Odometry", "PoseFix", "RelativeMeasurement"]
+__all__ = ["FieldOfView", "Odometry", "PoseFix", "RelativeMeasurement"]
 
 
 def _wrap(a: float) -> float:
@@ -228,3 +230,136 @@ class PoseFix:
 
     def __repr__(self) -> str:
         return f"PoseFix({self.stamp}, pose={np.round(self.pose, 4).tolist()})"
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class FieldOfView:
+    """What one look could have shown: the camera's cone from a pose, cut by the robot's map.
+
+    A real robot knows its camera (the horizontal field of view, the range it
+    detects objects at) and its map (the walls of the room it is in, the
+    furniture). An object estimated inside the cone, in front of the walls and
+    not behind a piece of furniture, that the look did not report was missed
+    (a detector's false negative) or is not there any more:
+    :class:`belief.association.TrackedMemory` counts such looks against the
+    object's existence (issue 12). A percept placed behind the walls cannot
+    have been seen through them: a wrong position.
+
+    Parameters
+    ----------
+    pose : array_like, shape (3,)
+        The pose ``(x, y, theta)`` the look was taken from (the believed one).
+    hfov : float
+        The full horizontal field of view, radians, in ``(0, 2 pi]``.
+    max_range : float
+        The range (m) out to which the detector reports objects.
+    region : (xmin, ymin, xmax, ymax), optional
+        The walls around the robot (its room, axis-aligned): nothing beyond them is
+        seen. ``None``: no walls in the map.
+    occluders : sequence of (x, y, radius), optional
+        Furniture from the map, as discs: an object behind one is not in view.
+    """
+
+    pose: FloatArray
+    hfov: float
+    max_range: float
+    region: tuple[float, float, float, float] | None
+    occluders: tuple[tuple[float, float, float], ...]
+
+    def __init__(
+        self,
+        pose: npt.ArrayLike,
+        hfov: float,
+        max_range: float,
+        region: tuple[float, float, float, float] | None = None,
+        occluders: tuple[tuple[float, float, float], ...] = (),
+    ) -> None:
+        object.__setattr__(self, "pose", _pose("field of view: pose", pose))
+        h = _number("field of view: hfov", hfov)
+        if not 0.0 < h <= 2.0 * math.pi:
+            raise InvalidMeasurementError(f"field of view: hfov must be in (0, 2 pi], got {h}")
+        r = _number("field of view: max_range", max_range)
+        if r <= 0.0:
+            raise InvalidMeasurementError(f"field of view: max_range must be > 0, got {r}")
+        object.__setattr__(self, "hfov", h)
+        object.__setattr__(self, "max_range", r)
+        if region is not None:
+            if len(region) != 4:
+                raise InvalidMeasurementError(
+                    f"field of view: region must be (xmin, ymin, xmax, ymax), got {region!r}"
+                )
+            box = tuple(_number(f"field of view: region[{i}]", v) for i, v in enumerate(region))
+            if not (box[2] > box[0] and box[3] > box[1]):
+                raise InvalidMeasurementError(
+                    f"field of view: region needs xmax > xmin and ymax > ymin, got {box}"
+                )
+            region = (box[0], box[1], box[2], box[3])
+        object.__setattr__(self, "region", region)
+        discs = []
+        for i, o in enumerate(occluders):
+            if len(o) != 3:
+                raise InvalidMeasurementError(
+                    f"field of view: occluder {i} must be (x, y, radius), got {o!r}"
+                )
+            x, y, rad = (_number(f"field of view: occluder {i}", v) for v in o)
+            if rad <= 0.0:
+                raise InvalidMeasurementError(
+                    f"field of view: occluder {i} needs a radius > 0, got {rad}"
+                )
+            discs.append((x, y, rad))
+        object.__setattr__(self, "occluders", tuple(discs))
+
+    def within_walls(self, point: npt.ArrayLike, margin: float = 0.0) -> bool:
+        """Whether a floor point lies inside :attr:`region`, or less than ``margin`` beyond it."""
+        if self.region is None:
+            return True
+        x, y = (float(v) for v in np.asarray(point, dtype=np.float64)[:2])
+        xmin, ymin, xmax, ymax = self.region
+        return xmin - margin <= x <= xmax + margin and ymin - margin <= y <= ymax + margin
+
+    def shows(
+        self,
+        point: npt.ArrayLike,
+        *,
+        angle_margin: float = 0.0,
+        range_margin: float = 0.0,
+        blockers: tuple[tuple[float, float, float], ...] = (),
+        occlusion: bool = True,
+    ) -> bool:
+        """Whether an object at ``point`` would be in the image, well inside it.
+
+        ``angle_margin`` (rad) and ``range_margin`` (m) keep away from the cone's
+        edges (where a detector reports an object or not depending on how much of it
+        is in the image), and from the walls; negative margins widen the cone instead
+        (could a report placed at ``point`` come from this image at all?).
+        ``blockers`` are discs ``(x, y, radius)`` that hide what is behind them, as
+        the map's :attr:`occluders` do (``occlusion=False``: nothing is hidden).
+        """
+        xy = np.asarray(point, dtype=np.float64)[:2]
+        d = xy - self.pose[:2]
+        rng = float(np.hypot(d[0], d[1]))
+        if not range_margin < rng <= self.max_range - range_margin:
+            return False
+        bearing = _wrap(math.atan2(d[1], d[0]) - float(self.pose[2]))
+        if abs(bearing) > self.hfov / 2.0 - angle_margin:
+            return False
+        if self.region is not None:
+            xmin, ymin, xmax, ymax = self.region
+            m = range_margin
+            if not (xmin + m <= xy[0] <= xmax - m and ymin + m <= xy[1] <= ymax - m):
+                return False
+        for ox, oy, rad in (*self.occluders, *blockers) if occlusion else ():
+            o = np.array([ox, oy]) - self.pose[:2]
+            along = float(o @ d) / rng
+            if along <= 0.0 or along >= rng - rad:
+                continue  # behind the robot, or not in front of the point
+            across = abs(float(o[0] * d[1] - o[1] * d[0])) / rng
+            if across < rad:
+                return False
+        return True
+
+    def __repr__(self) -> str:
+        return (
+            f"FieldOfView(pose={np.round(self.pose, 3).tolist()}, hfov={self.hfov:.3f}, "
+            f"max_range={self.max_range:g}, region={self.region})"
+        )

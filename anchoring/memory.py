@@ -74,6 +74,12 @@ class PerceptMemory(Mapping[str, Percept]):
         """How many reports of property ``name`` of ``pid`` are fused so far."""
         return self._counts.get((pid, name), 0)
 
+    def drop(self, pid: str) -> None:
+        """Forget one perceived object (it was a false detection, or it is gone)."""
+        self._percepts.pop(pid, None)
+        for key in [k for k in self._counts if k[0] == pid]:
+            del self._counts[key]
+
     def clear(self) -> None:
         """Forget everything (what was seen before an object went out of view may not hold)."""
         self._percepts.clear()

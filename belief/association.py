@@ -23,6 +23,18 @@ percepts to them:
 * a percept inside the gates of several objects is reported in
   :attr:`Association.ambiguous` (with every object it could be), so that the
   loop can say so rather than guess silently;
+* every object carries an *existence* probability (a track-existence filter, as
+  in IPDA trackers): a first sighting gives ``new_existence``, every later look
+  that reports it raises it (a false detection rarely repeats where the object
+  is), and every look whose :class:`~anchoring.measurement.FieldOfView` shows
+  its predicted position well inside the image, in front of the walls and not
+  behind a nearer object or furniture, without reporting it lowers it by the
+  detector's miss rate. Below ``drop_existence`` the object is dropped
+  (:attr:`Association.lost`): a false detection, or an object that is gone (a
+  person carried it away). A percept placed where the image could not have
+  shown it (behind the camera, beyond its range or the walls of the robot's
+  room, with ``wall_margin`` and 15 degrees to spare) is a wrong position: it is
+  refused (:attr:`Association.refused`);
 * a report without a position (an e-nose sample, a scale's reading, a contact
   seen) answers a question about an object the caller named: its sensor id is
   the one the caller passed to the robot (:meth:`TrackedMemory.sensor_id`), and
@@ -45,6 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from anchoring.measurement import FieldOfView
 from anchoring.memory import PerceptMemory
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
@@ -76,6 +89,12 @@ class Association:
     offset : tuple of float
         The look's estimated self-localization offset ``(dx, dy)`` (metres), added to
         its percepts' positions: ``(0, 0)`` unless the look fits the objects better so.
+    missed : tuple of str
+        Objects the look should have shown and did not report.
+    lost : tuple of str
+        Objects dropped after this look: their existence fell below ``drop_existence``.
+    refused : tuple of str
+        Sensor ids of percepts placed where the look's field of view could not show them.
     """
 
     objects: Mapping[str, str] = field(default_factory=dict)
@@ -83,6 +102,9 @@ class Association:
     ambiguous: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     costs: Mapping[str, float] = field(default_factory=dict)
     offset: tuple[float, ...] = (0.0, 0.0)
+    missed: tuple[str, ...] = ()
+    lost: tuple[str, ...] = ()
+    refused: tuple[str, ...] = ()
 
 
 class TrackedMemory(Mapping[str, Percept]):
@@ -109,9 +131,26 @@ class TrackedMemory(Mapping[str, Percept]):
     pose_sd : (float, float)
         The believed pose's everyday uncertainty: position (m) and heading (rad), through
         which a percept's relative measurement is placed in the world.
+    detection : float
+        How often the detector reports an object its field of view shows (one minus
+        its miss rate, partial views and segmentation failures included).
+    new_existence : float
+        The existence probability of an object seen once.
+    clutter : float
+        How much likelier a repeated report is of a real object than of a false one
+        (the inverse: each report multiplies the odds of existence by ``1 / clutter``).
+    drop_existence : float
+        Objects whose existence falls below it are dropped.
+    wall_margin : float
+        How far (m) beyond the walls or the camera's range a percept may be placed
+        (localization and measurement error) before it is refused.
     prefix : str
         Ids are ``f"{prefix}{n}"``.
     """
+
+    _OUTSIDE_ANGLE = float(np.radians(15.0))
+    """How far (rad) outside the camera's cone a percept may be placed before it is refused
+    (an object half in the image, its centre outside; the heading's error)."""
 
     def __init__(
         self,
@@ -124,6 +163,11 @@ class TrackedMemory(Mapping[str, Percept]):
         localization_sd: float = 0.1,
         max_offset: float = 1.0,
         pose_sd: tuple[float, float] = (0.04, 0.02),
+        detection: float = 0.9,
+        new_existence: float = 0.5,
+        clutter: float = 0.1,
+        drop_existence: float = 0.05,
+        wall_margin: float = 0.5,
         prefix: str = "pi",
     ) -> None:
         for name, v in (
@@ -154,7 +198,30 @@ class TrackedMemory(Mapping[str, Percept]):
                 f"TrackedMemory: pose_sd must be two finite sds >= 0, got {pose_sd!r}"
             )
         self.pose_sd = (float(pose_sd[0]), float(pose_sd[1]))
+        for name, v in (
+            ("detection", detection),
+            ("new_existence", new_existence),
+            ("clutter", clutter),
+            ("drop_existence", drop_existence),
+        ):
+            if not (isinstance(v, int | float) and 0.0 < v < 1.0):
+                raise BeliefError(f"TrackedMemory: {name} must be in (0, 1), got {v!r}")
+        if not drop_existence < new_existence:
+            raise BeliefError(
+                f"TrackedMemory: drop_existence ({drop_existence}) must be below "
+                f"new_existence ({new_existence})"
+            )
+        if not (isinstance(wall_margin, int | float) and np.isfinite(wall_margin)):
+            raise BeliefError(f"TrackedMemory: wall_margin must be finite, got {wall_margin!r}")
+        self.detection = float(detection)
+        self.new_existence = float(new_existence)
+        self.clutter = float(clutter)
+        self.drop_existence = float(drop_existence)
+        self.wall_margin = float(wall_margin)
         self.prefix = prefix
+        self._existence: dict[str, float] = {}
+        self.dropped: set[str] = set()
+        """Every object dropped so far (its id is never given again)."""
         self._fused = PerceptMemory(vocabulary)
         self._tracks: dict[str, KalmanTrack] = {}
         self._object_of: dict[str, str] = {}  # sensor id -> object id
@@ -198,12 +265,32 @@ class TrackedMemory(Mapping[str, Percept]):
         """The object a sensor id was associated to (``None``: never seen)."""
         return self._object_of.get(sensor_id)
 
+    def existence(self, oid: str) -> float:
+        """The probability that perceived object ``oid`` exists (is not a false detection)."""
+        try:
+            return self._existence[oid]
+        except KeyError:
+            raise BeliefError(
+                f"no perceived object {oid!r} (have {', '.join(self._fused) or 'none'})"
+            ) from None
+
     def clear(self) -> None:
         """Forget every object (what was seen before the robot looked away may not hold)."""
         self._fused.clear()
         self._tracks.clear()
         self._object_of.clear()
         self._sensor_id.clear()
+        self._existence.clear()
+
+    def _drop(self, oid: str) -> None:
+        """Forget one object; its sensor ids stay known, as ids of no object."""
+        self._fused.drop(oid)
+        self._tracks.pop(oid, None)
+        self._sensor_id.pop(oid, None)
+        self._existence.pop(oid, None)
+        self.dropped.add(oid)
+        for sid in [s for s, o in self._object_of.items() if o == oid]:
+            del self._object_of[sid]
 
     # -------------------------------------------------------- association
     def _new_id(self) -> str:
@@ -349,16 +436,35 @@ class TrackedMemory(Mapping[str, Percept]):
         return dataclasses.replace(p, covariance=cov)
 
     def see(
-        self, percepts: Iterable[Percept], pose: tuple[float, float, float] | None = None
+        self,
+        percepts: Iterable[Percept],
+        pose: tuple[float, float, float] | None = None,
+        fov: FieldOfView | None = None,
     ) -> set[str]:
         """Associate and fuse one look's percepts; returns the ids of the objects new in it.
 
         ``pose`` is the robot's believed pose when the look was taken: with it, a percept's
         relative measurement gives its covariance through the pose's uncertainty
-        (:meth:`_through_pose`). :attr:`last` holds the association and :meth:`view` the
-        look in objects' ids.
+        (:meth:`_through_pose`). ``fov`` is what the look could show (a camera image; not
+        for a sample or a reading about one object): percepts beyond its walls are refused,
+        and the objects it shows but did not report lose existence. :attr:`last` holds the
+        association and :meth:`view` the look in objects' ids.
         """
         ps = [self._through_pose(p, pose) for p in merge_percepts(percepts)]
+        refused: list[str] = []
+        if fov is not None and not self.trust_ids:
+            kept = []
+            for p in ps:
+                if p.position is not None and not fov.shows(
+                    p.position,
+                    angle_margin=-self._OUTSIDE_ANGLE,
+                    range_margin=-self.wall_margin,
+                    occlusion=False,
+                ):
+                    refused.append(p.id)  # not where this image could have seen it
+                else:
+                    kept.append(p)
+            ps = kept
         taken: set[str] = set()
         assigned: dict[str, str] = {}
         placed: list[Percept] = []
@@ -412,8 +518,65 @@ class TrackedMemory(Mapping[str, Percept]):
         }
         for sid, fit in ambiguous.items():
             self.ambiguous.append((self._fused[assigned[sid]].time, assigned[sid], fit))
-        self.last = Association(dict(assigned), tuple(new), ambiguous, costs, tuple(shift.tolist()))
+        seen = set(assigned.values())
+        for oid in seen:
+            r = self._existence.get(oid)
+            self._existence[oid] = (
+                self.new_existence if r is None else r / (r + (1.0 - r) * self.clutter)
+            )
+        missed, lost = self._missed(ps, seen, fov, shift) if fov is not None else ((), ())
+        self.last = Association(
+            dict(assigned),
+            tuple(new),
+            ambiguous,
+            costs,
+            tuple(shift.tolist()),
+            missed,
+            lost,
+            tuple(refused),
+        )
         return set(new)
+
+    def _missed(
+        self, ps: list[Percept], seen: set[str], fov: FieldOfView, shift: np.ndarray
+    ) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The objects ``fov`` shows that the look did not report: less likely to exist.
+
+        An object counts as shown when its predicted position (in the look's frame: less
+        the look's offset) is well inside the image (5 degrees and 0.3 m from the cone's
+        edges and the walls) and no object the look reported, nor the map's furniture, is
+        in front of it (each reported object hides a disc of 0.35 m around it). Its
+        existence ``r`` becomes ``r (1 - d) / (r (1 - d) + 1 - r)`` for the detection
+        probability ``d``; the objects that fall below ``drop_existence`` are dropped.
+        """
+        if self.trust_ids:
+            return (), ()
+        blockers = tuple(
+            (float(p.position[0]), float(p.position[1]), 0.35) for p in ps if p.position is not None
+        )
+        missed: list[str] = []
+        lost: list[str] = []
+        for oid, track in list(self._tracks.items()):
+            if oid in seen:
+                continue
+            mean, _ = track.predict(track.time)
+            if not fov.shows(
+                mean[:2] - shift,
+                angle_margin=np.radians(5.0),
+                range_margin=0.3,
+                blockers=tuple(
+                    b for b in blockers if np.hypot(b[0] - mean[0], b[1] - mean[1]) > 0.35
+                ),
+            ):
+                continue
+            missed.append(oid)
+            r = self._existence.get(oid, self.new_existence)
+            r = r * (1.0 - self.detection) / (r * (1.0 - self.detection) + 1.0 - r)
+            self._existence[oid] = r
+            if r < self.drop_existence:
+                lost.append(oid)
+                self._drop(oid)
+        return tuple(missed), tuple(lost)
 
     def _as_object(self, p: Percept, assigned: Mapping[str, str]) -> Percept:
         """``p`` under its object's id, its relations' other ends too."""
@@ -433,7 +596,11 @@ class TrackedMemory(Mapping[str, Percept]):
 
     def view(self, percepts: Iterable[Percept]) -> list[Percept]:
         """A look's percepts (already :meth:`see`-n) under their objects' ids."""
-        return [self._as_object(p, self._object_of) for p in merge_percepts(percepts)]
+        return [
+            self._as_object(p, self._object_of)
+            for p in merge_percepts(percepts)
+            if self._object_of.get(p.id) in self._fused  # not refused, nor dropped since
+        ]
 
 
 def _shifted(p: Percept, shift: np.ndarray) -> Percept:

@@ -40,8 +40,8 @@ from anchoring.errors import DescriptionInsufficient
 from anchoring.matching import MatchKind
 from anchoring.relational import RelationalCandidate, SecondaryCandidates, Situation
 from anchoring.vocabulary import BOOLEAN, DEFAULT_VOCABULARY, Vocabulary
-from belief.errors import BeliefError
-from belief.formula import FALSE, Fact, Formula, conj, disj, models, neg
+from belief.errors import BeliefError, InconsistentEvidence
+from belief.formula import FALSE, TRUE, Fact, Formula, conj, disj, models, neg
 from belief.hypothesis_set import (
     NOWHERE,
     CandidateExtensions,
@@ -418,7 +418,14 @@ def _finish(
             continue
         kept.append((kind, f, w, anchor, ws))
     if not kept:
-        raise BeliefError(f"no hypothesis for {symbol!r} is consistent")
+        # every hypothesis is ruled out by what was observed: for a definite description,
+        # several candidates whose observed properties all match it (the paper's case 5)
+        full = tuple(e.candidate.percept.id for e in exts if e.plus == TRUE)
+        raise InconsistentEvidence(
+            f"no hypothesis for {symbol!r} is consistent with the observations"
+            + (f": {', '.join(full)} all match its description" if len(full) > 1 else ""),
+            tuple(f"{pid} matches {symbol}" for pid in full),
+        )
     total = sum(k[2] for k in kept)
     hyps = []
     for n, (kind, f, w, anchor, ws) in enumerate(kept, 1):

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anchoring.measurement import Odometry, PoseFix, RelativeMeasurement
+from anchoring.measurement import FieldOfView, Odometry, PoseFix, RelativeMeasurement
 from anchoring.percept import Percept
 from belief.sensor_model import Detection as DetectionRates
 from belief.sensor_model import SensorModel
@@ -197,6 +197,7 @@ class SimulatedRobot:
         self._distances: dict[tuple[str, str], float] = {}
         self.path: list[Pose] = [self._true]
         self.last_view: View | None = None
+        self._fov: FieldOfView | None = None
         self.last_detections: list[Detection] = []
         self.data_sensors: dict[str, DataSensor] = {}
         """Sensors declared as data, by name (:meth:`add_sensor`)."""
@@ -458,8 +459,10 @@ class SimulatedRobot:
         self._clock += self.config.look_time
         self.world.advance(self._clock)  # moving objects are where they are at the image's time
         view = cast(self.world, self._true, self.config.camera)
-        dets = detect(self.world, view, self.noise, self.rng, self.believed_pose())
+        believed = self.believed_pose()
+        dets = detect(self.world, view, self.noise, self.rng, believed)
         self.last_view, self.last_detections = view, dets
+        self._fov = self._field_of_view(believed)
         out = []
         for d in dets:
             pid = self._percept_id(d.name)
@@ -486,6 +489,34 @@ class SimulatedRobot:
                 )
             )
         return out
+
+    def field_of_view(self) -> FieldOfView | None:
+        """What the latest look could show (``None`` before the first look).
+
+        The camera's cone from the pose the robot believed it had, out to the
+        detector's ``max_range``, cut by what the robot's map knows: the walls of
+        the room it believes it is in and the obstacles (as discs around their
+        footprints). Nothing of the objects' ground truth goes into it.
+        """
+        return self._fov
+
+    def _field_of_view(self, believed: Pose) -> FieldOfView:
+        room = self.world.room_of(np.array(believed[:2]))
+        region = (
+            (room.xmin, room.ymin, room.xmax, room.ymax)
+            if room is not None and room.walls
+            else None
+        )
+        discs = tuple(
+            (ob.x, ob.y, 0.5 * math.hypot(ob.size[0], ob.size[1])) for ob in self.world.obstacles
+        )
+        return FieldOfView(
+            believed,
+            math.radians(self.config.camera.hfov_deg),
+            self.noise.max_range,
+            region,
+            discs,
+        )
 
     def add_sensor(self, sensor: DataSensor) -> None:
         """Mount a sensor declared as data (``robot.sense(sensor.name, ...)`` runs it)."""

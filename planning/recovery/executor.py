@@ -42,6 +42,7 @@ import numpy as np
 
 from anchoring.anchors import AnchorStore
 from anchoring.description import ObjectDescription
+from anchoring.measurement import FieldOfView
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
@@ -160,35 +161,72 @@ class ExecutionContext:
     """The latest look, under the perceived objects' ids."""
     fresh: set[str] = field(default_factory=set)
     """Objects first seen in the latest look."""
+    lost: set[str] = field(default_factory=set)
+    """Objects dropped (not seen where they should be) since the last :meth:`check_lost`."""
 
     def __post_init__(self) -> None:
         self.percepts = TrackedMemory(self.vocabulary, trust_ids=self.trust_ids)
 
-    def see(self, percepts: list[Percept], sensor: str = "robot") -> list[Percept]:
+    def see(
+        self, percepts: list[Percept], sensor: str = "robot", fov: FieldOfView | None = None
+    ) -> list[Percept]:
         """Associate what a sensor reported to the perceived objects, fuse it with earlier looks.
 
         Returns the report under the objects' ids. An association that more
-        than one object fits is logged (the assignment took the cheapest). A
-        report that breaks the robot protocol (two detections under one id)
-        raises :class:`~planning.recovery.robot.MalformedReportError`.
+        than one object fits is logged (the assignment took the cheapest), and
+        so are the objects an image (``fov``: what it could show) should have
+        shown and did not and those dropped for it. A report that breaks the
+        robot protocol (two detections under one id) raises
+        :class:`~planning.recovery.robot.MalformedReportError`.
         """
         percepts = checked_report(percepts, sensor)
         pose = getattr(self.robot, "believed_pose", None)
-        self.fresh = self.percepts.see(percepts, pose() if callable(pose) else None)
-        for sid, fit in self.percepts.last.ambiguous.items():
+        self.fresh = self.percepts.see(percepts, pose() if callable(pose) else None, fov)
+        last = self.percepts.last
+        for sid, fit in last.ambiguous.items():
             self.log.append(f"associate {sid}: {fit[0]} (also fits {', '.join(fit[1:])})")
+        if last.refused:
+            self.log.append(
+                f"refuse {', '.join(last.refused)}: placed where the image could not show them"
+            )
+        if last.lost:
+            self.log.append(f"drop {', '.join(last.lost)}: not seen where they should be")
+            self.lost |= set(last.lost)
+            if self.aim in last.lost:
+                self.aim = None
         return self.percepts.view(percepts)
 
     def sensor_id(self, oid: str) -> str:
-        """The robot's id of perceived object ``oid``'s newest percept."""
+        """The robot's id of perceived object ``oid``'s newest percept.
+
+        An object the memory dropped (not seen where it should be) raises
+        :class:`Unforeseen` (``lost``): the plan reasons about an object that is not there.
+        """
+        if oid in self.percepts.dropped:
+            raise Unforeseen(f"{oid} not seen where it should be: dropped", "lost")
         return self.percepts.sensor_id(oid)
 
     def look(self, at: str | None = None) -> list[Percept]:
         """Look (aimed at perceived object ``at``, if given), remember and return the view."""
         target = None if at is None else self.sensor_id(at)
-        view = self.see(self.robot.look(target=target), "camera")
+        percepts = self.robot.look(target=target)
+        fov = getattr(self.robot, "field_of_view", None)  # optional in the Robot protocol
+        view = self.see(percepts, "camera", fov() if callable(fov) else None)
         self.last_view = view
         return view
+
+    def check_lost(self) -> None:
+        """Raise :class:`Unforeseen` when a candidate of the round was dropped (not where it was).
+
+        The plan reasons about an object that, by the looks since, is not there (a
+        false detection, or carried away): a new recovery starts from what is there.
+        """
+        gone = sorted(self.lost & self.round.candidates)
+        if gone:
+            self.lost.clear()
+            raise Unforeseen(
+                f"candidate {', '.join(gone)} not seen where it should be: dropped", "lost"
+            )
 
     def check_new_candidates(self, view: list[Percept]) -> None:
         """Raise :class:`Unforeseen` when an unknown percept matches a watched description."""
@@ -256,7 +294,8 @@ class Unforeseen(Exception):
         self.reason = reason
         self.kind = kind
         """``move`` (ended elsewhere), ``sensor`` (could not sense), ``observation``
-        (not foreseen), or ``new-candidate`` (an unknown candidate came into view)."""
+        (not foreseen), ``new-candidate`` (an unknown candidate came into view), or
+        ``lost`` (a candidate was dropped: not seen where it should be)."""
 
 
 # ------------------------------------------------------------------ the tasks
@@ -291,6 +330,7 @@ def _anchor_find(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
         ctx.log.append(f"look at {what} from {ctx.robot.at}: the camera reported nothing, again")
         view = ctx.look(target)
     ctx.aim = None
+    ctx.check_lost()
     ctx.check_new_candidates(view)
     if not view:
         # an image with nothing at all in it says nothing about the mark: a sensor failure
@@ -309,9 +349,15 @@ def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     """Look around: toward every candidate a searched object should be near, or straight ahead."""
     targets = list(dict.fromkeys(c for _, cands in ctx.round.searched.values() for c in cands))
     targets = [t for t in targets if t in ctx.percepts]
-    views = [ctx.look(t) for t in targets] if targets else [ctx.look()]
+    views = []
+    for t in targets:
+        if t in ctx.percepts:  # an earlier look of the scan may have dropped it
+            views.append(ctx.look(t))
+    if not views:
+        views.append(ctx.look())
     view = merge_percepts([p for v in views for p in v])  # one look after another: associated
     ctx.last_view = view
+    ctx.check_lost()
     ctx.check_new_candidates(view)
     return []
 
@@ -373,6 +419,7 @@ def _sense(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     if sensor == "camera" and name != "touching":
         # a look: which of its percepts is the target is the association's answer
         view = {q.id: q for q in ctx.look(targets[0])}
+        ctx.check_lost()
         p = view.get(targets[-1])
     else:
         p = ctx.robot.sense(sensor, name, tuple(ctx.sensor_id(t) for t in targets))

@@ -70,6 +70,7 @@ from anchoring.percept import Percept
 from anchoring.relational import Situation
 from anchoring.syntax import parse_description
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from belief.errors import InconsistentEvidence
 from belief.hypotheses import formulate
 from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
@@ -492,13 +493,19 @@ class Recovery:
             views = list(nearby)
             if cfg.mode is Mode.PAPER:
                 views = [p for p in views if p not in visited] or views
-            hset = formulate(
-                situation,
-                self.vocabulary,
-                viewpoints=views,
-                p_none=cfg.p_none,
-                cautious=cfg.cautious,
-            )
+            try:
+                hset = formulate(
+                    situation,
+                    self.vocabulary,
+                    viewpoints=views,
+                    p_none=cfg.p_none,
+                    cautious=cfg.cautious,
+                )
+            except InconsistentEvidence as e:
+                # what was observed rules out every hypothesis: for a definite description,
+                # several objects match it fully (case 5); the anchoring cannot choose
+                report.status, report.reason = "conflict", f"{e}: the description is insufficient"
+                return
             problem = recovery_problem(
                 hset, robot_at=here, world_map=self._map(nearby), name=f"recover-{symbol}"
             )
@@ -628,7 +635,7 @@ class Recovery:
                 report.reason = execution.unforeseen
                 if (
                     cfg.mode is Mode.PAPER
-                    or execution.kind in ("new-candidate", "move")
+                    or execution.kind in ("new-candidate", "lost", "move")
                     or self.robot.at is None
                 ):
                     # a fresh look and a new recovery from it (the paper's recursive recovery);

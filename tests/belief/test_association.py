@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from anchoring.errors import InvalidMeasurementError
+from anchoring.measurement import FieldOfView
 from anchoring.percept import Percept
 from belief.association import TrackedMemory
 from belief.errors import BeliefError
@@ -134,3 +136,102 @@ def test_inside_the_gate_a_misread_shape_and_colour_is_still_the_object() -> Non
     )
     assert mem.see([odd]) == set() and mem.last.objects == {"b1": "pi1"}
     assert dict(mem["pi1"].properties["color"]) == {"green": 0.5, "cyan": 0.5}
+
+
+# ------------------------------------------------- existence: what a look should have shown
+# the robot at the origin facing +x, a 60-degree camera out to 8 m, in a 10 x 10 m room
+FOV = FieldOfView((0.0, 0.0, 0.0), np.radians(60.0), 8.0, (-1.0, -5.0, 9.0, 5.0))
+
+
+def test_an_object_seen_once_and_then_missed_twice_where_it_should_be_is_dropped() -> None:
+    """A false detection (a reflection, a wild position): never seen again where it was."""
+    mem = TrackedMemory()
+    mem.see([_p("a1", 3.0, 0.0), _p("a2", 4.0, 1.0)], fov=FOV)
+    assert mem.existence("pi1") == pytest.approx(0.5)
+    mem.see([_p("b1", 3.0, 0.0, t=1.0)], fov=FOV)
+    assert mem.last.missed == ("pi2",) and mem.last.lost == ()
+    assert mem.existence("pi1") > 0.9 > 0.1 > mem.existence("pi2")
+    mem.see([_p("c1", 3.0, 0.0, t=2.0)], fov=FOV)
+    assert mem.last.lost == ("pi2",) and "pi2" not in mem and "pi2" in mem.dropped
+    assert list(mem) == ["pi1"]
+    with pytest.raises(BeliefError, match="no perceived object 'pi2'"):
+        mem.sensor_id("pi2")
+    # a view of a look keeps only what is still an object
+    assert [p.id for p in mem.view([_p("c1", 3.0, 0.0)])] == ["pi1"]
+
+
+def test_a_confirmed_object_survives_misses_a_detector_makes() -> None:
+    mem = TrackedMemory()
+    for t in range(3):
+        mem.see([_p(f"a{t}", 3.0, 0.0, t=float(t))], fov=FOV)
+    for _ in range(2):  # two misses in a row: a detector with a 10 % miss rate does that
+        mem.see([], fov=FOV)
+        assert mem.last.missed == ("pi1",)
+    assert "pi1" in mem and mem.existence("pi1") > 0.05
+
+
+def test_only_what_the_image_shows_counts_as_missed() -> None:
+    """Behind the camera, beyond its range, at the edge of the image, behind a nearer object
+    or a piece of furniture, or with no field of view at all (a sample): not a miss."""
+    mem = TrackedMemory()
+    far = [(-0.5, 0.0), (8.5, 0.0), (3.0, 1.7), (4.0, 0.05)]  # behind, too far, edge, hidden
+    mem.see(
+        [_p("n", 2.0, 0.0, "red")] + [_p(f"o{i}", x, y) for i, (x, y) in enumerate(far)],
+    )
+    sofa = FieldOfView((0.0, 0.0, 0.0), np.radians(60.0), 8.0, None, ((1.0, 1.0, 0.3),))
+    mem.see([_p("n2", 2.0, 0.0, "red", t=1.0)], fov=sofa)
+    assert mem.last.missed == ()
+    mem.see([_p("x", 2.0, 0.0, "red", t=2.0), _p("y", 2.0, 1.0, t=2.0)])
+    assert mem.last.missed == () and mem.last.lost == ()
+    # behind the sofa (a map occluder) is not in view; in front of it is
+    behind = FieldOfView((0.0, 0.0, 0.0), np.radians(90.0), 8.0, None, ((1.0, 1.0, 0.3),))
+    assert not behind.shows((2.0, 2.0)) and behind.shows((0.5, 0.5))
+
+
+def test_a_percept_placed_where_the_image_could_not_show_it_is_refused() -> None:
+    mem = TrackedMemory()
+    new = mem.see(
+        [_p("a1", 3.0, 0.0), _p("a2", -2.0, 0.0), _p("a3", 3.0, 7.0), _p("a4", 3.0, 2.0)],
+        fov=FOV,
+    )
+    # behind the camera, beyond the wall; 34 degrees off the axis is within the 15 to spare
+    assert mem.last.refused == ("a2", "a3") and len(new) == 2
+    assert [p.id for p in mem.view([_p("a1", 3.0, 0.0), _p("a2", -2.0, 0.0)])] == ["pi1"]
+
+
+def test_the_stable_id_oracle_neither_refuses_nor_drops() -> None:
+    mem = TrackedMemory(trust_ids=True)
+    mem.see([_p("s1", 3.0, 0.0), _p("s2", -2.0, 0.0)], fov=FOV)
+    for t in range(1, 5):
+        mem.see([_p("s1", 3.0, 0.0, t=float(t))], fov=FOV)
+    assert mem.last.refused == () and len(mem) == 2
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"detection": 1.0}, "detection"),
+        ({"clutter": 0.0}, "clutter"),
+        ({"new_existence": 0.04}, "drop_existence"),
+        ({"wall_margin": float("nan")}, "wall_margin"),
+    ],
+)
+def test_bad_existence_parameters_are_typed_errors(kwargs: dict[str, float], match: str) -> None:
+    with pytest.raises(BeliefError, match=match):
+        TrackedMemory(**kwargs)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (((0, 0, 0), 0.0, 8.0), "hfov"),
+        (((0, 0, 0), 1.0, -1.0), "max_range"),
+        (((0, 0), 1.0, 8.0), "pose"),
+        (((0, 0, 0), 1.0, 8.0, (1.0, 0.0, 0.0, 1.0)), "xmax > xmin"),
+        (((0, 0, 0), 1.0, 8.0, None, ((1.0, 1.0, 0.0),)), "radius"),
+        (((0, 0, 0), float("nan"), 8.0), "hfov"),
+    ],
+)
+def test_bad_fields_of_view_are_typed_errors(args: tuple[object, ...], match: str) -> None:
+    with pytest.raises(InvalidMeasurementError, match=match):
+        FieldOfView(*args)  # type: ignore[arg-type]

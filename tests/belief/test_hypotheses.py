@@ -217,3 +217,31 @@ def test_world_weights_sum_within_hypotheses() -> None:
     hs = formulate(paper_situation(), viewpoints=PLACES, cautious=True)
     for h in hs.hypotheses:
         assert np.isclose(sum(w.weight for w in h.worlds), h.weight)
+
+
+def test_several_objects_observed_to_match_a_definite_description_are_inconsistent() -> None:
+    """Reacquire after the bottles were moved: two bottles outside the position gate both show
+    the mark. Each is only a partial candidate (by position), but no hypothesis "it is this
+    one, the other is not marked" survives what was seen: the typed InconsistentEvidence names
+    them (the loop reports the conflict), never a bare error."""
+    from anchoring import AnchorStore
+    from anchoring.tracks import StaticTrack
+    from belief import InconsistentEvidence
+
+    store = AnchorStore(track_factory=lambda p: StaticTrack.from_percept(p, process_noise=1e-4))
+    cov = np.eye(2) * 0.01
+    bottle = {"shape": "gas-bottle", "color": "green"}
+    marked = Percept("pi1", properties={**bottle, "mark": "t"}, position=[2.0, 1.0],
+                     covariance=cov, time=0)  # fmt: skip
+    assert store.find("gb-b", "(and (shape gb-b = gas-bottle) (mark gb-b = t))", [marked]).ok
+    far = [
+        Percept(f"q{i}", properties={**bottle, "mark": "t"}, position=[x, 4.0], covariance=cov,
+                time=60.0)
+        for i, x in ((1, 6.0), (2, 8.0))
+    ]  # fmt: skip
+    out = store.reacquire("gb-b", [*far, Percept("q3", properties=bottle, position=[4.0, 4.0],
+                                                 covariance=cov, time=60.0)])  # fmt: skip
+    assert out.situation is not None and out.needs_recovery
+    with pytest.raises(InconsistentEvidence, match="q1, q2 all match") as err:
+        formulate(out.situation)
+    assert err.value.provenance == ("q1 matches gb-b", "q2 matches gb-b")

@@ -33,15 +33,19 @@ def test_recovery_track_follows_a_rolling_ball_with_a_given_cv_store() -> None:
     rec = Recovery(robot, store)
     assert rec.store is store  # an empty store is kept, not replaced
     assert rec.find(s.symbol, s.description).status == "anchored"
-    outcomes = [rec.track(s.symbol) for _ in range(11)]  # one look a second
-    assert all(o.status in (Status.UPDATED, Status.LOST) for o in outcomes)
-    updated = [o for o in outcomes if o.status is Status.UPDATED]
-    assert len(updated) >= 8
 
     def seen(oid: str) -> str:  # the robot's own id of a perceived object's newest percept
         return robot.truth(rec.ctx.sensor_id(oid)).name
 
-    assert all(seen(o.anchor.percept.id) == "ball" for o in updated if o.anchor)
-    assert seen(store[s.symbol].percept.id) == "ball"
+    # one look a second; what each update anchored is checked at once (the memory drops a
+    # perceived object its static track expects where the ball no longer is)
+    updated = 0
+    for _ in range(11):
+        o = rec.track(s.symbol)
+        assert o.status in (Status.UPDATED, Status.LOST)
+        if o.status is Status.UPDATED:
+            assert o.anchor is not None and seen(o.anchor.percept.id) == "ball"
+            updated += 1
+    assert updated >= 8
     mean, _ = store[s.symbol].position()  # type: ignore[misc]
     assert np.linalg.norm(mean - s.world.object("ball").xy) < 0.3
