@@ -73,6 +73,7 @@ IntArray = npt.NDArray[np.int32]
 BoolArray = npt.NDArray[np.bool_]
 
 _EPS = 1e-12
+_FLOAT_MAX = float(np.finfo(np.float64).max)
 
 
 class Semantics(Enum):
@@ -217,9 +218,15 @@ class WorldTable:
 
 def normalize(weights: FloatArray, semantics: Semantics) -> FloatArray:
     """Scale weights to sum 1 (probabilities) or to maximum 1 (possibilities)."""
-    total = float(weights.sum() if semantics is Semantics.PROBABILISTIC else weights.max())
-    if total <= 0:
+    top = float(weights.max()) if weights.size else 0.0
+    if not top > 0:
         raise ValueError("cannot normalize a belief with no weight")
+    if top > _FLOAT_MAX / weights.size:
+        # Valid weights near the largest float (two of 1e308) would sum to inf, and every
+        # probability would become 0: scale by the largest first (only then, so that other
+        # inputs normalize exactly as before).
+        weights = weights / top
+    total = float(weights.sum() if semantics is Semantics.PROBABILISTIC else weights.max())
     out: FloatArray = weights / total
     return out
 

@@ -32,11 +32,21 @@ from dataclasses import dataclass, field
 
 from planning.formulas import Const, Formula, NumericTerm
 
+MAX_COST = 1e100
+"""The largest action cost (and failure cost) the planner accepts.
+
+Costs add up along a plan's paths and are weighed by probabilities: a cost near the largest
+float (``1e308``) would overflow to ``inf`` after two actions, and every plan would look
+equally bad. Larger costs are typed errors (:class:`~planning.errors.InvalidDomainError` for a
+domain's ``:cost``, :class:`~planning.errors.InvalidProblemError` for a cost fluent's value).
+"""
+
 _UNIT_COST = NumericTerm(number=1.0)
 _NEVER = Const(False)
 _ALWAYS = Const(True)
 
 __all__ = [
+    "MAX_COST",
     "ActionSchema",
     "Alternative",
     "Assign",

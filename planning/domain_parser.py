@@ -12,6 +12,7 @@ from pathlib import Path
 
 from anchoring.sexpr import Atom, Node, SList, render
 from planning.domain import (
+    MAX_COST,
     ActionSchema,
     Alternative,
     Assign,
@@ -163,6 +164,11 @@ class _DomainReader(Reader):
             x = number(node.text)
             if x is None or x < 0:
                 raise self.fail(node, f"expected a cost >= 0 or (fluent args), found '{node.text}'")
+            if x > MAX_COST:
+                raise InvalidDomainError(
+                    f"{self.where(node)}: the cost {node.text} is larger than {MAX_COST:g}, "
+                    "the largest cost the planner can add up without overflow"
+                )
             return NumericTerm(number=x)
         texts = [self.atom(x, "a numeric fluent or argument") for x in node]
         if not texts:

@@ -81,7 +81,15 @@ from planning.conditions import (
     PossTest,
     any_nec,
 )
-from planning.domain import ActionSchema, Assign, ControlRule, Domain, HistoryAtom, Observe
+from planning.domain import (
+    MAX_COST,
+    ActionSchema,
+    Assign,
+    ControlRule,
+    Domain,
+    HistoryAtom,
+    Observe,
+)
 from planning.errors import InvalidDomainError, InvalidProblemError, UndefinedNameError
 from planning.formulas import (
     And,
@@ -101,6 +109,7 @@ from planning.formulas import (
     iter_literals,
     literal_text,
 )
+from planning.options import check_semantics
 from planning.problem import BUILTIN_CONSTANTS, Problem
 from planning.reader import number
 
@@ -248,7 +257,7 @@ class CompiledProblem:
             raise InvalidProblemError(f"max_worlds must be an integer >= 1, got {max_worlds!r}")
         self.domain = domain
         self.problem = problem
-        self.semantics = semantics
+        self.semantics = check_semantics(semantics)
         self.confidence = float(confidence)
         self.constants = problem.constants()
         _check_names(domain, problem)
@@ -612,6 +621,11 @@ class CompiledProblem:
             ) from None
         if not np.isfinite(x) or x < 0:
             raise InvalidProblemError(f"the cost {text} = {v} must be a finite number >= 0")
+        if x > MAX_COST:
+            raise InvalidProblemError(
+                f"the cost {text} = {v} of action {schema.name} is larger than {MAX_COST:g}, "
+                "the largest cost the planner can add up without overflow"
+            )
         return x
 
     def _ground(

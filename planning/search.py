@@ -55,11 +55,12 @@ import numpy as np
 
 from belief.sensor_model import SensorModel
 from belief.worlds import FloatArray, Semantics, belief_key
-from planning.domain import Domain, HistoryAtom
+from planning.domain import MAX_COST, Domain, HistoryAtom
 from planning.errors import BudgetExceeded, InvalidProblemError, NoPlanError
 from planning.formulas import is_var
 from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.heuristics import Bounds
+from planning.options import check_search_options, check_semantics
 from planning.plan import Branch, ConditionalPlan, PlanEvaluation, evaluate
 from planning.problem import Problem
 from planning.progression import progress, successors
@@ -89,8 +90,10 @@ def check_failure_cost(value: object, semantics: Semantics) -> float | None:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise InvalidProblemError(f"failure_cost must be a number, got {value!r}")
     x = float(value)
-    if not (np.isfinite(x) and x >= 0):
-        raise InvalidProblemError(f"failure_cost must be a finite number >= 0, got {value!r}")
+    if not (np.isfinite(x) and 0 <= x <= MAX_COST):
+        raise InvalidProblemError(
+            f"failure_cost must be a finite number from 0 to {MAX_COST:g}, got {value!r}"
+        )
     return x
 
 
@@ -234,6 +237,9 @@ class Planner:
         time_budget: float | None = None,
         failure_cost: float | None = None,
     ) -> None:
+        max_depth, node_budget, time_budget = check_search_options(
+            max_depth, node_budget, time_budget
+        )
         self.failure_cost = check_failure_cost(failure_cost, compiled.semantics)
         self.c = compiled
         self.sem = compiled.semantics
@@ -685,10 +691,14 @@ def plan(
         No plan reaches the goal within the depth bound (never with ``failure_cost``).
     InvalidProblemError
         ``failure_cost`` negative, not finite, or with the possibilistic semantics.
+    InvalidConfigError
+        ``semantics`` not a :class:`~belief.worlds.Semantics` (or its name);
+        ``max_depth`` or ``node_budget`` not a non-negative (positive) integer;
+        ``time_budget`` not a finite number of seconds > 0 (see :mod:`planning.options`).
     BudgetExceeded
         The anytime budget ran out before any plan was found.
     """
-    sem = Semantics(semantics) if isinstance(semantics, str) else semantics
+    sem = check_semantics(semantics)
     compiled = CompiledProblem(domain, problem, sem, confidence, noise=noise)
     return Planner(
         compiled,
