@@ -150,14 +150,18 @@ class ObjectDescription:
                 f"symbol {self.symbol!r} constrains {sorted(dup)} more than once; "
                 "merge them with has()"
             )
-        seen: set[str] = set()
-        for obj in self.iter_objects():
+        seen = {self.symbol}
+        todo = [link.description for link in self.secondaries]
+        while todo:  # iterative (see iter_objects), and quick: built bottom up, this is O(n^2)
+            obj = todo.pop()
             if obj.symbol in seen:
                 raise DescriptionError(
                     f"symbol {obj.symbol!r} appears twice in the description of "
                     f"{self.symbol!r}; descriptions must be trees rooted at the primary"
                 )
             seen.add(obj.symbol)
+            for link in obj.secondaries:
+                todo.append(link.description)
 
     # ------------------------------------------------------------------ queries
     @property
@@ -166,10 +170,31 @@ class ObjectDescription:
         return self.definiteness is Definiteness.DEFINITE
 
     def iter_objects(self) -> Iterator[ObjectDescription]:
-        """This object and every secondary, depth first, in writing order."""
-        yield self
-        for link in self.secondaries:
-            yield from link.description.iter_objects()
+        """This object and every secondary, depth first, in writing order.
+
+        Iterative, like :meth:`literals`, equality and hashing: a chain of
+        secondaries may be thousands of objects deep.
+        """
+        todo = [self]
+        while todo:
+            o = todo.pop()
+            yield o
+            todo.extend(link.description for link in reversed(o.secondaries))
+
+    def _flat(self) -> tuple[object, ...]:
+        """The tree in pre-order (equal descriptions give equal tuples)."""
+        return tuple(
+            (o.symbol, o.definiteness, o.properties, tuple(x.relations for x in o.secondaries))
+            for o in self.iter_objects()
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ObjectDescription):
+            return NotImplemented
+        return self is other or self._flat() == other._flat()
+
+    def __hash__(self) -> int:
+        return hash(self._flat())
 
     def symbols(self) -> tuple[str, ...]:
         """Every symbol of the description, the primary first."""
@@ -261,17 +286,22 @@ class ObjectDescription:
     # ---------------------------------------------------------------- printing
     def literals(self) -> Iterator[str]:
         """The paper's literals, in canonical order (see :meth:`to_text`)."""
-        if not self.definite:
-            yield f"(a {self.symbol})"
-        elif not self.properties:  # declare it: a symbol named only in relations is an error
-            yield f"(the {self.symbol})"
-        for p in self.properties:
-            yield p.literal(self.symbol)
-        for link in self.secondaries:
-            child = link.description
-            for r in link.relations:
-                yield r.literal(self.symbol, child.symbol)
-            yield from child.literals()
+        todo: list[ObjectDescription | str] = [self]
+        while todo:
+            x = todo.pop()
+            if isinstance(x, str):
+                yield x
+                continue
+            if not x.definite:
+                yield f"(a {x.symbol})"
+            elif not x.properties:  # declare it: a symbol named only in relations is an error
+                yield f"(the {x.symbol})"
+            for p in x.properties:
+                yield p.literal(x.symbol)
+            for link in reversed(x.secondaries):
+                child = link.description
+                todo.append(child)
+                todo.extend(r.literal(x.symbol, child.symbol) for r in reversed(link.relations))
 
     def to_text(self) -> str:
         """The description in the paper's syntax: ``(and lit ...)``.

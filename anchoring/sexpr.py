@@ -10,18 +10,51 @@ positions and typed errors; nothing here evaluates the text.
 Comments run from ``;`` to the end of the line. Atoms are any run of
 characters other than whitespace, parentheses, ``;`` and ``"``; a string in
 double quotes is one atom (``\\"`` and ``\\\\`` escape inside it).
+
+Limits. The reader is iterative (no recursion), and it refuses, with a
+:class:`~anchoring.errors.ParseError` naming the source, line and column:
+
+* a text longer than :data:`MAX_TEXT_CHARS` (4 MiB) characters;
+* lists nested deeper than :data:`MAX_DEPTH` (1000) levels, at the ``(`` that
+  opens level 1001 (the planner's printed plan for 200 candidates nests about
+  400 levels deep; the paper's descriptions 2).
+
+:func:`read_file` reads a file for the parsers: regular files only (a FIFO,
+a device such as ``/dev/zero`` or a directory is refused at once, without
+blocking), at most :data:`MAX_TEXT_CHARS` bytes, UTF-8.
 """
 
 from __future__ import annotations
 
+import os
+import stat
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from anchoring.errors import ParseError
 
-__all__ = ["Atom", "Node", "SList", "is_atom", "parse_one", "read", "render"]
+__all__ = [
+    "MAX_DEPTH",
+    "MAX_TEXT_CHARS",
+    "Atom",
+    "Node",
+    "SList",
+    "check_depth",
+    "is_atom",
+    "parse_one",
+    "read",
+    "read_file",
+    "render",
+]
 
 _DELIMS = frozenset('();"')
+
+MAX_TEXT_CHARS = 4 * 1024 * 1024
+"""The longest text :func:`read` accepts (characters), and file :func:`read_file` (bytes): 4 MiB."""
+
+MAX_DEPTH = 1000
+"""The deepest nesting of lists :func:`read` accepts."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,7 +151,13 @@ def _tokens(text: str, source: str) -> Iterator[tuple[str, str, int, int]]:
             yield "atom", text[start:i], line, start_col
 
 
-def read(text: str, source: str = "<string>") -> list[Node]:
+def read(
+    text: str,
+    source: str = "<string>",
+    *,
+    max_depth: int = MAX_DEPTH,
+    max_chars: int = MAX_TEXT_CHARS,
+) -> list[Node]:
     """Read every top-level form of ``text``.
 
     Parameters
@@ -127,6 +166,9 @@ def read(text: str, source: str = "<string>") -> list[Node]:
         The source text.
     source : str
         Name used in error messages (a file path, or ``"<string>"``).
+    max_depth, max_chars : int
+        The limits (see the module text): deeper nesting or a longer text is
+        a :class:`~anchoring.errors.ParseError`.
 
     Returns
     -------
@@ -136,13 +178,26 @@ def read(text: str, source: str = "<string>") -> list[Node]:
     Raises
     ------
     anchoring.errors.ParseError
-        On an unbalanced parenthesis or an unterminated string; the message
-        names the source, line and column.
+        On an unbalanced parenthesis, an unterminated string, a text past the
+        limits or one that is not a ``str``; the message names the source,
+        line and column.
     """
+    if not isinstance(text, str):
+        raise ParseError(f"expected a text (str), got {type(text).__name__}", source, 1, 1)
+    if len(text) > max_chars:
+        raise ParseError(
+            f"the text has {len(text)} characters; at most {max_chars} "
+            f"({max_chars / 2**20:g} MiB) are read",
+            source,
+            1,
+            1,
+        )
     stack: list[tuple[list[Node], int, int]] = []
     top: list[Node] = []
     for kind, tok, line, col in _tokens(text, source):
         if kind == "(":
+            if len(stack) >= max_depth:
+                raise ParseError(f"lists nested deeper than {max_depth} levels", source, line, col)
             stack.append(([], line, col))
         elif kind == ")":
             if not stack:
@@ -186,11 +241,114 @@ def _needs_quotes(text: str) -> bool:
     return not is_atom(text) and text != "="
 
 
-def render(node: Node) -> str:
-    """Print a node back in the syntax :func:`read` accepts (one line)."""
-    if isinstance(node, Atom):
-        if node.quoted or _needs_quotes(node.text):
-            escaped = node.text.replace("\\", "\\\\").replace('"', '\\"')
-            return f'"{escaped}"'
-        return node.text
-    return "(" + " ".join(render(x) for x in node.items) + ")"
+def _atom_text(node: Atom) -> str:
+    if node.quoted or _needs_quotes(node.text):
+        escaped = node.text.replace("\\", "\\\\").replace('"', '\\"')
+        return f'"{escaped}"'
+    return node.text
+
+
+def render(node: Node, max_chars: int | None = None) -> str:
+    """Print a node back in the syntax :func:`read` accepts (one line).
+
+    Iterative, so any depth prints. With ``max_chars`` the text is cut after
+    that many characters and ends in ``...`` (for error messages).
+    """
+    out: list[str] = []
+    size = 0
+    # A stack of pending work: a node to print, or a literal string (")" or " ").
+    todo: list[Node | str] = [node]
+    while todo:
+        x = todo.pop()
+        if isinstance(x, str):
+            piece = x
+        elif isinstance(x, Atom):
+            piece = _atom_text(x)
+        else:
+            piece = "("
+            todo.append(")")
+            for i in range(len(x.items) - 1, -1, -1):
+                todo.append(x.items[i])
+                if i:
+                    todo.append(" ")
+        out.append(piece)
+        size += len(piece)
+        if max_chars is not None and size > max_chars:
+            return "".join(out)[:max_chars] + "..."
+    return "".join(out)
+
+
+def check_depth(node: Node, limit: int, source: str, what: str) -> None:
+    """Raise a positioned :class:`~anchoring.errors.ParseError` if ``node`` nests past ``limit``.
+
+    Iterative; a consumer that walks ``node`` recursively calls it first, so
+    that its recursion stays bounded whatever the text.
+    """
+    todo: list[tuple[Node, int]] = [(node, 1)]
+    while todo:
+        x, d = todo.pop()
+        if isinstance(x, SList):
+            if d > limit:
+                raise ParseError(
+                    f"{what} nested deeper than {limit} levels", source, x.line, x.column
+                )
+            todo.extend((y, d + 1) for y in reversed(x.items))
+
+
+def read_file(path: str | Path, max_bytes: int = MAX_TEXT_CHARS) -> str:
+    """The UTF-8 text of the regular file ``path``, or a one-line :class:`ParseError`.
+
+    A FIFO, a device (``/dev/zero``), a socket or a directory is refused
+    without reading (and without blocking: the file is opened non-blocking
+    and checked with ``fstat`` before any read), so is a file of more than
+    ``max_bytes`` bytes (4 MiB), one that is not UTF-8 and one that cannot
+    be opened. The error names the file, at line 0, column 0.
+    """
+    p = str(path)
+
+    def fail(message: str) -> ParseError:
+        return ParseError(message, p, 0, 0)
+
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except OSError as e:
+        raise fail(f"cannot read the file: {e.strerror}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            kind = (
+                "a directory"
+                if stat.S_ISDIR(st.st_mode)
+                else "a FIFO (named pipe)"
+                if stat.S_ISFIFO(st.st_mode)
+                else "a device"
+                if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode)
+                else "a socket"
+                if stat.S_ISSOCK(st.st_mode)
+                else "not a regular file"
+            )
+            raise fail(f"cannot read the file: it is {kind}, not a regular file")
+        if st.st_size > max_bytes:
+            raise fail(
+                f"the file has {st.st_size} bytes; at most {max_bytes} "
+                f"({max_bytes / 2**20:g} MiB) are read"
+            )
+        chunks: list[bytes] = []
+        size = 0
+        while True:  # read at most max_bytes + 1: a file that grows is still cut off
+            try:
+                chunk = os.read(fd, min(1 << 20, max_bytes + 1 - size))
+            except OSError as e:
+                raise fail(f"cannot read the file: {e.strerror}") from None
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+            if size > max_bytes:
+                raise fail(f"the file has more than {max_bytes} bytes; at most that many are read")
+    finally:
+        os.close(fd)
+    try:
+        return b"".join(chunks).decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise fail(f"expected a UTF-8 text file (byte {e.start} is not UTF-8)") from None

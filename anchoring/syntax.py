@@ -34,7 +34,7 @@ from anchoring.errors import (
     UndeclaredSymbolError,
     UnknownPropertyError,
 )
-from anchoring.sexpr import Atom, Node, SList, parse_one
+from anchoring.sexpr import Atom, Node, SList, parse_one, render
 from anchoring.vocabulary import BOOLEAN, DEFAULT_VOCABULARY, Vocabulary
 
 __all__ = ["parse_description"]
@@ -44,6 +44,11 @@ _ARTICLES = {
     "a": Definiteness.INDEFINITE,
     "an": Definiteness.INDEFINITE,
 }
+
+
+def _show(node: Node) -> str:
+    """A node as error messages quote it: at most 80 characters."""
+    return render(node, 80)
 
 
 @dataclass
@@ -70,6 +75,7 @@ class _Reader:
         self.source = source
         self.syms: dict[str, _Sym] = {}
         self.rels: list[_Rel] = []
+        self.rel_at: dict[tuple[str, str, str], int] = {}  # (name, subject, object) -> index
 
     def at(self, node: Node) -> str:
         return f"{self.source}:{node.line}:{node.column}"
@@ -79,15 +85,19 @@ class _Reader:
 
     def sym(self, atom: Node) -> _Sym:
         if not isinstance(atom, Atom) or atom.quoted or atom.text in ("=", "and"):
-            raise self.fail(atom, f"expected a symbol, found {atom}")
+            raise self.fail(atom, f"expected a symbol, found {_show(atom)}")
         return self.syms.setdefault(atom.text, _Sym(atom.text))
 
     def literal(self, node: Node) -> None:
         if not isinstance(node, SList) or not node.items:
-            raise self.fail(node, f"expected a literal such as (shape g1 = cup), found {node}")
+            raise self.fail(
+                node, f"expected a literal such as (shape g1 = cup), found {_show(node)}"
+            )
         head = node.head()
         if head is None:
-            raise self.fail(node, f"expected a property or relation name, found {node.items[0]}")
+            raise self.fail(
+                node, f"expected a property or relation name, found {_show(node.items[0])}"
+            )
         if head in _ARTICLES:
             self.article(node, _ARTICLES[head])
             return
@@ -95,14 +105,16 @@ class _Reader:
             raise self.fail(node, f"'{head}' may only stand at the top of a description")
         eq = [i for i, x in enumerate(node.items) if isinstance(x, Atom) and x.text == "="]
         if not eq:
-            raise self.fail(node, f"expected '=' and a value in {node}, as in ({head} s = v)")
+            raise self.fail(
+                node, f"expected '=' and a value in {_show(node)}, as in ({head} s = v)"
+            )
         i = eq[0]
         args, vals = node.items[1:i], node.items[i + 1 :]
         if not vals:
-            raise self.fail(node.items[i], f"expected a value after '=' in {node}")
+            raise self.fail(node.items[i], f"expected a value after '=' in {_show(node)}")
         for v in vals:
             if not isinstance(v, Atom) or v.text == "=":
-                raise self.fail(v, f"expected a value, found {v}")
+                raise self.fail(v, f"expected a value, found {_show(v)}")
         values = tuple(dict.fromkeys(v.text for v in vals if isinstance(v, Atom)))
         if len(args) == 1:
             self.unary(node, head, args[0], values)
@@ -117,7 +129,7 @@ class _Reader:
 
     def article(self, node: SList, art: Definiteness) -> None:
         if len(node.items) != 2:
-            raise self.fail(node, f"expected ({node.head()} SYMBOL), found {node}")
+            raise self.fail(node, f"expected ({node.head()} SYMBOL), found {_show(node)}")
         s = self.sym(node.items[1])
         s.declared = True
         if s.article is not None and s.article is not art:
@@ -132,7 +144,7 @@ class _Reader:
         if self.vocab.is_relation(name):
             raise DescriptionError(
                 f"{where}: {name!r} is a relation between two symbols: expected "
-                f"({name} SYMBOL SYMBOL = t), found {node}"
+                f"({name} SYMBOL SYMBOL = t), found {_show(node)}"
             )
         try:
             spec = self.vocab.property(name)
@@ -159,7 +171,7 @@ class _Reader:
         if name in self.vocab.properties:
             raise DescriptionError(
                 f"{where}: {name!r} is a property of one symbol: expected "
-                f"({name} SYMBOL = value), found {node}"
+                f"({name} SYMBOL = value), found {_show(node)}"
             )
         try:
             self.vocab.relation(name)
@@ -173,16 +185,18 @@ class _Reader:
         sx, sy = self.sym(x), self.sym(y)
         if sx.name == sy.name:
             raise DescriptionError(f"{where}: relation {name!r} relates {sx.name!r} to itself")
-        for r in self.rels:
-            if r.name == name and (r.subject, r.object) == (sx.name, sy.name):
-                both = tuple(v for v in r.values if v in values)
-                if not both:
-                    raise ContradictoryDescriptionError(
-                        f"{where}: ({name} {sx.name} {sy.name}) is {' '.join(values)}, but "
-                        f"{r.at} says {' '.join(r.values)}"
-                    )
-                self.rels[self.rels.index(r)] = _Rel(name, r.subject, r.object, both, r.at)
-                return
+        key = (name, sx.name, sy.name)
+        if key in self.rel_at:
+            r = self.rels[self.rel_at[key]]
+            both = tuple(v for v in r.values if v in values)
+            if not both:
+                raise ContradictoryDescriptionError(
+                    f"{where}: ({name} {sx.name} {sy.name}) is {' '.join(values)}, but "
+                    f"{r.at} says {' '.join(r.values)}"
+                )
+            self.rels[self.rel_at[key]] = _Rel(name, r.subject, r.object, both, r.at)
+            return
+        self.rel_at[key] = len(self.rels)
         self.rels.append(_Rel(name, sx.name, sy.name, values, where))
 
     def build(self, primary: str | None, root: Node) -> ObjectDescription:
@@ -193,9 +207,13 @@ class _Reader:
             raise UndeclaredSymbolError(
                 f"{self.source}: the primary symbol {first!r} does not occur in the description"
             )
+        by_sym: dict[str, list[_Rel]] = {}
+        for r in self.rels:
+            by_sym.setdefault(r.subject, []).append(r)
+            by_sym.setdefault(r.object, []).append(r)
         for s in self.syms.values():
             if not s.declared:
-                rel = next(r for r in self.rels if s.name in (r.subject, r.object))
+                rel = by_sym[s.name][0]
                 raise UndeclaredSymbolError(
                     f"{rel.at}: relation {rel.name!r} names symbol {s.name!r}, which the "
                     f"description never describes (give it a property, or write (a {s.name}))"
@@ -204,9 +222,7 @@ class _Reader:
         order = [first]
         tree_edges: dict[str, list[_Rel]] = {}
         for current in order:
-            for r in self.rels:
-                if current not in (r.subject, r.object):
-                    continue
+            for r in by_sym.get(current, ()):
                 other = r.object if r.subject == current else r.subject
                 if other not in parent:
                     parent[other] = current
@@ -225,21 +241,27 @@ class _Reader:
                 f"symbol {first!r} (directly or through secondary objects)"
             )
 
-        def make(name: str) -> ObjectDescription:
+        children: dict[str, list[str]] = {}
+        for child in order[1:]:
+            p = parent[child]
+            assert p is not None
+            children.setdefault(p, []).append(child)
+        # Built bottom up, without recursion: a chain of 988 symbols is 988 levels deep.
+        made: dict[str, ObjectDescription] = {}
+        for name in reversed(order):  # breadth-first order reversed: children before parents
             s = self.syms[name]
             props = tuple(PropertyConstraint(p, vals) for p, (vals, _) in s.props.items())
             links = []
-            for child in order:
-                if parent.get(child) != name:
-                    continue
+            for child in children.get(name, ()):
                 rels = tuple(
                     RelationConstraint(r.name, r.values, inverse=r.subject == child)
                     for r in tree_edges[child]
                 )
-                links.append(RelatedObject(rels, make(child)))
-            return ObjectDescription(name, s.article or Definiteness.DEFINITE, props, tuple(links))
-
-        return make(first)
+                links.append(RelatedObject(rels, made.pop(child)))
+            made[name] = ObjectDescription(
+                name, s.article or Definiteness.DEFINITE, props, tuple(links)
+            )
+        return made[first]
 
 
 def parse_description(
@@ -294,7 +316,7 @@ def parse_description(
         literals = (root,)
     else:
         raise reader.fail(
-            root, f"expected a description such as (and (shape g1 = cup)), found {root}"
+            root, f"expected a description such as (and (shape g1 = cup)), found {_show(root)}"
         )
     for lit in literals:
         reader.literal(lit)

@@ -35,7 +35,7 @@ from types import MappingProxyType
 import numpy as np
 
 from anchoring.errors import ParseError
-from anchoring.sexpr import Atom, Node, SList, is_atom, read
+from anchoring.sexpr import Atom, Node, SList, is_atom, read, read_file
 from belief.errors import BeliefError, InvalidNoiseError
 from belief.observation import Observation
 
@@ -455,9 +455,15 @@ class SensorModel:
     def load(cls, path: str | Path) -> SensorModel:
         """Read a sensor-model file."""
         p = Path(path)
-        if not p.is_file():
+        if not p.exists():
             raise BeliefError(f"{p}: no such sensor-model file")
-        return cls.parse(p.read_text(encoding="utf-8"), str(p))
+        try:  # regular files of at most 4 MiB: a FIFO or a device is refused without blocking
+            text = read_file(p)
+        except SensorModelParseError:
+            raise
+        except ParseError as e:
+            raise SensorModelParseError(e.reason, e.source, e.line, e.column) from None
+        return cls.parse(text, str(p))
 
     def text(self) -> str:
         """The model in the file's syntax (``parse(model.text()) == model``)."""

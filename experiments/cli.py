@@ -97,14 +97,16 @@ def seconds(text: str) -> float:
 
 def sensor_model_text(text: str) -> str:
     """A sensor-model file's text, checked (``--true-sensors``): a one-line error otherwise."""
+    from anchoring.errors import ParseError
+    from anchoring.sexpr import read_file
     from belief.errors import BeliefError
     from belief.sensor_model import SensorModel
 
     try:
         SensorModel.load(text)
-    except BeliefError as e:
+        return read_file(text)  # a regular file of at most 4 MiB (a FIFO is refused, not read)
+    except (BeliefError, ParseError) as e:
         raise argparse.ArgumentTypeError(str(e)) from None
-    return Path(text).read_text(encoding="utf-8")
 
 
 def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:

@@ -93,17 +93,48 @@ class ConditionalPlan:
         """True when the plan does not branch."""
         return not self.branches
 
+    # Equality, hashing and the walks below are iterative: a plan as deep as the reader
+    # accepts (hundreds of nested conds: the planner's plan for 200 candidates) never
+    # reaches Python's recursion limit.
+    def _flat(self) -> tuple[object, ...]:
+        """The tree in pre-order (equal trees give equal tuples).
+
+        Each plan's actions, outcome and branch count, then its branches'
+        observations and plans.
+        """
+        out: list[object] = []
+        todo: list[ConditionalPlan | tuple[Observation, ...]] = [self]
+        while todo:
+            x = todo.pop()
+            if isinstance(x, ConditionalPlan):
+                out.append((x.actions, x.outcome, len(x.branches)))
+                for b in reversed(x.branches):
+                    todo.append(b.plan)
+                    todo.append(b.observations)
+            else:
+                out.append(x)
+        return tuple(out)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ConditionalPlan):
+            return NotImplemented
+        return self is other or self._flat() == other._flat()
+
+    def __hash__(self) -> int:
+        return hash(self._flat())
+
     def __iter__(self) -> Iterator[Action]:
         """Every action occurrence of the tree, depth first in printed order."""
-        yield from self.actions
-        for b in self.branches:
-            yield from b.plan
+        for p in self.subplans():
+            yield from p.actions
 
     def subplans(self) -> Iterator[ConditionalPlan]:
         """This plan and every branch's plan, depth first."""
-        yield self
-        for b in self.branches:
-            yield from b.plan.subplans()
+        todo = [self]
+        while todo:
+            p = todo.pop()
+            yield p
+            todo.extend(b.plan for b in reversed(p.branches))
 
     def count_nodes(self) -> int:
         """Number of action occurrences plus leaves in the tree."""
@@ -116,15 +147,23 @@ class ConditionalPlan:
     @property
     def depth(self) -> int:
         """The largest number of actions on a path from the root to a leaf."""
-        return len(self.actions) + max((b.plan.depth for b in self.branches), default=0)
+        best = 0
+        todo = [(self, 0)]
+        while todo:
+            p, above = todo.pop()
+            d = above + len(p.actions)
+            best = max(best, d)
+            todo.extend((b.plan, d) for b in p.branches)
+        return best
 
     def leaves(self) -> Iterator[tuple[tuple[tuple[Observation, ...], ...], ConditionalPlan]]:
         """Each leaf plan with the observations on its path."""
-        if self.is_leaf:
-            yield (), self
-        for b in self.branches:
-            for path, leaf in b.plan.leaves():
-                yield (b.observations, *path), leaf
+        todo: list[tuple[ConditionalPlan, tuple[tuple[Observation, ...], ...]]] = [(self, ())]
+        while todo:
+            p, path = todo.pop()
+            if p.is_leaf:
+                yield path, p
+            todo.extend((b.plan, (*path, b.observations)) for b in reversed(p.branches))
 
     def with_metrics(self, expected_cost: float, success_probability: float) -> ConditionalPlan:
         """The same plan annotated with its expected cost and success probability."""

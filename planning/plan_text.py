@@ -119,6 +119,45 @@ class _Reader:
         return PlanningParseError(msg, self.source, node.line, node.column)
 
     def sequence(self, owner: Node, items: list[Node]) -> ConditionalPlan:
+        """The plan ``items`` spell, read without recursion (any depth the reader gives).
+
+        The nodes are checked in the order a recursive reader would visit them
+        (each clause's observations, then its plan, then the next clause), so
+        the first error is the one reported; the plans are then built bottom up.
+        """
+        # shells[i] = (actions, outcome, clause count); links[i] = (parent, slot, observations)
+        Link = tuple[int, int, tuple[Observation, ...]]
+        shells: list[tuple[tuple[tuple[str, ...], ...], str | None, int]] = []
+        links: list[Link | None] = []
+        todo: list[tuple[Node, Link | None]] = [(owner, None)]
+        while todo:
+            node, link = todo.pop()
+            its = items
+            if link is not None:  # a clause: a list, its observations first
+                if not isinstance(node, SList):
+                    raise self.fail(node, "expected a clause ((obs ... = v) action ... :success)")
+                its, obs = self.observations(node, list(node.items))
+                link = (link[0], link[1], obs)
+            actions, outcome, clauses = self.level(node, its)
+            index = len(shells)
+            shells.append((actions, outcome, len(clauses)))
+            links.append(link)
+            todo.extend((clauses[s], (index, s, ())) for s in range(len(clauses) - 1, -1, -1))
+        kids: list[list[Branch]] = [[] for _ in shells]
+        plan = ConditionalPlan()
+        for i in range(len(shells) - 1, -1, -1):  # children come after their parent
+            actions, outcome, _ = shells[i]
+            plan = ConditionalPlan(actions, tuple(reversed(kids[i])), outcome)
+            kids[i] = []
+            link = links[i]
+            if link is not None:
+                kids[link[0]].append(Branch(link[2], plan))
+        return plan
+
+    def level(
+        self, owner: Node, items: list[Node]
+    ) -> tuple[tuple[tuple[str, ...], ...], str | None, tuple[Node, ...]]:
+        """One plan's actions and its leaf outcome or its ``cond``'s clause nodes."""
         actions: list[tuple[str, ...]] = []
         for i, x in enumerate(items):
             last = i == len(items) - 1
@@ -126,17 +165,16 @@ class _Reader:
                 if x.text in (":success", ":fail"):
                     if not last:
                         raise self.fail(items[i + 1], f"expected nothing after {x.text}")
-                    return ConditionalPlan(tuple(actions), (), x.text[1:])
+                    return tuple(actions), x.text[1:], ()
                 raise self.fail(
                     x, f"expected an action, (cond ...), :success or :fail, found '{x.text}'"
                 )
             if x.head() == "cond":
                 if not last:
                     raise self.fail(items[i + 1], "expected nothing after (cond ...)")
-                branches = tuple(self.clause(c) for c in x.items[1:])
-                if not branches:
+                if len(x.items) < 2:
                     raise self.fail(x, "expected at least one clause in (cond ...)")
-                return ConditionalPlan(tuple(actions), branches, None)
+                return tuple(actions), None, x.items[1:]
             actions.append(self.action(x))
         raise self.fail(owner, "expected the plan to end with (cond ...), :success or :fail")
 
@@ -160,11 +198,12 @@ class _Reader:
                 raise self.fail(x, f"action '{a.name}' takes {len(a.params)} argument(s)")
         return tuple(texts)
 
-    def clause(self, c: Node) -> Branch:
-        if not isinstance(c, SList):
-            raise self.fail(c, "expected a clause ((obs ... = v) action ... :success)")
+    def observations(
+        self, c: Node, items: list[Node]
+    ) -> tuple[list[Node], tuple[Observation, ...]]:
+        """A clause's leading observations, and the items after them."""
         obs: list[Observation] = []
-        items = list(c.items)
+        items = list(items)
         while items:
             head = items[0]
             if not (
@@ -178,7 +217,7 @@ class _Reader:
             raise self.fail(
                 c, "expected a clause starting with its observation (name args = value)"
             )
-        return Branch(tuple(obs), self.sequence(c, items))
+        return items, tuple(obs)
 
     def observation(self, x: SList) -> Observation:
         """One clause observation ``(name args = value)``, read from its nodes."""

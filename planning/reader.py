@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 from anchoring.errors import ParseError
-from anchoring.sexpr import Atom, Node, SList, read, render
+from anchoring.sexpr import Atom, Node, SList, check_depth, read, read_file, render
 from planning.errors import PlanningParseError
 from planning.formulas import (
     And,
@@ -30,6 +30,13 @@ from planning.formulas import (
 __all__: list[str] = []
 
 _CONNECTIVES = ("and", "or", "not", "exists", "forall", "nec", "poss", "=")
+
+MAX_FORMULA_DEPTH = 100
+"""The deepest nesting of lists in one formula (``(not (and (mark x = t)))`` nests 3 deep).
+
+Deeper formulas are a :class:`~planning.errors.PlanningParseError` at the list that goes past
+the limit. The shipped domain's formulas nest at most 6 deep.
+"""
 
 
 def number(text: str) -> float | None:
@@ -55,12 +62,14 @@ class Reader:
 
     def slist(self, node: Node, what: str) -> SList:
         if not isinstance(node, SList):
-            raise self.fail(node, f"expected {what} (a parenthesized list), found '{render(node)}'")
+            raise self.fail(
+                node, f"expected {what} (a parenthesized list), found '{render(node, 80)}'"
+            )
         return node
 
     def atom(self, node: Node, what: str) -> str:
         if not isinstance(node, Atom):
-            raise self.fail(node, f"expected {what} (an atom), found a list '{render(node)}'")
+            raise self.fail(node, f"expected {what} (an atom), found a list '{render(node, 80)}'")
         return node.text
 
     def keywords(
@@ -87,6 +96,19 @@ class Reader:
 
     # ----------------------------------------------------------------- formulas
     def formula(self, node: Node) -> Formula:
+        """The formula ``node`` spells; nested at most :data:`MAX_FORMULA_DEPTH` lists deep.
+
+        The depth is checked first, without recursion, so that reading the
+        formula (and every later walk of it: grounding, printing) stays well
+        within Python's recursion limit.
+        """
+        try:
+            check_depth(node, MAX_FORMULA_DEPTH, self.source, "a formula")
+        except ParseError as e:
+            raise PlanningParseError(e.reason, e.source, e.line, e.column) from None
+        return self._formula(node)
+
+    def _formula(self, node: Node) -> Formula:
         if isinstance(node, Atom):
             if node.text in ("true", "t"):
                 return Const(True)
@@ -100,18 +122,18 @@ class Reader:
             raise self.fail(node, "expected a formula: a list starting with a name or connective")
         rest = node.items[1:]
         if head in ("and", "or"):
-            items = tuple(self.formula(x) for x in rest)
+            items = tuple(self._formula(x) for x in rest)
             return And(items) if head == "and" else Or(items)
         if head in ("not", "nec", "poss"):
             if len(rest) != 1:
                 raise self.fail(node, f"expected ({head} FORMULA) with exactly one formula")
-            inner = self.formula(rest[0])
+            inner = self._formula(rest[0])
             return Not(inner) if head == "not" else Nec(inner) if head == "nec" else Poss(inner)
         if head in ("exists", "forall"):
             if len(rest) != 2:
                 raise self.fail(node, f"expected ({head} (?x ...) FORMULA)")
             vs = self.variables(rest[0])
-            body = self.formula(rest[1])
+            body = self._formula(rest[1])
             return Exists(vs, body) if head == "exists" else Forall(vs, body)
         if head == "=":
             if len(rest) != 2:
@@ -155,10 +177,11 @@ def read_forms(text: str, source: str) -> list[Node]:
 
 
 def read_text(p: Path) -> str:
-    """The text of file ``p``, or a positioned error."""
+    """The text of file ``p``, or a positioned error (see :func:`anchoring.sexpr.read_file`).
+
+    Regular files of at most 4 MiB only: a FIFO or a device is refused without blocking.
+    """
     try:
-        return p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise PlanningParseError(f"cannot read the file: {e.strerror}", str(p), 0, 0) from None
-    except UnicodeDecodeError:
-        raise PlanningParseError("expected a UTF-8 text file", str(p), 0, 0) from None
+        return read_file(p)
+    except ParseError as e:
+        raise PlanningParseError(e.reason, e.source, e.line, e.column) from None

@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anchoring.sexpr import Atom, SList, parse_one
+from anchoring.errors import ParseError
+from anchoring.sexpr import Atom, SList, parse_one, render
 from planning.errors import PlanningParseError
 from planning.recovery.loop import Recovery, RecoveryReport
 from planning.recovery.robot import RobotError
@@ -58,10 +59,18 @@ class TopLevelPlan:
     @classmethod
     def parse(cls, text: str, source: str = "<plan>") -> TopLevelPlan:
         """Read ``((move r1_2) (find g1) ...)``; errors name the line and column."""
-        node = parse_one(text, source, "a top-level plan")
+        try:
+            node = parse_one(text, source, "a top-level plan")
+        except PlanningParseError:
+            raise
+        except ParseError as e:
+            raise PlanningParseError(e.reason, e.source, e.line, e.column) from None
         if not isinstance(node, SList):
             raise PlanningParseError(
-                f"expected a list of tasks, found {node}", source, node.line, node.column
+                f"expected a list of tasks, found {render(node, 80)}",
+                source,
+                node.line,
+                node.column,
             )
         tasks = []
         for item in node.items:
@@ -72,7 +81,7 @@ class TopLevelPlan:
                 or item.head() not in TASKS
             ):
                 raise PlanningParseError(
-                    f"expected a task ({' | '.join(TASKS)} NAME), found {item}",
+                    f"expected a task ({' | '.join(TASKS)} NAME), found {render(item, 80)}",
                     source,
                     item.line,
                     item.column,
