@@ -29,12 +29,13 @@ from anchoring.description import Definiteness, ObjectDescription
 from anchoring.errors import (
     DescriptionError,
     DescriptionInsufficient,
+    InvalidParameterError,
     InvalidPerceptError,
     UnknownSymbolError,
 )
 from anchoring.matching import MatchKind, match
 from anchoring.percept import Percept
-from anchoring.relational import Situation, find_situation, merge_percepts
+from anchoring.relational import Situation, check_report, find_situation, merge_percepts
 from anchoring.syntax import parse_description
 from anchoring.tracks import PositionTrack, StaticTrack, TrackFactory, gate_threshold
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
@@ -227,8 +228,16 @@ class AnchorStore:
         gate: Mapping[int, float] | None = None,
         relocation_rate: float = 1.0 / 3600.0,
     ) -> None:
-        if not np.isfinite(relocation_rate) or relocation_rate < 0:
-            raise ValueError(f"relocation_rate must be finite and >= 0, got {relocation_rate}")
+        if (
+            isinstance(relocation_rate, bool)
+            or not isinstance(relocation_rate, int | float | np.integer | np.floating)
+            or not np.isfinite(relocation_rate)
+            or relocation_rate < 0
+        ):
+            raise InvalidParameterError(
+                "AnchorStore: relocation_rate must be a finite number >= 0, "
+                f"got {relocation_rate!r}"
+            )
         self.relocation_rate = float(relocation_rate)
         self.vocabulary = vocabulary
         self.track_factory: TrackFactory = track_factory or StaticTrack.from_percept
@@ -339,7 +348,7 @@ class AnchorStore:
         (search) or ``CONFLICT`` (case 5 definite); the situation is attached.
         """
         desc = self._description(symbol, description)
-        ps = merge_percepts(percepts)
+        ps = merge_percepts(check_report(percepts))
         t = self._time(ps, time)
         situation = find_situation(desc, ps, self.vocabulary, cautious=self.cautious)
         chosen = situation.selected
@@ -414,7 +423,7 @@ class AnchorStore:
         gives ``LOST`` (call :meth:`reacquire` when the object is in view again).
         """
         anchor = self[symbol]
-        ps = merge_percepts(percepts)
+        ps = merge_percepts(check_report(percepts))
         t = self._time(ps, time)
         desc = anchor.reacquire_description(self.vocabulary).own()
         usable = [p for p in ps if match(desc, p, self.vocabulary).kind is not MatchKind.NONE]
@@ -440,7 +449,7 @@ class AnchorStore:
         tell apart are the paper's displaced gas bottles (fail, observe).
         """
         anchor = self[symbol]
-        ps = merge_percepts(percepts)
+        ps = merge_percepts(check_report(percepts))
         t = self._time(ps, time)
         desc = anchor.reacquire_description(self.vocabulary)
 

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from enum import Enum, IntEnum
 
 from anchoring.description import Definiteness
+from anchoring.errors import InvalidParameterError
 
 __all__ = ["Case", "CaseOutcome", "RecoveryAction", "Result", "case_of", "classify", "table"]
 
@@ -82,7 +83,9 @@ class CaseOutcome:
 def case_of(n_full: int, n_partial: int) -> Case:
     """The row of the table for ``n_full`` complete and ``n_partial`` partial candidates."""
     if n_full < 0 or n_partial < 0:
-        raise ValueError(f"candidate counts must be >= 0, got full={n_full} partial={n_partial}")
+        raise InvalidParameterError(
+            f"candidate counts must be >= 0, got full={n_full} partial={n_partial}"
+        )
     if n_full == 0:
         return Case.NO_CANDIDATES if n_partial == 0 else Case.PARTIAL_ONLY
     if n_full == 1:

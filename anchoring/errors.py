@@ -20,7 +20,9 @@ __all__ = [
     "ContradictoryDescriptionError",
     "DescriptionError",
     "DescriptionInsufficient",
+    "DuplicatePerceptError",
     "InvalidMeasurementError",
+    "InvalidParameterError",
     "InvalidPerceptError",
     "InvalidTrackError",
     "InvalidValueError",
@@ -86,6 +88,28 @@ class UnknownSymbolError(AnchoringError, KeyError):
 
 class InvalidPerceptError(AnchoringError, ValueError):
     """A percept with malformed data (NaN position, bad covariance, bad distribution)."""
+
+
+class DuplicatePerceptError(InvalidPerceptError):
+    """One report holds two percepts with the same id *and* the same modality.
+
+    Percepts that share an id but come from different sensors are one object
+    seen twice and are merged (:func:`anchoring.relational.merge_percepts`);
+    two from the same sensor are two detections under one name, and merging
+    them would depend on their order. :attr:`duplicates` lists the
+    ``(id, modality)`` pairs, sorted.
+    """
+
+    def __init__(self, message: str, duplicates: tuple[tuple[str, str], ...] = ()) -> None:
+        super().__init__(message)
+        self.duplicates = duplicates
+
+
+class InvalidParameterError(AnchoringError, ValueError):
+    """A constructor parameter with a bad value: a NaN rate, a bad vocabulary entry...
+
+    The message names the parameter, its owner and the value.
+    """
 
 
 class InvalidMeasurementError(AnchoringError, ValueError):

@@ -33,7 +33,7 @@ from enum import Enum
 
 from anchoring.cases import CaseOutcome, Result, case_of, classify
 from anchoring.description import ObjectDescription, RelationConstraint
-from anchoring.errors import InvalidPerceptError
+from anchoring.errors import DuplicatePerceptError, InvalidPerceptError
 from anchoring.matching import Match, MatchKind, RelationMatch, match, match_relation
 from anchoring.percept import Percept
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
@@ -44,6 +44,7 @@ __all__ = [
     "RelationalCandidate",
     "SecondaryCandidates",
     "Situation",
+    "check_report",
     "find_situation",
     "merge_percepts",
 ]
@@ -165,17 +166,59 @@ def _explain(cand: RelationalCandidate) -> Iterator[str]:
             yield from _explain(c)
 
 
-def merge_percepts(percepts: Iterable[Percept]) -> list[Percept]:
-    """Merge percepts that share an id (one object seen by several sensors).
+def check_report(percepts: Iterable[Percept]) -> list[Percept]:
+    """One report's percepts as a list, checked: the library's one rule for duplicate ids.
 
-    The order of first appearance is kept, so results are deterministic.
+    Percepts that share an id and come from different sensors (modalities) are
+    one object seen by several sensors, merged by :func:`merge_percepts`. Two
+    that share the id *and* the modality are two detections under one name:
+    merging them would depend on their order (the later position wins), so
+    they are refused, with :class:`~anchoring.errors.DuplicatePerceptError`
+    naming every such pair. Anything that is not a :class:`Percept` is an
+    :class:`~anchoring.errors.InvalidPerceptError`. (Ids themselves are
+    checked by :class:`Percept`: no whitespace, parentheses or control
+    characters.)
     """
-    merged: dict[str, Percept] = {}
+    out = list(percepts)
+    seen: set[tuple[str, str]] = set()
+    twice: set[tuple[str, str]] = set()
+    for p in out:
+        if not isinstance(p, Percept):
+            raise InvalidPerceptError(f"expected a Percept, got {type(p).__name__}: {p!r}")
+        key = (p.id, p.modality)
+        (twice if key in seen else seen).add(key)
+    if twice:
+        dup = tuple(sorted(twice))
+        which = ", ".join(f"{pid} ({modality})" for pid, modality in dup)
+        raise DuplicatePerceptError(
+            f"two percepts under one id from one sensor in one report: {which}", dup
+        )
+    return out
+
+
+def merge_percepts(percepts: Iterable[Percept]) -> list[Percept]:
+    """Merge percepts that share an id (one object seen by several sensors, or in several looks).
+
+    The percepts of one id are merged (:meth:`Percept.merged`) in the order of
+    their time and then modality, so the merged percepts do not depend on the
+    order of the list, except for two of one id, modality and time, which one
+    report may not hold (:func:`check_report`, which the public entry points
+    :func:`find_situation` and :class:`~anchoring.anchors.AnchorStore` apply
+    first). The list keeps the ids' order of first appearance.
+    """
+    groups: dict[str, list[Percept]] = {}
     for p in percepts:
         if not isinstance(p, Percept):
             raise InvalidPerceptError(f"expected a Percept, got {type(p).__name__}: {p!r}")
-        merged[p.id] = merged[p.id].merged(p) if p.id in merged else p
-    return list(merged.values())
+        groups.setdefault(p.id, []).append(p)
+    out = []
+    for group in groups.values():
+        group.sort(key=lambda p: (p.time, p.modality))
+        merged = group[0]
+        for p in group[1:]:
+            merged = merged.merged(p)
+        out.append(merged)
+    return out
 
 
 def _list_outcome(
@@ -397,7 +440,7 @@ def find_situation(
     ('case 3: ok, -', 'case 2: fail, observe', '((pi1 (pi2)))')
     """
     description.check(vocabulary)
-    merged = merge_percepts(percepts)
+    merged = merge_percepts(check_report(percepts))
     search = _Search(merged, vocabulary, cautious)
     cands = search.candidates(description, frozenset(), gate=gate)
     own_desc = description.own()

@@ -147,8 +147,17 @@ def _tokens(text: str, source: str) -> Iterator[tuple[str, str, int, int]]:
             start_col = col
             while i < n and not text[i].isspace() and text[i] not in _DELIMS:
                 i += 1
+            tok = text[start:i]
+            if not tok.isprintable():
+                k = next(k for k, ch in enumerate(tok) if not ch.isprintable())
+                raise ParseError(
+                    f"unexpected control character U+{ord(tok[k]):04X} in an atom",
+                    source,
+                    line,
+                    start_col + k,
+                )
             col += i - start
-            yield "atom", text[start:i], line, start_col
+            yield "atom", tok, line, start_col
 
 
 def read(
@@ -228,11 +237,16 @@ def parse_one(text: str, source: str = "<string>", what: str = "a form") -> Node
 
 
 def is_atom(text: object) -> bool:
-    """True when ``text`` is a non-empty string that reads back as one unquoted atom."""
+    """True when ``text`` is a non-empty string that reads back as one unquoted atom.
+
+    Whitespace, parentheses, ``;``, ``"`` and non-printable characters (NUL,
+    other control and format characters) are not allowed in an atom.
+    """
     return (
         isinstance(text, str)
         and text != ""
         and text != "="
+        and text.isprintable()
         and not any(c.isspace() or c in _DELIMS for c in text)
     )
 

@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from anchoring._typing import FloatArray
-from anchoring.errors import InvalidPerceptError, InvalidTrackError
+from anchoring.errors import InvalidParameterError, InvalidPerceptError, InvalidTrackError
 from anchoring.percept import Percept
 
 __all__ = ["GATE_99", "PositionTrack", "StaticTrack", "TrackFactory", "gate_threshold"]
@@ -31,7 +31,7 @@ def gate_threshold(dim: int, table: dict[int, float] | None = None) -> float:
     """The squared-Mahalanobis gate for a ``dim``-dimensional position."""
     t = GATE_99 if table is None else table
     if dim not in t:
-        raise ValueError(f"no gate for {dim}-dimensional positions (have {sorted(t)})")
+        raise InvalidParameterError(f"no gate for {dim}-dimensional positions (have {sorted(t)})")
     return t[dim]
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
 
-from anchoring.errors import InvalidValueError, UnknownPropertyError
+from anchoring.errors import InvalidParameterError, InvalidValueError, UnknownPropertyError
 from anchoring.sexpr import is_atom
 
 __all__ = [
@@ -42,7 +42,9 @@ _RESERVED = frozenset({"and", "the", "a", "an", "=", "not", "or"})
 
 def _check_name(name: str, what: str) -> None:
     if not is_atom(name) or name in _RESERVED:
-        raise ValueError(f"{what} name {name!r} is not a valid atom of the paper's syntax")
+        raise InvalidParameterError(
+            f"{what} name {name!r} is not a valid atom of the paper's syntax"
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,20 +85,28 @@ class PropertySpec:
         _check_name(self.name, "property")
         if self.values is not None:
             if not self.values:
-                raise ValueError(f"property {self.name!r}: a closed domain needs values")
+                raise InvalidParameterError(f"property {self.name!r}: a closed domain needs values")
             for v in self.values:
                 if not is_atom(v):
-                    raise ValueError(f"property {self.name!r}: value {v!r} is not a valid atom")
+                    raise InvalidParameterError(
+                        f"property {self.name!r}: value {v!r} is not a valid atom"
+                    )
             if len(set(self.values)) != len(self.values):
-                raise ValueError(f"property {self.name!r}: repeated values in {self.values}")
+                raise InvalidParameterError(
+                    f"property {self.name!r}: repeated values in {self.values}"
+                )
         sim: dict[tuple[str, str], float] = {}
         for (a, b), s in dict(self.similarity).items():
             if not 0.0 <= float(s) <= 1.0:
-                raise ValueError(f"property {self.name!r}: similarity {a}~{b} = {s} not in [0, 1]")
+                raise InvalidParameterError(
+                    f"property {self.name!r}: similarity {a}~{b} = {s} not in [0, 1]"
+                )
             sim[(a, b)] = sim[(b, a)] = float(s)
         object.__setattr__(self, "similarity", MappingProxyType(sim))
         if not 0.0 < self.threshold <= 1.0:
-            raise ValueError(f"property {self.name!r}: threshold {self.threshold} not in (0, 1]")
+            raise InvalidParameterError(
+                f"property {self.name!r}: threshold {self.threshold} not in (0, 1]"
+            )
 
     def compare(self, observed: str, wanted: str) -> float:
         """Agreement in [0, 1] between an observed and a wanted value."""
@@ -166,12 +176,14 @@ class RelationSpec:
     def __post_init__(self) -> None:
         _check_name(self.name, "relation")
         if self.measure is RelationMeasure.DISTANCE and not 0.0 <= self.full < self.zero:
-            raise ValueError(
+            raise InvalidParameterError(
                 f"relation {self.name!r}: need 0 <= full < zero, got full={self.full} "
                 f"zero={self.zero}"
             )
         if not 0.0 < self.threshold <= 1.0:
-            raise ValueError(f"relation {self.name!r}: threshold {self.threshold} not in (0, 1]")
+            raise InvalidParameterError(
+                f"relation {self.name!r}: threshold {self.threshold} not in (0, 1]"
+            )
 
     def membership(self, distance: float) -> float:
         """Fuzzy membership of a distance in the relation (distance measure only)."""
@@ -202,13 +214,17 @@ class Vocabulary:
     def __post_init__(self) -> None:
         both = set(self.properties) & set(self.relations)
         if both:
-            raise ValueError(f"names used both as property and relation: {sorted(both)}")
+            raise InvalidParameterError(f"names used both as property and relation: {sorted(both)}")
         for key, spec in self.properties.items():
             if key != spec.name:
-                raise ValueError(f"property registered as {key!r} is named {spec.name!r}")
+                raise InvalidParameterError(
+                    f"property registered as {key!r} is named {spec.name!r}"
+                )
         for key, rspec in self.relations.items():
             if key != rspec.name:
-                raise ValueError(f"relation registered as {key!r} is named {rspec.name!r}")
+                raise InvalidParameterError(
+                    f"relation registered as {key!r} is named {rspec.name!r}"
+                )
         object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
         object.__setattr__(self, "relations", MappingProxyType(dict(self.relations)))
 

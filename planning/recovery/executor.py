@@ -76,6 +76,14 @@ class ExecutionError(PlanningError):
     """A plan action that the executor cannot carry out (no task for a form)."""
 
 
+class TaskArityError(ExecutionError, ValueError):
+    """An ``:execute`` form with the wrong number of arguments for its task (names the task)."""
+
+
+Arity = tuple[int, int | None]
+"""The fewest and most arguments a task takes (``None``: no most)."""
+
+
 @dataclass(frozen=True)
 class RecoveryRound:
     """What one recovery round knows when its plan starts: set by the loop, read by the tasks.
@@ -215,12 +223,28 @@ Task = Callable[[ExecutionContext, tuple[str, ...]], Observations]
 class TaskRegistry:
     """Maps ``:execute`` form names (``goto``, ``anchor-find``, ...) to tasks."""
 
-    def __init__(self, tasks: Mapping[str, Task] | None = None) -> None:
+    def __init__(
+        self,
+        tasks: Mapping[str, Task] | None = None,
+        arities: Mapping[str, int | Arity] | None = None,
+    ) -> None:
         self._tasks: dict[str, Task] = dict(tasks or {})
+        self._arity: dict[str, Arity] = {}
+        for name, n in (arities or {}).items():
+            self._arity[name] = _arity(n)
 
-    def register(self, name: str, task: Task) -> None:
-        """Add or replace the task for form ``name``."""
+    def register(self, name: str, task: Task, arity: int | Arity | None = None) -> None:
+        """Add or replace the task for form ``name``.
+
+        ``arity`` (a count, or the fewest and most, ``None`` for no most) is
+        checked before the task runs: a form with another number of arguments
+        raises :class:`TaskArityError` naming the task. Without it, any number
+        is passed on (and a task that replaces one keeps no old arity).
+        """
         self._tasks[name] = task
+        self._arity.pop(name, None)
+        if arity is not None:
+            self._arity[name] = _arity(arity)
 
     def get(self, name: str) -> Task:
         """The task for form ``name`` (to wrap it, e.g. to record every look)."""
@@ -231,7 +255,7 @@ class TaskRegistry:
 
     def copy(self) -> TaskRegistry:
         """An independent registry with the same tasks."""
-        return TaskRegistry(self._tasks)
+        return TaskRegistry(self._tasks, self._arity)
 
     def run(self, ctx: ExecutionContext, form: str) -> Observations:
         """Run one ground form such as ``(goto r1_2)``."""
@@ -245,7 +269,21 @@ class TaskRegistry:
             known = ", ".join(sorted(self._tasks))
             raise ExecutionError(f"no task for :execute form ({name} ...); known tasks: {known}")
         args = tuple(str(x) for x in node.items[1:])
+        if name in self._arity:
+            lo, hi = self._arity[name]
+            if len(args) < lo or (hi is not None and len(args) > hi):
+                want = f"{lo}" if lo == hi else f"{lo} or more" if hi is None else f"{lo} to {hi}"
+                raise TaskArityError(
+                    f":execute form {form}: task {name!r} takes {want} argument(s), got {len(args)}"
+                )
         return task(ctx, args)
+
+
+def _arity(n: int | Arity) -> Arity:
+    lo, hi = (n, n) if isinstance(n, int) else n
+    if lo < 0 or (hi is not None and hi < lo):
+        raise ValueError(f"bad task arity {n!r}")
+    return lo, hi
 
 
 class Unforeseen(Exception):
@@ -430,7 +468,16 @@ def default_registry() -> TaskRegistry:
             "sense": _sense,
             "turn-object": _turn_object,
             "anchor-symbol": _anchor_symbol,
-        }
+        },
+        {
+            "goto": 1,
+            "aiming-at": (1, None),
+            "anchor-find": 1,
+            "e-nose-sample": 1,
+            "sense": (2, None),
+            "turn-object": 1,
+            "anchor-symbol": 2,
+        },
     )
 
 

@@ -17,12 +17,12 @@ error, as an exception from the library's own code is.
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Iterable
 from typing import Protocol, runtime_checkable
 
-from anchoring.errors import RobotError
+from anchoring.errors import DuplicatePerceptError, RobotError
 from anchoring.percept import Percept
+from anchoring.relational import check_report
 
 __all__ = ["MalformedReportError", "MoveReport", "Robot", "RobotError", "checked_report"]
 
@@ -54,13 +54,13 @@ def checked_report(percepts: Iterable[Percept], sensor: str = "robot") -> list[P
             raise MalformedReportError(
                 f"the {sensor} reported {type(p).__name__} {p!r}, not a Percept"
             )
-    twice = sorted(k for k, n in Counter((p.id, p.modality) for p in out).items() if n > 1)
-    if twice:
-        which = ", ".join(f"{pid} ({modality})" for pid, modality in twice)
+    try:  # the library's one rule for duplicate ids (the public API applies it too)
+        return check_report(out)
+    except DuplicatePerceptError as e:
+        which = ", ".join(f"{pid} ({modality})" for pid, modality in e.duplicates)
         raise MalformedReportError(
             f"the {sensor} reported two percepts under one id in one report: {which}"
-        )
-    return out
+        ) from None
 
 
 @runtime_checkable

@@ -54,8 +54,8 @@ def test_parse_one_rejects_empty_and_extra_text() -> None:
 
 
 atoms = st.text(st.characters(codec="ascii", exclude_characters='();"\\'), min_size=1).filter(
-    lambda s: not any(c.isspace() for c in s)
-)
+    lambda s: s.isprintable() and not any(c.isspace() for c in s)
+)  # control characters are not allowed in atoms (tests/anchoring/test_deep_and_bad_text.py)
 nodes = st.recursive(
     atoms.map(Atom),
     lambda kids: st.lists(kids, max_size=4).map(lambda xs: SList(tuple(xs))),
