@@ -49,6 +49,7 @@ from belief.hypothesis_set import (
 from belief.keys import Atom, KeyRegistry, Variable
 from belief.landmarks import LandmarkMap, near_degree
 from belief.localization import PoseGraph
+from belief.object_map import ObjectMap
 from belief.possibilistic import PossibilisticBelief, possibilistic_likelihood
 from belief.sensor_models import (
     ConfusionModel,
@@ -89,6 +90,7 @@ __all__ = [
     "LandmarkMap",
     "Layout",
     "Not",
+    "ObjectMap",
     "ObservationModel",
     "Or",
     "OutcomeTable",

@@ -45,6 +45,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+import numpy as np
+
 from anchoring._typing import FloatArray
 from anchoring.measurement import Odometry, PoseFix, RelativeMeasurement
 from belief.errors import BeliefError, PoseStampError
@@ -154,6 +156,35 @@ class PoseGraph(LandmarkMap):
     def position(self, key: str) -> tuple[FloatArray, FloatArray]:
         """The object's estimated position ``(x, y)`` and its 2 x 2 marginal covariance."""
         return self.landmark(key)
+
+    def innovation(self, key: str, measurement: RelativeMeasurement) -> float:
+        """Squared Mahalanobis distance of a new measurement of ``key`` from its landmark.
+
+        The measured point is placed through the estimate of the pose it is
+        stamped with; its covariance is the measurement's, the pose's marginal
+        (position and the heading's lever arm) and the landmark's marginal,
+        the cross-covariance of pose and landmark left out (which can only
+        make the distance smaller than the joint one). Call it before
+        :meth:`measured`: a value above a chi-square gate says the object is
+        not where its landmark is (it was moved).
+        """
+        if not isinstance(measurement, RelativeMeasurement):
+            raise BeliefError(
+                f"innovation() takes a RelativeMeasurement, got {type(measurement).__name__}"
+            )
+        self._index(measurement.pose, f"the measurement of {key!r}")
+        mean, lcov = self.position(key)
+        pose, pcov = self.robot_pose(measurement.pose)
+        r, th = float(measurement.range), float(pose[2])
+        phi = th + float(measurement.bearing)
+        point = pose[:2] + r * np.array([np.cos(phi), np.sin(phi)])
+        lever = np.array([-r * np.sin(phi), r * np.cos(phi)])
+        j_m = np.column_stack([lever, [np.cos(phi), np.sin(phi)]])  # d point / d (bearing, range)
+        rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+        j_p = np.column_stack([rot, lever])  # d point / d pose (gtsam's body-frame tangent)
+        cov = j_m @ measurement.covariance @ j_m.T + j_p @ pcov @ j_p.T + lcov
+        d = point - mean
+        return float(d @ np.linalg.solve(0.5 * (cov + cov.T), d))
 
     def robot_pose(self, stamp: int | None = None) -> tuple[FloatArray, FloatArray]:
         """The estimate ``(x, y, theta)`` and 3 x 3 covariance of a pose (default: the newest)."""

@@ -18,10 +18,11 @@ perceived object and runs the vision system, the e-nose samples an object.
   distance driven and the angle turned (``SensorNoise.odometry_sd*``), and a
   move that relocalizes a :class:`~anchoring.measurement.PoseFix` (the
   believed pose with the ``localization_sd`` covariance). The robot numbers
-  its poses: :attr:`SimulatedRobot.pose_stamp` is the current one, and
+  its poses: :attr:`SimulatedRobot.pose_stamp` is the current one,
   :attr:`SimulatedRobot.odometry` lists every step (``odometry[k]`` goes
-  from pose ``k`` to ``k + 1``), which is how a
-  :class:`belief.localization.PoseGraph` is fed;
+  from pose ``k`` to ``k + 1``) and :attr:`SimulatedRobot.fixes` every fix,
+  which is how a :class:`belief.localization.PoseGraph` is fed (the recovery
+  loop's :class:`belief.object_map.ObjectMap` reads these logs at every look);
 * :meth:`SimulatedRobot.smell` samples a perceived object with the e-nose;
 * :meth:`SimulatedRobot.turn_object` turns a perceived object within reach so
   that its mark faces the robot (the domain's ``(rotate ?y)``, whose
@@ -206,6 +207,7 @@ class SimulatedRobot:
         # percept of a seed) are those of a robot without odometry
         self._odometry_rng = rng.spawn(1)[0]
         self._odometry: list[Odometry] = []
+        self._fixes: list[PoseFix] = []
         self.start_fix = PoseFix(0, self._true, np.diag([_FLOOR_M**2, _FLOOR_M**2, _FLOOR_RAD**2]))
         """The start pose (pose stamp 0), known exactly (to 0.1 mm and 0.1 mrad)."""
 
@@ -247,6 +249,16 @@ class SimulatedRobot:
         turns the robot first, and that turn is a step too.
         """
         return tuple(self._odometry)
+
+    @property
+    def fixes(self) -> tuple[PoseFix, ...]:
+        """Every self-localization fix so far, in order (each move's :attr:`MoveReport.fix`).
+
+        :attr:`start_fix` (pose 0) is not among them. A pose graph fed from
+        these logs (:attr:`odometry`, :attr:`fixes`) misses nothing, whoever
+        drove the robot.
+        """
+        return tuple(self._fixes)
 
     def truth(self, percept_id: str) -> WorldObject:
         """The ground-truth object behind a percept id (scoring only)."""
@@ -409,7 +421,9 @@ class SimulatedRobot:
         n = self.noise
         sd = np.array([n.localization_sd, n.localization_sd, n.localization_sd_theta])
         sd = np.maximum(sd, [_FLOOR_M, _FLOOR_M, _FLOOR_RAD])
-        return PoseFix(self.pose_stamp, self.believed_pose(), np.diag(sd**2))
+        fix = PoseFix(self.pose_stamp, self.believed_pose(), np.diag(sd**2))
+        self._fixes.append(fix)
+        return fix
 
     def _relocalize(self) -> None:
         n = self.noise
