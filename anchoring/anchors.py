@@ -32,7 +32,7 @@ from anchoring.errors import (
     InvalidPerceptError,
     UnknownSymbolError,
 )
-from anchoring.matching import MatchKind, match
+from anchoring.matching import MatchKind, RelationDegree, match, relation_degree
 from anchoring.percept import Percept
 from anchoring.relational import Situation, find_situation, merge_percepts
 from anchoring.syntax import parse_description
@@ -331,17 +331,20 @@ class AnchorStore:
         percepts: Iterable[Percept],
         *,
         time: float | None = None,
+        relate: RelationDegree = relation_degree,
     ) -> Outcome:
         """Find: link ``symbol`` to the percept that matches its description.
 
         Returns an outcome with status ``ANCHORED`` (case 3, case 4 when not
         cautious, case 5 indefinite), ``AMBIGUOUS`` (observe), ``NOT_FOUND``
         (search) or ``CONFLICT`` (case 5 definite); the situation is attached.
+        ``relate`` gives the degree of a relation between two percepts
+        (:func:`~anchoring.matching.relation_degree` by default).
         """
         desc = self._description(symbol, description)
         ps = merge_percepts(percepts)
         t = self._time(ps, time)
-        situation = find_situation(desc, ps, self.vocabulary, cautious=self.cautious)
+        situation = find_situation(desc, ps, self.vocabulary, cautious=self.cautious, relate=relate)
         chosen = situation.selected
         if chosen is None:
             return Outcome(
@@ -428,7 +431,12 @@ class AnchorStore:
                        f"nearest in gate: d2={d2:.3g} of {len(gated)} gated")  # fmt: skip
 
     def reacquire(
-        self, symbol: str, percepts: Iterable[Percept], *, time: float | None = None
+        self,
+        symbol: str,
+        percepts: Iterable[Percept],
+        *,
+        time: float | None = None,
+        relate: RelationDegree = relation_degree,
     ) -> Outcome:
         """Reacquire: find the anchored object again after it was out of view.
 
@@ -438,6 +446,7 @@ class AnchorStore:
         as partial). The situation is classified by the table of cases like
         Find's: several gated candidates that the remembered properties cannot
         tell apart are the paper's displaced gas bottles (fail, observe).
+        ``relate`` is as in :meth:`find`.
         """
         anchor = self[symbol]
         ps = merge_percepts(percepts)
@@ -457,13 +466,15 @@ class AnchorStore:
                 return MatchKind.NONE, 0.0
             return MatchKind.PARTIAL, moved
 
-        situation = find_situation(desc, ps, self.vocabulary, cautious=self.cautious, gate=gate)
+        situation = find_situation(
+            desc, ps, self.vocabulary, cautious=self.cautious, gate=gate, relate=relate
+        )
         displaced = ""
         if not situation.candidates and anchor.track is not None:
             # Nothing inside the gate: if percepts still match the remembered
             # properties, the object was moved (paper §5, setup b) and its old
             # position says nothing; the properties alone must decide.
-            loose = find_situation(desc, ps, self.vocabulary, cautious=self.cautious)
+            loose = find_situation(desc, ps, self.vocabulary, cautious=self.cautious, relate=relate)
             if loose.candidates:
                 situation = loose
                 displaced = "displaced: no candidate inside the position gate; "

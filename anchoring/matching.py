@@ -25,6 +25,7 @@ established (no position, no report).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 
@@ -36,6 +37,7 @@ __all__ = [
     "Match",
     "MatchKind",
     "PropertyMatch",
+    "RelationDegree",
     "RelationMatch",
     "match",
     "match_relation",
@@ -178,6 +180,15 @@ def relation_degree(spec: RelationSpec, subject: Percept, obj: Percept) -> float
     return deg
 
 
+RelationDegree = Callable[[RelationSpec, Percept, Percept], float | None]
+"""How the degree of ``(spec subject obj)`` is computed: :func:`relation_degree` by default.
+
+A caller that knows more about positions than the percepts carry passes its own
+(the recovery loop's reads the pose graph's joint estimate for a distance
+relation between two objects it has landmarks of, and is :func:`relation_degree`
+otherwise: :meth:`planning.recovery.executor.ExecutionContext.relation_degree`)."""
+
+
 @dataclass(frozen=True, slots=True)
 class RelationMatch:
     """How one relation constraint fares between a parent and a child percept."""
@@ -197,15 +208,18 @@ def match_relation(
     parent: Percept,
     child: Percept,
     vocabulary: Vocabulary = DEFAULT_VOCABULARY,
+    *,
+    relate: RelationDegree = relation_degree,
 ) -> RelationMatch:
     """Match one relation constraint between the parent's and the child's percepts.
 
-    The degree of ``= t`` is the relation's degree, of ``= f`` its
-    complement, and of ``= t f`` 1. An unknown relation is a partial match.
+    The degree of ``= t`` is the relation's degree (``relate``, default
+    :func:`relation_degree`), of ``= f`` its complement, and of ``= t f`` 1. An
+    unknown relation is a partial match.
     """
     spec = vocabulary.relation(constraint.name)
     subject, obj = (child, parent) if constraint.inverse else (parent, child)
-    raw = relation_degree(spec, subject, obj)
+    raw = relate(spec, subject, obj)
     if raw is None:
         return RelationMatch(constraint.name, constraint.values, None, MatchKind.PARTIAL)
     if set(constraint.values) == {"t", "f"}:

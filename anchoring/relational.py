@@ -34,7 +34,15 @@ from enum import Enum
 from anchoring.cases import CaseOutcome, Result, case_of, classify
 from anchoring.description import ObjectDescription, RelationConstraint
 from anchoring.errors import InvalidPerceptError
-from anchoring.matching import Match, MatchKind, RelationMatch, match, match_relation
+from anchoring.matching import (
+    Match,
+    MatchKind,
+    RelationDegree,
+    RelationMatch,
+    match,
+    match_relation,
+    relation_degree,
+)
 from anchoring.percept import Percept
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 
@@ -191,10 +199,17 @@ def _list_outcome(
 
 
 class _Search:
-    def __init__(self, percepts: Sequence[Percept], vocabulary: Vocabulary, cautious: bool) -> None:
+    def __init__(
+        self,
+        percepts: Sequence[Percept],
+        vocabulary: Vocabulary,
+        cautious: bool,
+        relate: RelationDegree = relation_degree,
+    ) -> None:
         self.percepts = percepts
         self.vocab = vocabulary
         self.cautious = cautious
+        self.relate = relate
 
     def candidates(
         self,
@@ -216,7 +231,9 @@ class _Search:
             own_full = m.kind is MatchKind.FULL
             rms: tuple[RelationMatch, ...] = ()
             if parent is not None:
-                rms = tuple(match_relation(r, parent, p, self.vocab) for r in relations)
+                rms = tuple(
+                    match_relation(r, parent, p, self.vocab, relate=self.relate) for r in relations
+                )
                 if any(r.kind is MatchKind.NONE for r in rms):
                     continue
                 own_full = own_full and all(r.kind is MatchKind.FULL for r in rms)
@@ -362,6 +379,7 @@ def find_situation(
     *,
     cautious: bool = False,
     gate: Gate | None = None,
+    relate: RelationDegree = relation_degree,
 ) -> Situation:
     """Collect the relational candidates of a description and classify the situation.
 
@@ -378,6 +396,9 @@ def find_situation(
         partial candidates) instead of taking the complete one.
     gate : Gate, optional
         An extra test on primary candidates (Reacquire's position gate).
+    relate : RelationDegree
+        The degree of a relation between two percepts (default
+        :func:`~anchoring.matching.relation_degree`, from their positions or reports).
 
     Returns
     -------
@@ -398,7 +419,7 @@ def find_situation(
     """
     description.check(vocabulary)
     merged = merge_percepts(percepts)
-    search = _Search(merged, vocabulary, cautious)
+    search = _Search(merged, vocabulary, cautious, relate)
     cands = search.candidates(description, frozenset(), gate=gate)
     own_desc = description.own()
     n_full = n_part = 0
