@@ -198,6 +198,15 @@ class TrackedMemory(Mapping[str, Percept]):
         """The object a sensor id was associated to (``None``: never seen)."""
         return self._object_of.get(sensor_id)
 
+    def place(self, oid: str, position: np.ndarray, covariance: np.ndarray) -> None:
+        """Set object ``oid``'s fused position (a pose graph's estimate); its track is kept.
+
+        The track still gates and predicts the associations; the fused percept
+        (what matching, formulation and the planner read) takes this position
+        until the object's next :meth:`see`.
+        """
+        self._fused.place(oid, position, covariance)
+
     def clear(self) -> None:
         """Forget every object (what was seen before the robot looked away may not hold)."""
         self._fused.clear()

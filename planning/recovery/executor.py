@@ -42,12 +42,14 @@ import numpy as np
 
 from anchoring.anchors import AnchorStore
 from anchoring.description import ObjectDescription
+from anchoring.matching import relation_degree
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
 from anchoring.sexpr import SList, parse_one
-from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
+from anchoring.vocabulary import DEFAULT_VOCABULARY, RelationSpec, Vocabulary
 from belief.association import TrackedMemory
-from belief.errors import InconsistentEvidence
+from belief.errors import BeliefError, InconsistentEvidence, PoseStampError
+from belief.object_map import ObjectMap
 from belief.observation import Observation
 from belief.record import BeliefRecord
 from belief.sensor_model import From, SensorModel
@@ -56,7 +58,7 @@ from planning.errors import PlanningError
 from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import ConditionalPlan
 from planning.progression import progress
-from planning.recovery.robot import Robot, checked_report
+from planning.recovery.robot import MalformedReportError, Robot, checked_report
 
 __all__ = [
     "ExecutionContext",
@@ -130,7 +132,19 @@ class ExecutionContext:
         percept associated to one by its Kalman track and properties and fused
         across looks (one merge rule). The robot's ids of an object's newest
         percept (what the robot aims at, smells, turns) are
-        ``percepts.sensor_id(oid)``.
+        ``percepts.sensor_id(oid)``. An object with a landmark in
+        :attr:`positions` has the landmark's position and covariance.
+    pose_graph : bool
+        Keep :attr:`positions` (default). ``False`` is the ablation: the
+        percepts' world positions through the believed pose, as before issue 12.3.
+    positions : ObjectMap or None
+        The pose graph of the robot's odometry, fixes and each associated
+        percept's relative measurement, by the memory's object ids
+        (:class:`belief.object_map.ObjectMap`): the positions and covariances
+        of the perceived objects and the degree of ``near`` between two of them
+        (:meth:`relation_degree`) are read from it. ``None`` for a robot that
+        reports no ``start_fix`` and ``odometry`` (or with ``pose_graph=False``):
+        the memory's tracks and the percepts' positions are then all there is.
     round : RecoveryRound
         The current round's frozen knowledge (the loop replaces it each round).
     log : list of str
@@ -149,7 +163,9 @@ class ExecutionContext:
     sensor_retries: int = 2
     sensor_model: SensorModel = field(default_factory=SensorModel.default)
     trust_ids: bool = False
+    pose_graph: bool = True
     percepts: TrackedMemory = field(init=False)
+    positions: ObjectMap | None = field(init=False)
     round: RecoveryRound = field(default_factory=RecoveryRound)
     log: list[str] = field(default_factory=list)
     cost: float = 0.0
@@ -163,21 +179,67 @@ class ExecutionContext:
 
     def __post_init__(self) -> None:
         self.percepts = TrackedMemory(self.vocabulary, trust_ids=self.trust_ids)
+        self.positions = ObjectMap.of(self.robot) if self.pose_graph else None
 
     def see(self, percepts: list[Percept], sensor: str = "robot") -> list[Percept]:
         """Associate what a sensor reported to the perceived objects, fuse it with earlier looks.
 
         Returns the report under the objects' ids. An association that more
         than one object fits is logged (the assignment took the cheapest). A
-        report that breaks the robot protocol (two detections under one id)
+        report that breaks the robot protocol (two detections under one id, a
+        measurement stamped with a pose the robot's odometry does not reach)
         raises :class:`~planning.recovery.robot.MalformedReportError`.
+
+        With :attr:`positions`, the robot's new odometry steps and fixes and
+        the report's relative measurements (under the objects the association
+        gave them) go into the pose graph, and every object with a landmark
+        takes its position and covariance from it.
         """
         percepts = checked_report(percepts, sensor)
         pose = getattr(self.robot, "believed_pose", None)
         self.fresh = self.percepts.see(percepts, pose() if callable(pose) else None)
         for sid, fit in self.percepts.last.ambiguous.items():
             self.log.append(f"associate {sid}: {fit[0]} (also fits {', '.join(fit[1:])})")
+        self._localize(percepts, sensor)
         return self.percepts.view(percepts)
+
+    def _localize(self, percepts: list[Percept], sensor: str) -> None:
+        """Feed the pose graph one report; the memory's objects take its positions."""
+        graph = self.positions
+        if graph is None:
+            return
+        try:
+            graph.follow(getattr(self.robot, "odometry", ()), getattr(self.robot, "fixes", ()))
+        except BeliefError as e:
+            raise MalformedReportError(f"the robot's odometry or fixes: {e}") from e
+        last = self.percepts.last
+        try:
+            moved = graph.observe(
+                percepts, last.objects, known=set(self.percepts), offset=last.offset
+            )
+        except PoseStampError as e:
+            raise MalformedReportError(f"the {sensor} reported {e}") from e
+        for oid in moved:
+            self.log.append(f"{oid} is not where it was seen: its landmark restarts")
+        for oid in graph:
+            p = graph.placed(self.percepts[oid])
+            if p.position is not None and p.covariance is not None:
+                self.percepts.place(oid, p.position, p.covariance)
+
+    def relation_degree(self, spec: RelationSpec, subject: Percept, obj: Percept) -> float | None:
+        """The degree of ``(spec subject obj)`` between two perceived objects, as the loop decides.
+
+        A distance relation (``near``) between two objects with landmarks in
+        :attr:`positions` is the pose graph's: the expected membership under
+        their joint Gaussian (:func:`belief.landmarks.near_degree`, the shared
+        poses' correlation included). Anything else is
+        :func:`anchoring.matching.relation_degree` of the two percepts.
+        """
+        if self.positions is not None:
+            degree = self.positions.near(spec, subject.id, obj.id)
+            if degree is not None:
+                return degree
+        return relation_degree(spec, subject, obj)
 
     def sensor_id(self, oid: str) -> str:
         """The robot's id of perceived object ``oid``'s newest percept."""
@@ -318,7 +380,7 @@ def _scan(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
 
 def _find_missing(ctx: ExecutionContext, symbol: str) -> Observations:
     """Run ``(anchor-find s)`` for a searched object: is it in view, near which candidate."""
-    from anchoring.matching import MatchKind, match, relation_degree
+    from anchoring.matching import MatchKind, match
 
     desc = ctx.descriptions[symbol].own()
     parent_rel = ctx.round.searched.get(symbol)
@@ -336,7 +398,7 @@ def _find_missing(ctx: ExecutionContext, symbol: str) -> Observations:
                 cand = ctx.percepts.get(cid)
                 if cand is None:
                     continue
-                d = relation_degree(spec, cand, obj)
+                d = ctx.relation_degree(spec, cand, obj)
                 if d is not None and d >= max(best, ctx.near_threshold):
                     best, near = d, cid
     ctx.log.append(f"search {symbol} from {ctx.robot.at}: seen ({found[0].id}), near {near}")
@@ -383,11 +445,9 @@ def _sense(ctx: ExecutionContext, args: tuple[str, ...]) -> Observations:
     if p is not None and len(targets) == 1:
         value = p.most_likely(name)
     elif p is not None and len(targets) == 2:
-        from anchoring.matching import relation_degree
-
         spec = ctx.vocabulary.relation(name)
         a, b = (ctx.percepts.get(x) for x in targets)
-        deg = None if a is None or b is None else relation_degree(spec, a, b)
+        deg = None if a is None or b is None else ctx.relation_degree(spec, a, b)
         value = None if deg is None else ("t" if deg >= spec.threshold else "f")
     if value is None and where is From.FACING and p is not None:
         value = "f"

@@ -317,7 +317,9 @@ class Recovery:
             self.look()
         except RobotError as e:
             return self._robot_failed(RecoveryReport(symbol, "find", "failed"), e)
-        outcome = self.store.find(symbol, desc, list(self.ctx.percepts.values()))
+        outcome = self.store.find(
+            symbol, desc, list(self.ctx.percepts.values()), relate=self.ctx.relation_degree
+        )
         return self._resolve(symbol, desc, outcome, "find")
 
     def track(self, symbol: str) -> Outcome:
@@ -344,7 +346,7 @@ class Recovery:
             view = self.look()
         except RobotError as e:
             return self._robot_failed(RecoveryReport(symbol, "reacquire", "failed"), e)
-        outcome = self.store.reacquire(symbol, view)
+        outcome = self.store.reacquire(symbol, view, relate=self.ctx.relation_degree)
         return self._resolve(symbol, desc, outcome, "reacquire", view)
 
     # -------------------------------------------------------------- helpers
@@ -518,10 +520,11 @@ class Recovery:
                 return
             # nothing decided: look again and classify the new situation
             self.look()
+            seen, relate = list(self.ctx.percepts.values()), self.ctx.relation_degree
             outcome = (
-                self.store.reacquire(symbol, list(self.ctx.percepts.values()))
+                self.store.reacquire(symbol, seen, relate=relate)
                 if functionality == "reacquire"
-                else self.store.find(symbol, desc, list(self.ctx.percepts.values()))
+                else self.store.find(symbol, desc, seen, relate=relate)
             )
         report.status = "failed"
         report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"

@@ -111,6 +111,20 @@ class Robot(Protocol):
     passes the robot, as ``target``, the robot's id of the object's newest
     percept; a report about a target (an e-nose sample, a sensor's reading, a
     contact) carries the target's id and no position.
+
+    Optional members: a robot that also reports what it measured relative to
+    itself gets its objects' positions from a pose graph
+    (:class:`belief.object_map.ObjectMap`, issue 12.3): ``start_fix`` (the
+    :class:`~anchoring.measurement.PoseFix` of pose 0), ``odometry`` (every
+    :class:`~anchoring.measurement.Odometry` step so far, in order), ``fixes``
+    (every self-localization :class:`~anchoring.measurement.PoseFix` so far;
+    none when absent) and, on each vision percept,
+    :attr:`~anchoring.percept.Percept.measurement`. They are read at every
+    report the executor takes in. A robot without ``start_fix`` or
+    ``odometry`` keeps the behaviour of before: positions are its percepts'
+    world positions (Kalman-tracked), ``near`` the distance between them. A
+    measurement stamped with a pose the odometry log does not reach raises
+    :class:`MalformedReportError`.
     """
 
     @property
