@@ -42,7 +42,6 @@ Fixes wait for the next look with measurements for that reason.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
@@ -234,14 +233,15 @@ class ObjectMap:
             return None
         return self.graph.near(a, b, spec)
 
-    def placed(self, percept: Percept) -> Percept:
-        """``percept`` (an object's fused percept) at its landmark's estimate, if it has one.
+    def placement(self, percept: Percept) -> tuple[FloatArray, FloatArray] | None:
+        """Position and covariance of ``percept`` (an object's fused percept) at its landmark.
 
         The first two axes of the position and the covariance's 2 x 2 block
-        are the graph's; a third axis (height) is kept.
+        are the graph's; a third axis (height) is kept. ``None`` when the
+        object has no landmark (or the percept no position).
         """
         if percept.id not in self or percept.position is None or percept.covariance is None:
-            return percept
+            return None
         mean, cov = self.position(percept.id)
         pos = np.array(percept.position, dtype=np.float64)
         full = np.array(percept.covariance, dtype=np.float64)
@@ -249,4 +249,4 @@ class ObjectMap:
         full[:2, :2] = 0.5 * (cov + cov.T)
         full[:2, 2:] = 0.0
         full[2:, :2] = 0.0
-        return dataclasses.replace(percept, position=pos, covariance=full)
+        return pos, full

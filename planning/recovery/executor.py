@@ -222,9 +222,9 @@ class ExecutionContext:
         for oid in moved:
             self.log.append(f"{oid} is not where it was seen: its landmark restarts")
         for oid in graph:
-            p = graph.placed(self.percepts[oid])
-            if p.position is not None and p.covariance is not None:
-                self.percepts.place(oid, p.position, p.covariance)
+            placed = graph.placement(self.percepts[oid])
+            if placed is not None:
+                self.percepts.place(oid, *placed)
 
     def relation_degree(self, spec: RelationSpec, subject: Percept, obj: Percept) -> float | None:
         """The degree of ``(spec subject obj)`` between two perceived objects, as the loop decides.
