@@ -43,7 +43,7 @@ paper's recovery module produces (tens of hypotheses, not millions).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
@@ -127,6 +127,7 @@ class WorldTable:
         default: str = "f",
         *,
         allow_zero: bool = False,
+        check: Callable[[], object] | None = None,
     ) -> WorldTable:
         """Build the table from weighted situations (hidden-fluent assignments).
 
@@ -142,6 +143,9 @@ class WorldTable:
         allow_zero : bool
             Accept weights of 0 (worlds that no hypothesis asserts but that
             actions can lead to); at least one weight must still be positive.
+        check : callable, optional
+            Called once per situation and pass (the planner's deadline check: it
+            may raise to stop a long build).
 
         Raises
         ------
@@ -165,11 +169,15 @@ class WorldTable:
         fl: dict[FluentKey, int] = {}
         vals: dict[str, int] = {default: 0}
         for s in situations:
+            if check is not None:
+                check()
             for k, v in s.items():
                 fl.setdefault(k, len(fl))
                 vals.setdefault(v, len(vals))
         m = np.zeros((len(situations), len(fl)), dtype=np.int32)
         for i, s in enumerate(situations):
+            if check is not None:
+                check()
             for k, v in s.items():
                 m[i, fl[k]] = vals[v]
         m.setflags(write=False)

@@ -69,6 +69,7 @@ from belief.worlds import (
     WorldTable,
     normalize,
 )
+from planning.budgets import NEVER, Deadline
 from planning.conditions import (
     FALSE,
     TRUE,
@@ -240,7 +241,11 @@ class CompiledProblem:
         noise: SensorModel | None = None,
         *,
         max_worlds: int = MAX_WORLDS,
+        deadline: Deadline | None = None,
     ) -> None:
+        self.deadline: Deadline = NEVER if deadline is None else deadline
+        """Checked while known states compile (their ground actions): the planner lends its
+        time budget's deadline here, and a state interrupted by it compiles again on next use."""
         self.noise = noise
         if not 0.0 < confidence <= 1.0:
             raise InvalidProblemError(f"confidence must be in (0, 1], got {confidence}")
@@ -251,7 +256,7 @@ class CompiledProblem:
         self.semantics = semantics
         self.confidence = float(confidence)
         self.constants = problem.constants()
-        _check_names(domain, problem)
+        _check_names(domain, problem, self.deadline)
         self.dynamic = frozenset(
             e.fluent
             for a in domain.actions
@@ -262,6 +267,7 @@ class CompiledProblem:
         )
         given: set[FluentKey] = set()
         for h in problem.hypotheses:
+            self.deadline.check()  # a problem may have hundreds of hypotheses of hundreds of facts
             given |= {f.key for f in h.facts}
         self.effect_fluents = _effect_fluents(domain, problem, self.dynamic, {k[0] for k in given})
         """Fluents whose assignments are hidden effects (see :func:`_effect_fluents`)."""
@@ -289,6 +295,7 @@ class CompiledProblem:
         common = {f.key: f.value for f in problem.init if f.key in hidden}
         situations: list[Mapping[FluentKey, str]] = []
         for h in problem.hypotheses:
+            self.deadline.check()
             s = dict(common)
             for f in h.facts:
                 s[f.key] = f.value
@@ -301,7 +308,9 @@ class CompiledProblem:
             names.append(name)
         self.n_hypotheses = len(problem.hypotheses)
         """The worlds the problem gives; the table's later worlds are reached by effects only."""
-        self.table = WorldTable.from_situations(situations, weights, names, allow_zero=True)
+        self.table = WorldTable.from_situations(
+            situations, weights, names, allow_zero=True, check=self.deadline.check
+        )
         self.n_worlds = self.table.n_worlds
         self._row_index: dict[bytes, int] = {}
         for i in range(self.n_worlds):
@@ -413,8 +422,8 @@ class CompiledProblem:
         """The compiled known state ``index`` (compiled on first use)."""
         ks = self._known[index]
         if index not in self._compiled:
-            self._compiled.add(index)
             self._compile(ks)
+            self._compiled.add(index)  # after: a compilation the deadline stopped starts again
         return ks
 
     def known_text(self, index: int) -> str:
@@ -522,9 +531,12 @@ class CompiledProblem:
         actions: list[GroundAction] = []
         decisions: list[GroundAction] = []
         rank = 0
+        deadline = self.deadline
         for schema in self.domain.actions:
             seen: dict[tuple[str, ...], Binding] = {}
+            deadline.check()
             for binding, tests in self._bindings(schema, ks):
+                deadline.check()
                 name = (schema.name, *(binding[p] for p in schema.params))
                 if name in seen:
                     raise InvalidDomainError(
@@ -1017,7 +1029,7 @@ def _or(a: Mask, c: Mask) -> Mask:
     return a | c
 
 
-def _check_names(domain: Domain, problem: Problem) -> None:
+def _check_names(domain: Domain, problem: Problem, deadline: Deadline = NEVER) -> None:
     if problem.domain != domain.name:
         raise InvalidProblemError(
             f"{problem.source}: the problem is written for domain '{problem.domain}', "
@@ -1026,7 +1038,9 @@ def _check_names(domain: Domain, problem: Problem) -> None:
     declared = dict(domain.fluents)
     facts = list(problem.init) + [f for h in problem.hypotheses for f in h.facts]
     objs = set(problem.objects) | set(BUILTIN_CONSTANTS)
-    for f in facts:
+    for i, f in enumerate(facts):
+        if not i & 4095:
+            deadline.check()
         if f.fluent not in declared:
             raise UndefinedNameError(
                 f"{problem.source}: undefined fluent '{f.fluent}' in {f}: the domain "

@@ -56,6 +56,7 @@ from __future__ import annotations
 import numpy as np
 
 from belief.worlds import FloatArray, Semantics
+from planning.budgets import NEVER, Deadline
 from planning.conditions import monotone
 from planning.grounding import CompiledProblem
 
@@ -66,9 +67,18 @@ MAX_KNOWN_STATES = 2000
 
 
 class Bounds:
-    """Lower bounds for one compiled problem (built once, cached per known state)."""
+    """Lower bounds for one compiled problem (built once, cached per known state).
 
-    def __init__(self, compiled: CompiledProblem, clairvoyant: bool = True) -> None:
+    ``deadline`` (:class:`planning.budgets.Deadline`) is checked in every loop
+    that grows with the problem (the known-state graph, the conflict and
+    pair-cost tables): past it, :class:`planning.budgets.Stopped` is raised and
+    nothing half-built is kept.
+    """
+
+    def __init__(
+        self, compiled: CompiledProblem, clairvoyant: bool = True, deadline: Deadline | None = None
+    ) -> None:
+        self.deadline = NEVER if deadline is None else deadline
         self.c = compiled
         self.enabled = not compiled.goal_uses_known
         self._explore()
@@ -93,6 +103,7 @@ class Bounds:
         i = 0
         edges: list[tuple[int, int, float]] = []
         while i < len(order) and len(order) <= MAX_KNOWN_STATES:
+            self.deadline.check()
             k = order[i]
             i += 1
             for ga in (*c.known(k).actions, *c.known(k).decisions):
@@ -109,6 +120,7 @@ class Bounds:
         for a, b, w in edges:
             d[a, b] = min(d[a, b], w)
         for m in range(n):  # Floyd-Warshall, vectorized per pivot
+            self.deadline.check()
             d = np.minimum(d, d[:, m : m + 1] + d[m : m + 1, :])
         self.dist = d
         # Actions with hidden effects join the sensing actions as if they told every pair of
@@ -321,6 +333,7 @@ class Bounds:
             goal = self.c.known(self.c.initial_known).goal
             out = np.zeros((n, n), dtype=bool)
             for a in range(n):
+                self.deadline.check()
                 for b in range(a + 1, n):
                     w = np.zeros(n)
                     w[a] = w[b] = 0.5
@@ -335,6 +348,7 @@ class Bounds:
             pc = np.full((n, n), _INF)
             costs = self._costs(k)
             for a in np.argsort(costs, kind="stable"):
+                self.deadline.check()
                 cls = self.sense_class[a]
                 sep = cls[:, None] != cls[None, :]
                 np.minimum(pc, np.where(sep, costs[a], _INF), out=pc)

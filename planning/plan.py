@@ -95,19 +95,20 @@ class ConditionalPlan:
 
     def __iter__(self) -> Iterator[Action]:
         """Every action occurrence of the tree, depth first in printed order."""
-        yield from self.actions
-        for b in self.branches:
-            yield from b.plan
+        for p in self.subplans():
+            yield from p.actions
 
     def subplans(self) -> Iterator[ConditionalPlan]:
-        """This plan and every branch's plan, depth first."""
-        yield self
-        for b in self.branches:
-            yield from b.plan.subplans()
+        """This plan and every branch's plan, depth first (iterative: plans may be deep)."""
+        todo = [self]
+        while todo:
+            p = todo.pop()
+            yield p
+            todo.extend(b.plan for b in reversed(p.branches))
 
     def count_nodes(self) -> int:
         """Number of action occurrences plus leaves in the tree."""
-        return sum(1 for _ in self) + self.count_leaves()
+        return sum(len(p.actions) + p.is_leaf for p in self.subplans())
 
     def count_leaves(self) -> int:
         """Number of leaves (``:success`` or ``:fail``)."""
@@ -116,15 +117,23 @@ class ConditionalPlan:
     @property
     def depth(self) -> int:
         """The largest number of actions on a path from the root to a leaf."""
-        return len(self.actions) + max((b.plan.depth for b in self.branches), default=0)
+        best = 0
+        todo = [(self, 0)]
+        while todo:
+            p, above = todo.pop()
+            here = above + len(p.actions)
+            best = max(best, here)
+            todo.extend((b.plan, here) for b in p.branches)
+        return best
 
     def leaves(self) -> Iterator[tuple[tuple[tuple[Observation, ...], ...], ConditionalPlan]]:
         """Each leaf plan with the observations on its path."""
-        if self.is_leaf:
-            yield (), self
-        for b in self.branches:
-            for path, leaf in b.plan.leaves():
-                yield (b.observations, *path), leaf
+        todo: list[tuple[ConditionalPlan, tuple[tuple[Observation, ...], ...]]] = [(self, ())]
+        while todo:
+            p, path = todo.pop()
+            if p.is_leaf:
+                yield path, p
+            todo.extend((b.plan, (*path, b.observations)) for b in reversed(p.branches))
 
     def with_metrics(self, expected_cost: float, success_probability: float) -> ConditionalPlan:
         """The same plan annotated with its expected cost and success probability."""
@@ -178,24 +187,35 @@ def evaluate(plan: ConditionalPlan, compiled: CompiledProblem) -> PlanEvaluation
         that does not match the action's possible observations.
     """
     acc = {"cost": 0.0, "worst": 0.0, "success": 0.0, "ok": True}
-    _walk(
-        plan, compiled, compiled.initial_known, compiled.prior, compiled.prob_prior, 1.0, 0.0, acc
-    )
+    # depth first in the plan's order, with an explicit stack: a plan may be hundreds of
+    # branches deep (the sums add up in the same order as a recursive walk would)
+    todo: list[_Walk] = [
+        (plan, compiled.initial_known, compiled.prior, compiled.prob_prior, 1.0, 0.0)
+    ]
+    while todo:
+        branches = _walk(*todo.pop(), compiled, acc)
+        todo.extend(reversed(branches))
     return PlanEvaluation(
         float(acc["cost"]), float(acc["worst"]), float(acc["success"]), bool(acc["ok"])
     )
 
 
+_Walk = tuple[ConditionalPlan, int, FloatArray, FloatArray, float, float]
+"""A plan still to walk: the plan, the known state, the belief (the problem's semantics and
+probabilities), the path's probability and its cost so far."""
+
+
 def _walk(
     plan: ConditionalPlan,
-    c: CompiledProblem,
     k: int,
     w: FloatArray,
     pw: FloatArray,
     prob: float,
     cost: float,
+    c: CompiledProblem,
     acc: dict[str, float | bool],
-) -> None:
+) -> list[_Walk]:
+    """Walk a plan's actions; a leaf adds to ``acc``, a ``cond`` returns its branches to walk."""
     for i, name in enumerate(plan.actions):
         ks = c.known(k)
         ga = ks.by_name.get(name)
@@ -207,8 +227,7 @@ def _walk(
         if len(outs) > 1:
             if i != len(plan.actions) - 1 or not plan.branches:
                 raise InvalidPlanError(f"action {text} has several outcomes: the plan must branch")
-            _branch(plan, ga, outs, c, pw, prob, cost, acc)
-            return
+            return _branch(plan, ga, outs, pw, prob, cost)
         o = outs[0][0]
         w = outs[0][2]
         k = ga.next_known[o]
@@ -223,20 +242,21 @@ def _walk(
     acc["worst"] = max(float(acc["worst"]), cost)
     acc["success"] = float(acc["success"]) + prob * (p_goal if ok else 0.0)
     acc["ok"] = bool(acc["ok"]) and ok
+    return []
 
 
 def _branch(
     plan: ConditionalPlan,
     ga: GroundAction,
     outs: list[tuple[int, float, FloatArray]],
-    c: CompiledProblem,
     pw: FloatArray,
     prob: float,
     cost: float,
-    acc: dict[str, float | bool],
-) -> None:
+) -> list[_Walk]:
+    """The branches of a ``cond`` to walk, in outcome order (each matched to its clause)."""
     by_obs = {frozenset(b.observations): b for b in plan.branches}
     used = set()
+    out: list[_Walk] = []
     for o, _, w2 in outs:
         key = frozenset(ga.observations[o])
         b = by_obs.get(key)
@@ -248,13 +268,14 @@ def _branch(
         p_o, pw2 = progress(pw, ga, o, Semantics.PROBABILISTIC)
         if p_o <= 0:
             continue
-        _walk(b.plan, c, ga.next_known[o], w2, pw2, prob * p_o, cost, acc)
+        out.append((b.plan, ga.next_known[o], w2, pw2, prob * p_o, cost))
     extra = set(by_obs) - used
     if extra:
         raise InvalidPlanError(
             f"branch {' '.join(sorted(map(str, next(iter(extra)))))} "
             f"cannot happen after {ga.text()}"
         )
+    return out
 
 
 def _text(observations: tuple[Observation, ...]) -> str:

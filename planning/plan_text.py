@@ -51,28 +51,50 @@ def format_plan(plan: ConditionalPlan, pretty: bool = True) -> str:
 
 
 def _one(plan: ConditionalPlan, head: list[str]) -> str:
-    items = [*head, *(_act(a) for a in plan.actions)]
-    if plan.is_leaf:
-        items.append(f":{plan.outcome}")
-    else:
-        items.append(
-            "(cond " + " ".join(_one(b.plan, _obs(b.observations)) for b in plan.branches) + ")"
-        )
-    return "(" + " ".join(items) + ")"
+    """The plan on one line (iterative: a plan may be hundreds of branches deep)."""
+    out: list[str] = []
+    todo: list[str | tuple[ConditionalPlan, list[str]]] = [(plan, head)]
+    while todo:
+        item = todo.pop()
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        p, h = item
+        items = [*h, *(_act(a) for a in p.actions)]
+        lead = "(" + " ".join(items) + (" " if items else "")
+        if p.is_leaf:
+            out.append(f"{lead}:{p.outcome})")
+            continue
+        out.append(lead + "(cond ")
+        todo.append("))")
+        for i in reversed(range(len(p.branches))):
+            b = p.branches[i]
+            todo.append((b.plan, _obs(b.observations)))
+            if i:
+                todo.append(" ")
+    return "".join(out)
 
 
 def _lines(plan: ConditionalPlan, head: list[str], col: int) -> list[str]:
-    items = [*head, *(_act(a) for a in plan.actions)]
-    if plan.is_leaf:
-        return ["(" + " ".join([*items, f":{plan.outcome}"]) + ")"]
-    out = ["(" + " ".join(items)]
-    out.append(" " * (col + 1) + "(cond")
-    for b in plan.branches:
-        sub = _lines(b.plan, _obs(b.observations), col + 2)
-        sub[0] = " " * (col + 2) + sub[0]
-        out += sub
-    out[-1] += "))"
-    return out
+    """The plan laid out as the paper prints it (iterative)."""
+    lines: list[str] = []
+    todo: list[tuple[ConditionalPlan, list[str], int, str] | None] = [(plan, head, col, "")]
+    while todo:
+        item = todo.pop()
+        if item is None:  # a cond's last clause is done: close it and its plan
+            lines[-1] += "))"
+            continue
+        p, h, c, indent = item
+        items = [*h, *(_act(a) for a in p.actions)]
+        if p.is_leaf:
+            lines.append(indent + "(" + " ".join([*items, f":{p.outcome}"]) + ")")
+            continue
+        lines.append(indent + "(" + " ".join(items))
+        lines.append(" " * (c + 1) + "(cond")
+        todo.append(None)
+        for b in reversed(p.branches):
+            todo.append((b.plan, _obs(b.observations), c + 2, " " * (c + 2)))
+    return lines
 
 
 def parse_plan(

@@ -48,15 +48,17 @@ plan always exists.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, TypeVar
 
 import numpy as np
 
 from belief.sensor_model import SensorModel
 from belief.worlds import FloatArray, Semantics, belief_key
+from planning.budgets import NEVER, Deadline, Stopped, check_count, check_time_budget
 from planning.domain import Domain, HistoryAtom
-from planning.errors import BudgetExceeded, InvalidProblemError, NoPlanError
+from planning.errors import BudgetExceeded, InvalidConfigError, InvalidProblemError, NoPlanError
 from planning.formulas import is_var
 from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.heuristics import Bounds
@@ -136,6 +138,22 @@ def _objective(ev: PlanEvaluation, semantics: Semantics, failure_cost: float | N
     return obj
 
 
+class _Watch:
+    """Lends a deadline to a compiled problem (its known states compile on first use)."""
+
+    __slots__ = ("c", "deadline", "prev")
+
+    def __init__(self, c: CompiledProblem, deadline: Deadline) -> None:
+        self.c, self.deadline, self.prev = c, deadline, NEVER
+
+    def __enter__(self) -> None:
+        self.prev = self.c.deadline
+        self.c.deadline = self.deadline
+
+    def __exit__(self, *exc: object) -> None:
+        self.c.deadline = self.prev
+
+
 class _Entry(NamedTuple):
     value: float
     node: _Node | None
@@ -148,8 +166,44 @@ class _Hist(NamedTuple):
     since: frozenset[tuple[str, ...]]
 
 
-class _Stop(Exception):
-    pass
+_Stop = Stopped  # a node or time budget ran out (see planning.budgets)
+
+_CACHE_BYTES = 256 * 2**20
+"""Each of the planner's pure caches (candidate actions with their children's posteriors;
+belief bounds) is emptied when it holds more than this many bytes: only recomputation, never
+another result, so memory stays bounded on a problem of hundreds of worlds (a 200-candidate
+problem's belief key and posterior are 4.8 kB each, and a belief has hundreds of children)."""
+
+_T = TypeVar("_T")
+_Call = tuple[object, ...]  # the arguments of a sub-search, yielded by a step to the driver
+_Step = Generator[_Call, _T, _T]
+
+
+def _drive(first: _Step[_T], enter: Callable[..., _T | _Step[_T]]) -> _T:
+    """Run a recursive search step by step without Python recursion.
+
+    A step is a generator that yields the arguments of each sub-search it needs
+    and receives the sub-search's result; ``enter`` either answers a call at once
+    or returns the generator of a new step. The stack of suspended steps lives
+    here, so plans hundreds of actions deep (200 candidates) need no deep recursion.
+    """
+    stack = [first]
+    value: object = None
+    while True:
+        try:
+            call = stack[-1].send(value)  # type: ignore[arg-type]
+        except StopIteration as done:
+            stack.pop()
+            if not stack:
+                return done.value  # type: ignore[no-any-return]
+            value = done.value
+            continue
+        r = enter(*call)
+        if isinstance(r, Generator):
+            stack.append(r)
+            value = None
+        else:
+            value = r
 
 
 _Kid = tuple[float, int, int, FloatArray, float]  # probability, outcome, known, posterior, bound
@@ -217,10 +271,25 @@ class Planner:
         Use the admissible lower bounds and the greedy upper bound (turn off
         to measure their effect; the result is the same).
     node_budget, time_budget : optional
-        Anytime mode: stop after this many expanded beliefs / seconds.
+        Anytime mode: stop after this many expanded beliefs / seconds. The
+        time budget counts from the planner's creation (building its bounds
+        is part of the search) and is checked at every step that can take
+        long (:mod:`planning.budgets`), so :meth:`run` returns within a few
+        milliseconds of it, with the best plan found or :class:`BudgetExceeded`.
     failure_cost : float, optional
         Minimize ``E[cost] + failure_cost * (1 - P(success))``, allowing
         ``:fail`` leaves (probabilistic semantics only; see the module text).
+    deadline : Deadline, optional
+        A deadline started earlier (:func:`plan` starts one before compiling
+        the problem); it replaces ``time_budget``.
+    clock : callable, optional
+        The time budget's clock (default :func:`time.monotonic`; tests pass a fake one).
+
+    Raises
+    ------
+    InvalidConfigError
+        A depth or node budget that is not a whole number >= 0, a time budget
+        that is not a finite number of seconds > 0.
     """
 
     def __init__(
@@ -233,25 +302,47 @@ class Planner:
         node_budget: int | None = None,
         time_budget: float | None = None,
         failure_cost: float | None = None,
+        deadline: Deadline | None = None,
+        clock: Callable[[], float] | None = None,
     ) -> None:
+        max_depth = check_count(max_depth, "max_depth")
+        node_budget = check_count(node_budget, "node_budget")
+        time_budget = check_time_budget(time_budget)
+        if deadline is not None and not isinstance(deadline, Deadline):
+            raise InvalidConfigError(
+                f"deadline must be a planning.budgets.Deadline, got {deadline!r}"
+            )
         self.failure_cost = check_failure_cost(failure_cost, compiled.semantics)
+        self.deadline = deadline if deadline is not None else Deadline(time_budget, clock)
         self.c = compiled
         self.sem = compiled.semantics
         self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
         self.use_control = use_control and bool(compiled.domain.controls)
         self.use_bounds = use_bounds
         self.node_budget = node_budget
-        self.time_budget = time_budget
-        self.bounds = Bounds(compiled, clairvoyant=use_bounds)
+        self.time_budget = time_budget if deadline is None else deadline.budget
         self.memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.nodes = self.hits = self.pruned = 0
         self._hcache: dict[tuple[int, bytes], float] = {}
+        self._hbytes = 0
         self._cands: dict[tuple[int, bytes], list[_Cand]] = {}
-        self._t0 = 0.0
+        self._cbytes = 0
+        self._t0 = time.perf_counter()
         self._uses_last = any(h.kind == "last" for r in compiled.domain.controls for h in r.history)
         self._uses_since = any(
             h.kind == "since-obs" for r in compiled.domain.controls for h in r.history
         )
+        self._stopped_early = False
+        with self._watching():
+            try:
+                self.bounds = Bounds(compiled, clairvoyant=use_bounds, deadline=self.deadline)
+            except Stopped:
+                self._stopped_early = True  # run() says the budget ran out
+                self.bounds = Bounds.__new__(Bounds)
+
+    def _watching(self) -> _Watch:
+        """While inside, the compiled problem checks this planner's deadline too."""
+        return _Watch(self.c, self.deadline)
 
     # ------------------------------------------------------------------ helpers
     def _combine(self, cost: float, ps: list[float], vs: list[float]) -> float:
@@ -263,6 +354,7 @@ class Planner:
         ck = (k, key)
         v = self._hcache.get(ck)
         if v is None:
+            self.deadline.check()
             if self.c.known(k).goal.holds(w):
                 v = self._leaf(k, w)[0]
             elif not self.use_bounds:
@@ -271,6 +363,11 @@ class Planner:
                 v = self.bounds.lower(k, w, key)
                 if self.failure_cost is not None:
                     v = min(v, self.failure_cost)
+            self._hbytes += len(key) + 100
+            if self._hbytes > _CACHE_BYTES:  # pure caches: emptying them changes no result
+                self._hcache.clear()
+                self.bounds.cache.clear()
+                self._hbytes = 0
             self._hcache[ck] = v
         return v
 
@@ -293,18 +390,26 @@ class Planner:
         self.nodes += 1
         if self.node_budget is not None and self.nodes > self.node_budget:
             raise _Stop
-        if (
-            self.time_budget is not None
-            and self.nodes % 64 == 0
-            and time.perf_counter() - self._t0 > self.time_budget
-        ):
-            raise _Stop
+        self.deadline.check()
 
     # ------------------------------------------------------------------- search
     def _solve(
         self, k: int, w: FloatArray, depth: int, alpha: float, hist: _Hist
     ) -> tuple[float, _Node | None, bool]:
-        """Optimal value of belief ``(k, w)`` if it is below ``alpha``, else a lower bound."""
+        """Optimal value of belief ``(k, w)`` if it is below ``alpha``, else a lower bound.
+
+        Depth first, without Python recursion (:func:`_drive`): a branch may be
+        as deep as ``max_depth``.
+        """
+        r = self._enter(k, w, depth, alpha, hist)
+        if isinstance(r, tuple):
+            return r
+        return _drive(r, self._enter)
+
+    def _enter(
+        self, k: int, w: FloatArray, depth: int, alpha: float, hist: _Hist
+    ) -> tuple[float, _Node | None, bool] | _Step[tuple[float, _Node | None, bool]]:
+        """A belief's answer at once (goal, memo, depth, bound), or the step that expands it."""
         ks = self.c.known(k)
         if ks.goal.holds(w):
             v, node = self._leaf(k, w)
@@ -334,6 +439,20 @@ class Planner:
         if h >= alpha:
             self.pruned += 1
             return h, None, False
+        return self._expand(k, w, wkey, mkey, depth, alpha, hist)
+
+    def _expand(
+        self,
+        k: int,
+        w: FloatArray,
+        wkey: bytes,
+        mkey: tuple[int, bytes, _Hist | None],
+        depth: int,
+        alpha: float,
+        hist: _Hist,
+    ) -> _Step[tuple[float, _Node | None, bool]]:
+        """Try the candidate actions of a belief; each child's search is yielded to the driver."""
+        lam = self.failure_cost
         cands = self._candidates(k, w, wkey)
         if self.use_control:
             cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
@@ -364,7 +483,7 @@ class Planner:
                     child_alpha = (bound - rest) / p
                 else:
                     child_alpha = bound - ga.cost
-                v, sub, cut = self._solve(nk, post, depth - 1, child_alpha, nh)
+                v, sub, cut = yield (nk, post, depth - 1, child_alpha, nh)
                 cut_any |= cut
                 if sub is None or v >= child_alpha:
                     ok = False
@@ -399,7 +518,9 @@ class Planner:
         if hit is not None:
             return hit
         cands: list[_Cand] = []
+        size = len(wkey) + 100
         for ga in self.c.known(k).actions:
+            self.deadline.check()  # one action's children and their bounds: a step that can be long
             if ga.tests and not all(t.holds(w) for t in ga.tests):
                 continue
             outs = successors(w, ga, self.sem)
@@ -410,10 +531,15 @@ class Planner:
                 nk = ga.next_known[o]
                 _, key = belief_key(nk, post)
                 kids.append((p, o, nk, post, self._h(nk, post, key)))
+                size += post.nbytes + 150
             kids.sort(key=lambda x: -x[0])
             qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
             cands.append((qlb, ga.rank, ga, kids))
         cands.sort(key=lambda x: (x[0], x[1]))
+        self._cbytes += size
+        if self._cbytes > _CACHE_BYTES:  # a pure cache: emptying it changes no result
+            self._cands.clear()
+            self._cbytes = size
         self._cands[ck] = cands
         return cands
 
@@ -421,12 +547,14 @@ class Planner:
     def greedy(self) -> tuple[float, _Node] | None:
         """A plan by the myopic rule "most information per unit of cost" (an upper bound)."""
         hist = _Hist(None, frozenset())
-        try:
-            return self._greedy(self.c.initial_known, self.c.prior, self.max_depth, hist)
-        except RecursionError:  # pragma: no cover - depth is bounded
-            return None
+        return _drive(
+            self._greedy(self.c.initial_known, self.c.prior, self.max_depth, hist), self._greedy
+        )
 
-    def _greedy(self, k: int, w: FloatArray, depth: int, hist: _Hist) -> tuple[float, _Node] | None:
+    def _greedy(
+        self, k: int, w: FloatArray, depth: int, hist: _Hist
+    ) -> _Step[tuple[float, _Node] | None]:
+        """One belief of the greedy plan; each branch's belief is yielded to :func:`_drive`."""
         ks = self.c.known(k)
         if ks.goal.holds(w):
             return self._leaf(k, w)
@@ -436,6 +564,7 @@ class Planner:
             return give_up
         best: tuple[float, int, GroundAction, list[tuple[int, float, FloatArray]]] | None = None
         for ga in ks.actions:
+            self.deadline.check()
             if ga.tests and not all(t.holds(w) for t in ga.tests):
                 continue
             if self.use_control and ga.controls and self._forbidden(ga, hist, w):
@@ -452,7 +581,7 @@ class Planner:
         nh = self._next_hist(hist, ga, len(outs) > 1) if self.use_control else hist
         ps, vs, nodes = [], [], []
         for o, p, post in outs:
-            r = self._greedy(ga.next_known[o], post, depth - 1, nh)
+            r = yield (ga.next_known[o], post, depth - 1, nh)
             if r is None:
                 return None
             ps.append(p)
@@ -480,45 +609,57 @@ class Planner:
 
     # -------------------------------------------------------------------- entry
     def run(self) -> PlanResult:
-        """Search and return the optimal plan (or the anytime best with a lower bound)."""
-        self._t0 = time.perf_counter()
+        """Search and return the optimal plan (or the anytime best with a lower bound).
+
+        Raises
+        ------
+        NoPlanError
+            No plan reaches the goal within the depth bound.
+        BudgetExceeded
+            The node or time budget ran out before any plan was found.
+        """
         c = self.c
         w0 = c.prior
         k0 = c.initial_known
         incumbent: tuple[float, _Node] | None = None
-        if self.use_bounds:
-            incumbent = self.greedy()
-        hi = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
         hist = _Hist(None, frozenset())
         optimal = True
-        _, wkey = belief_key(k0, w0)
-        lo = self._h(k0, w0, wkey) if self.use_bounds else 0.0
-        try:
-            # Iterative bounding: search below alpha between the proved lower bound
-            # and the greedy upper bound; a failed pass proves opt >= alpha (and
-            # leaves its bounds in the memo), a successful one is the optimum.
-            while True:
-                final = not np.isfinite(hi) or hi - lo <= 0.02 * max(1.0, abs(hi))
-                alpha = hi if final else lo + 0.6 * (hi - lo)
-                v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
-                if node is not None and v < alpha:
-                    incumbent = (v, node)
-                    break
-                if final:
-                    break
-                lo = max(lo, v, alpha)
-            lower = incumbent[0] if incumbent is not None else _INF
-        except _Stop:
-            optimal = False
-            lower = lo
-            if incumbent is not None:
-                lower = min(lower, incumbent[0])
+        lo = 0.0  # costs are >= 0: a lower bound before any is computed
+        with self._watching():
+            try:
+                if self._stopped_early:
+                    raise _Stop
+                if self.use_bounds:
+                    incumbent = self.greedy()
+                hi = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
+                _, wkey = belief_key(k0, w0)
+                lo = self._h(k0, w0, wkey) if self.use_bounds else 0.0
+                # Iterative bounding: search below alpha between the proved lower bound
+                # and the greedy upper bound; a failed pass proves opt >= alpha (and
+                # leaves its bounds in the memo), a successful one is the optimum.
+                while True:
+                    final = not np.isfinite(hi) or hi - lo <= 0.02 * max(1.0, abs(hi))
+                    alpha = hi if final else lo + 0.6 * (hi - lo)
+                    v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
+                    if node is not None and v < alpha:
+                        incumbent = (v, node)
+                        break
+                    if final:
+                        break
+                    lo = max(lo, v, alpha)
+                lower = incumbent[0] if incumbent is not None else _INF
+            except _Stop:
+                optimal = False
+                lower = lo
+                if incumbent is not None:
+                    lower = min(lower, incumbent[0])
         elapsed = time.perf_counter() - self._t0
         stats = SearchStats(self.nodes, self.hits, self.pruned, len(self.memo), elapsed)
         if incumbent is None:
             if not optimal:
                 raise BudgetExceeded(
-                    f"the budget ran out after {self.nodes} belief states before any plan was found"
+                    f"the {self._spent()} budget ran out after {self.nodes} belief states "
+                    f"({elapsed:.3g} s) before any plan was found"
                 )
             why, proven = self._why()
             raise NoPlanError(why, proven=proven)
@@ -538,14 +679,23 @@ class Planner:
             stats,
         )
 
+    def _spent(self) -> str:
+        """Which budget ran out: ``node`` or ``time``."""
+        if self.node_budget is not None and self.nodes > self.node_budget:
+            return "node"
+        return "time"
+
     def _why(self) -> tuple[str, bool]:
         """Why no plan was found, and whether that is proven for any depth."""
         goal = self.c.problem.goal
         b = self.bounds
         names = self.c.table.names
         if b.strict and b.complete:
-            pc = b._pair_costs(self.c.initial_known)
-            bad = np.argwhere(b.conflict() & ~np.isfinite(pc))
+            try:
+                pc = b._pair_costs(self.c.initial_known)
+                bad = np.argwhere(b.conflict() & ~np.isfinite(pc))
+            except _Stop:  # the deadline passed: say what the search found, unproven
+                bad = np.zeros((0, 2), dtype=np.intp)
             if bad.size:
                 i, j = (int(x) for x in bad[0])
                 return (
@@ -609,27 +759,59 @@ def build_plan(c: CompiledProblem, node: _Node) -> ConditionalPlan:
     return _build(c, node, c.prob_prior)
 
 
-def _build(c: CompiledProblem, node: _Node, pw: FloatArray) -> ConditionalPlan:
-    actions: list[tuple[str, ...]] = []
+def _build(c: CompiledProblem, root: _Node, pw0: FloatArray) -> ConditionalPlan:
+    """The plan of ``root`` (iterative: a plan may branch hundreds of times deep)."""
     prob = Semantics.PROBABILISTIC
-    while node.action is not None and len(node.children) == 1:
+    # an open ``cond``: the actions before it, its action, its children still to build
+    # (sort key, outcome, node, belief) and the plans built so far
+    Frame = tuple[
+        list[tuple[str, ...]],
+        GroundAction,
+        list[tuple[float, int, _Node, FloatArray]],
+        list[ConditionalPlan],
+    ]
+    frames: list[Frame] = []
+
+    def open_(node: _Node, pw: FloatArray) -> ConditionalPlan | None:
+        actions: list[tuple[str, ...]] = []
+        while node.action is not None and len(node.children) == 1:
+            ga = node.action
+            o, child = node.children[0]
+            actions.append(ga.name)
+            pw = progress(pw, ga, o, prob)[1]
+            node = child
+        if node.action is None:
+            actions += [d.name for d in node.decisions]
+            fails = node.give_up or any(d.fails for d in node.decisions)
+            return ConditionalPlan(tuple(actions), (), "fail" if fails else "success")
         ga = node.action
-        o, child = node.children[0]
         actions.append(ga.name)
-        pw = progress(pw, ga, o, prob)[1]
-        node = child
-    if node.action is None:
-        actions += [d.name for d in node.decisions]
-        fails = node.give_up or any(d.fails for d in node.decisions)
-        return ConditionalPlan(tuple(actions), (), "fail" if fails else "success")
-    ga = node.action
-    actions.append(ga.name)
-    kids = []
-    for o, child in node.children:
-        p, post = progress(pw, ga, o, prob)
-        kids.append((-round(p, 12), o, Branch(ga.observations[o], _build(c, child, post))))
-    kids.sort(key=lambda x: (x[0], x[1]))
-    return ConditionalPlan(tuple(actions), tuple(b for _, _, b in kids), None)
+        todo = []
+        for o, child in node.children:
+            p, post = progress(pw, ga, o, prob)
+            todo.append((-round(p, 12), o, child, post))
+        frames.append((actions, ga, todo, []))
+        return None
+
+    value = open_(root, pw0)
+    while frames:
+        actions, ga, todo, done = frames[-1]
+        if value is not None:
+            done.append(value)
+            value = None
+        if len(done) < len(todo):
+            _, _, child, post = todo[len(done)]
+            value = open_(child, post)
+            continue
+        frames.pop()
+        kids = [
+            (key, o, Branch(ga.observations[o], sub))
+            for (key, o, _, _), sub in zip(todo, done, strict=True)
+        ]
+        kids.sort(key=lambda x: (x[0], x[1]))
+        value = ConditionalPlan(tuple(actions), tuple(b for _, _, b in kids), None)
+    assert value is not None
+    return value
 
 
 def solve(compiled: CompiledProblem, **options: object) -> PlanResult:
@@ -650,6 +832,7 @@ def plan(
     time_budget: float | None = None,
     failure_cost: float | None = None,
     noise: SensorModel | None = None,
+    clock: Callable[[], float] | None = None,
 ) -> PlanResult:
     """Find the optimal conditional plan for ``problem`` in ``domain``.
 
@@ -667,13 +850,19 @@ def plan(
     use_control, use_bounds : bool
         Domain control rules; admissible bounds and the greedy first bound.
     node_budget, time_budget : optional
-        Anytime mode (see :class:`PlanResult` ``optimal`` and ``lower_bound``).
+        Anytime mode (see :class:`PlanResult` ``optimal`` and ``lower_bound``):
+        belief states to expand, seconds from this call. The time budget is
+        checked at every step that can take long, from compiling the problem's
+        known states to each candidate action's bounds, so the call returns
+        within a few milliseconds of it (:mod:`planning.budgets`).
     failure_cost : float, optional
         Minimize the penalized cost ``E[cost] + failure_cost * (1 - P(success))``,
         allowing ``:fail`` leaves (probabilistic semantics; see the module text).
     noise : SensorModel, optional
         Plan for noisy sensors: each observation is spread over what the
         sensor model says a sensor reports (default: observations are exact).
+    clock : callable, optional
+        The time budget's clock (default :func:`time.monotonic`).
 
     Returns
     -------
@@ -687,15 +876,40 @@ def plan(
         ``failure_cost`` negative, not finite, or with the possibilistic semantics.
     BudgetExceeded
         The anytime budget ran out before any plan was found.
+    InvalidConfigError
+        A ``semantics`` that is not one; a depth or node budget that is not a
+        whole number >= 0; a time budget that is not a finite number of seconds > 0.
     """
-    sem = Semantics(semantics) if isinstance(semantics, str) else semantics
-    compiled = CompiledProblem(domain, problem, sem, confidence, noise=noise)
+    deadline = Deadline(check_time_budget(time_budget), clock)
+    if isinstance(semantics, str):
+        try:
+            sem = Semantics(semantics)
+        except ValueError:
+            known = ", ".join(repr(x.value) for x in Semantics)
+            raise InvalidConfigError(
+                f"semantics must be one of {known} or a Semantics member, got {semantics!r}"
+            ) from None
+    elif isinstance(semantics, Semantics):
+        sem = semantics
+    else:
+        raise InvalidConfigError(f"semantics must be a Semantics member, got {semantics!r}")
+    check_count(max_depth, "max_depth")
+    check_count(node_budget, "node_budget")
+    check_failure_cost(failure_cost, sem)
+    try:
+        compiled = CompiledProblem(domain, problem, sem, confidence, noise=noise, deadline=deadline)
+    except Stopped:
+        raise BudgetExceeded(
+            f"the time budget ({deadline.budget:g} s) ran out while compiling the problem, "
+            "before any plan was found"
+        ) from None
+    compiled.deadline = NEVER  # lent again by the planner while it runs
     return Planner(
         compiled,
         max_depth=max_depth,
         use_control=use_control,
         use_bounds=use_bounds,
         node_budget=node_budget,
-        time_budget=time_budget,
         failure_cost=failure_cost,
+        deadline=deadline,
     ).run()

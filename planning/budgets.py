@@ -1,0 +1,125 @@
+"""The planner's budgets: a wall-clock deadline checked at every long step, and checked values.
+
+A time budget is honoured by a :class:`Deadline` that every step of
+:func:`planning.search.plan` which can take long asks (compiling a known state's
+ground actions, the bounds' tables, the greedy first plan, each candidate
+action's children and their bounds, every expanded belief): once it has
+passed, :meth:`Deadline.check` raises :class:`Stopped`, which the planner turns
+into its anytime result (the best plan found so far, ``optimal=False``) or, with
+no plan yet, :class:`~planning.errors.BudgetExceeded`. The clock is read with
+:func:`time.monotonic` (a few tens of nanoseconds a read); a test passes a fake
+clock to check the deadline logic without timing anything.
+
+The ``check_*`` functions turn a user's budget, depth or count into a value or
+an :class:`~planning.errors.InvalidConfigError` that says what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from collections.abc import Callable
+
+from planning.errors import InvalidConfigError
+
+__all__ = [
+    "Deadline",
+    "Stopped",
+    "check_count",
+    "check_time_budget",
+]
+
+Clock = Callable[[], float]
+
+
+class Stopped(Exception):
+    """A budget ran out: raised inside the search, never out of :func:`planning.search.plan`."""
+
+
+class Deadline:
+    """A point in time after which :meth:`check` raises :class:`Stopped`.
+
+    Parameters
+    ----------
+    budget : float or None
+        Seconds from now; ``None`` never expires (and never reads the clock).
+    clock : callable, optional
+        Seconds as a float, monotonic (default :func:`time.monotonic`).
+    """
+
+    __slots__ = ("budget", "clock", "end")
+
+    def __init__(self, budget: float | None, clock: Clock | None = None) -> None:
+        self.budget = budget
+        self.clock: Clock = time.monotonic if clock is None else clock
+        self.end = math.inf if budget is None else self.clock() + budget
+
+    @property
+    def limited(self) -> bool:
+        """Whether the deadline can expire at all."""
+        return self.end != math.inf
+
+    def expired(self) -> bool:
+        """Whether the deadline has passed."""
+        return self.end != math.inf and self.clock() >= self.end
+
+    def check(self) -> None:
+        """Raise :class:`Stopped` once the deadline has passed."""
+        if self.end != math.inf and self.clock() >= self.end:
+            raise Stopped
+
+    def remaining(self) -> float:
+        """Seconds left (``inf`` without a budget, 0 once passed)."""
+        if self.end == math.inf:
+            return math.inf
+        return max(0.0, self.end - self.clock())
+
+
+NEVER = Deadline(None)
+"""A deadline that never expires (the default of every checked step)."""
+
+
+def check_time_budget(value: object, name: str = "time_budget") -> float | None:
+    """A time budget in seconds: ``None`` (no budget) or a finite number > 0.
+
+    Raises
+    ------
+    InvalidConfigError
+        A bool, a non-number, NaN, an infinity (say ``None`` for no budget), zero or negative.
+    """
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InvalidConfigError(f"{name} must be a number of seconds or None, got {value!r}")
+    x = float(value)
+    if math.isnan(x) or math.isinf(x) or x <= 0:
+        raise InvalidConfigError(
+            f"{name} must be a finite number of seconds > 0 (None for no budget), got {value!r}"
+        )
+    return x
+
+
+def check_count(value: object, name: str, *, minimum: int = 0, none: bool = True) -> int | None:
+    """A whole number ``>= minimum`` (``None`` passes when ``none``).
+
+    Integral numpy and Python integers are accepted; bools, floats (even ``2.0``:
+    a budget of expansions is counted, not measured), NaN and infinities are not.
+
+    Raises
+    ------
+    InvalidConfigError
+        Saying what ``name`` must be.
+    """
+    if value is None and none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InvalidConfigError(
+            f"{name} must be a whole number >= {minimum}"
+            + (" or None" if none else "")
+            + f", got {value!r}"
+        )
+    n = int(value)
+    if n < minimum:
+        raise InvalidConfigError(f"{name} must be a whole number >= {minimum}, got {value!r}")
+    return n
