@@ -9,6 +9,7 @@ one-line message naming the file, line and column on stderr).
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from collections.abc import Sequence
@@ -21,9 +22,31 @@ __all__ = ["main"]
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.print_usage(sys.stderr)
-        print(f"error: {message}", file=sys.stderr)
+        """A usage error: one line on stderr (``--help`` has the usage), exit code 2."""
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
         raise SystemExit(2)
+
+
+def _count(text: str) -> int:
+    """A whole number >= 0 (a depth, a node budget)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text}")
+    return n
+
+
+def _seconds(text: str) -> float:
+    """A finite number of seconds > 0."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number of seconds > 0, got {text}")
+    return x
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -36,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
         "--semantics", choices=["probabilistic", "possibilistic"], default="probabilistic"
     )
     q.add_argument("--confidence", type=float, default=1.0, help="threshold of nec (default 1)")
-    q.add_argument("--max-depth", type=int, default=None, help="actions per branch")
+    q.add_argument("--max-depth", type=_count, default=None, help="actions per branch")
     q.add_argument(
         "--success-threshold",
         type=float,
@@ -50,8 +73,10 @@ def _parser() -> argparse.ArgumentParser:
         help="minimize E[cost] + this * (1 - P(success)); branches may give up (:fail)",
     )
     q.add_argument("--no-control", action="store_true", help="ignore the domain's control rules")
-    q.add_argument("--node-budget", type=int, default=None, help="anytime: belief states to expand")
-    q.add_argument("--time-budget", type=float, default=None, help="anytime: seconds")
+    q.add_argument(
+        "--node-budget", type=_count, default=None, help="anytime: belief states to expand"
+    )
+    q.add_argument("--time-budget", type=_seconds, default=None, help="anytime: seconds (> 0)")
     q.add_argument("--one-line", action="store_true", help="print the plan on one line")
     return p
 

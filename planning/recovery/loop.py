@@ -75,8 +75,9 @@ from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
 from belief.tracking import kalman_track_factory
 from belief.worlds import Semantics, necessity
+from planning.budgets import check_count, check_time_budget
 from planning.domain import Domain
-from planning.errors import InvalidConfigError, NoPlanError, PlanningError
+from planning.errors import BudgetExceeded, InvalidConfigError, NoPlanError, PlanningError
 from planning.grounding import CompiledProblem
 from planning.problem import Problem, format_problem
 from planning.recovery.executor import ExecutionContext, Executor, RecoveryRound, TaskRegistry
@@ -90,7 +91,10 @@ from planning.recovery.formulation import (
 from planning.recovery.robot import Robot, RobotError
 from planning.search import PlanResult, solve
 
-__all__ = ["Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
+__all__ = ["DEFAULT_TIME_BUDGET", "Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
+
+DEFAULT_TIME_BUDGET = 5.0
+"""Seconds per planner call by default (:attr:`RecoveryConfig.time_budget`)."""
 
 
 class _CannotGoOn(PlanningError):
@@ -133,7 +137,14 @@ class RecoveryConfig:
         plan when it runs out. A node budget keeps results identical from run
         to run (a time budget would make them depend on the machine's load).
     time_budget : float, optional
-        Planner time per call (seconds), off by default for that reason.
+        Planner time per call (seconds), default 5: a backstop that the
+        node budget normally makes moot (the largest plan of a Table 1 run
+        takes about 2.5 s), so that a recovery facing hundreds of candidates
+        (fresh ids piling up) ends in bounded time. A plan the time budget
+        stopped is executed (the anytime best); when it stops the planner
+        before any plan was found, the anchoring is a clean failure whose
+        reason says so. ``None``: no time budget (results then depend on the
+        node budget only). See ``docs/recovery.md``, "Budgets".
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
     trust_percept_ids : bool
@@ -173,6 +184,14 @@ class RecoveryConfig:
         in the plan they choose, expected against worst-case cost.
         Anything but a :class:`~belief.worlds.Semantics` member raises
         :class:`~planning.errors.InvalidConfigError`.
+
+    Raises
+    ------
+    InvalidConfigError
+        A semantics that is not one; a node budget or ``max_replans`` that is
+        not a whole number (>= 1, >= 0); a time budget that is not a finite
+        number of seconds > 0 (or ``None``); a confidence outside (0, 1]; a
+        ``p_none`` outside [0, 1).
     """
 
     mode: Mode = Mode.PAPER
@@ -182,7 +201,7 @@ class RecoveryConfig:
     smell_reach: float = 0.8
     p_none: float = 0.1
     node_budget: int | None = 20_000
-    time_budget: float | None = None
+    time_budget: float | None = DEFAULT_TIME_BUDGET
     cautious: bool = False
     view_radius: float = 3.0
     turn_objects: bool = False
@@ -195,6 +214,19 @@ class RecoveryConfig:
             raise InvalidConfigError(
                 f"RecoveryConfig.semantics = {self.semantics!r} is not one of {known}"
             )
+        check_count(self.node_budget, "RecoveryConfig.node_budget", minimum=1)
+        check_count(self.max_replans, "RecoveryConfig.max_replans", none=False)
+        object.__setattr__(
+            self, "time_budget", check_time_budget(self.time_budget, "RecoveryConfig.time_budget")
+        )
+        for name, lo, hi, closed in (("confidence", 0.0, 1.0, True), ("p_none", 0.0, 1.0, False)):
+            x = getattr(self, name)
+            ok = isinstance(x, int | float) and not isinstance(x, bool)
+            if not ok or not (lo < x <= hi if closed else lo <= x < hi):
+                interval = f"({lo:g}, {hi:g}]" if closed else f"[{lo:g}, {hi:g})"
+                raise InvalidConfigError(
+                    f"RecoveryConfig.{name} must be a number in {interval}, got {x!r}"
+                )
 
 
 @dataclass
@@ -597,6 +629,12 @@ class Recovery:
                     result = solve(
                         plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget
                     )
+                except BudgetExceeded as e:
+                    # a decision: the robot cannot afford this recovery (hundreds of candidates)
+                    n = len(key.hypotheses)
+                    raise _CannotGoOn(
+                        f"no recovery plan within the planner's budget ({n} hypotheses): {e}"
+                    ) from None
                 except NoPlanError as e:
                     if not e.proven:
                         raise  # the search gave up within its depth: not a decision
@@ -604,7 +642,10 @@ class Recovery:
                     # from the places it knows tells the candidates apart (say, a cup with no
                     # place within the e-nose's reach)
                     raise _CannotGoOn(f"no available observation resolves it: {e.reason}") from None
-                if cfg.time_budget is None:
+                stopped_by_time = not result.optimal and not (
+                    cfg.node_budget is not None and result.stats.nodes > cfg.node_budget
+                )
+                if not stopped_by_time:  # the same problem gives the same plan: keep it
                     self._plans[key] = result
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))
