@@ -75,7 +75,7 @@ from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
 from belief.tracking import kalman_track_factory
 from belief.worlds import Semantics, necessity
-from planning.budgets import check_count, check_time_budget
+from planning.budgets import Deadline, check_count, check_time_budget
 from planning.domain import Domain
 from planning.errors import BudgetExceeded, InvalidConfigError, NoPlanError, PlanningError
 from planning.grounding import CompiledProblem
@@ -137,10 +137,12 @@ class RecoveryConfig:
         plan when it runs out. A node budget keeps results identical from run
         to run (a time budget would make them depend on the machine's load).
     time_budget : float, optional
-        Planner time per call (seconds), default 5: a backstop that the
-        node budget normally makes moot (the largest plan of a Table 1 run
-        takes about 2.5 s), so that a recovery facing hundreds of candidates
-        (fresh ids piling up) ends in bounded time. A plan the time budget
+        Planner time per call, in CPU seconds of the planning thread
+        (:meth:`planning.budgets.Deadline.cpu`: the machine's load does not
+        change results), default 5: a backstop that the node budget
+        normally makes moot (the largest plan of a Table 1 run takes about
+        2.5 s), so that a recovery facing hundreds of candidates (fresh ids
+        piling up) ends in bounded time. A plan the time budget
         stopped is executed (the anytime best); when it stops the planner
         before any plan was found, the anchoring is a clean failure whose
         reason says so. ``None``: no time budget (results then depend on the
@@ -627,7 +629,9 @@ class Recovery:
             if result is None:  # the planner is deterministic: the same problem, the same plan
                 try:
                     result = solve(
-                        plan_model, node_budget=cfg.node_budget, time_budget=cfg.time_budget
+                        plan_model,
+                        node_budget=cfg.node_budget,
+                        deadline=Deadline.cpu(cfg.time_budget),
                     )
                 except BudgetExceeded as e:
                     # a decision: the robot cannot afford this recovery (hundreds of candidates)

@@ -85,6 +85,27 @@ def test_no_budget_never_reads_the_clock() -> None:
     assert not d.expired() and d.remaining() == math.inf and clock.reads == 0
 
 
+def test_a_cpu_deadline_reads_the_cpu_clock_only_past_the_wall_deadline() -> None:
+    """The CPU clock runs at half the wall clock's pace (a loaded machine): the budget is CPU's."""
+    wall = FakeClock(step=1.0)
+    cpu_reads = []
+
+    def cpu() -> float:
+        cpu_reads.append(wall.now)
+        return wall.now / 2
+
+    d = Deadline(3.0, wall, cpu_clock=cpu)  # cpu start 0, wall 1 -> end 4
+    for _ in range(2):
+        d.check()  # wall 2, 3: no CPU reading
+    assert cpu_reads == [0.0]
+    d.check()  # wall 4: CPU 2 -> 1 left, end moves to 5 + 1
+    assert cpu_reads == [0.0, 4.0] and d.end == 6.0
+    with pytest.raises(Stopped):
+        d.check()  # wall 6 >= 6: CPU 3, the budget is spent
+    assert cpu_reads == [0.0, 4.0, 6.0]
+    assert Deadline.cpu(None).end == math.inf
+
+
 @pytest.mark.parametrize("budget", [0.005, 0.05, 0.5])
 def test_planner_stops_at_the_first_reading_past_its_deadline(
     budget: float, monkeypatch: pytest.MonkeyPatch
