@@ -17,6 +17,7 @@ from __future__ import annotations
 import time
 
 from belief.worlds import FloatArray, Semantics, belief_key
+from planning.budgets import check_count
 from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
@@ -59,6 +60,7 @@ def pareto_front(
     """The (expected cost, success probability) Pareto front of the initial belief."""
     if compiled.semantics is not Semantics.PROBABILISTIC:
         raise InvalidProblemError("chance-constrained planning needs the probabilistic semantics")
+    max_depth = check_count(max_depth, "max_depth")
     t0 = time.perf_counter()
     depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
     memo: dict[tuple[int, bytes, int], list[Point]] = {}
@@ -105,7 +107,14 @@ def pareto_front(
         memo[key] = res
         return res
 
-    pts = front(compiled.initial_known, compiled.prior, depth)
+    try:
+        pts = front(compiled.initial_known, compiled.prior, depth)
+    except RecursionError:  # exhaustive and recursive: meant for small problems
+        raise InvalidProblemError(
+            f"the problem is too deep for the exhaustive chance-constrained planner "
+            f"(depth bound {depth}, {compiled.n_hypotheses} hypotheses): lower max_depth, or use "
+            "planning.search.plan with failure_cost"
+        ) from None
     return pts, SearchStats(count[0], 0, 0, len(memo), time.perf_counter() - t0)
 
 

@@ -396,3 +396,24 @@ def test_a_time_budget_on_the_command_line(capsys: pytest.CaptureFixture[str]) -
 
     assert main(["plan", str(DOMAIN), str(MARK), "--time-budget", "30", "--one-line"]) == 0
     assert "expected-cost: 4.5" in capsys.readouterr().out
+
+
+def test_the_exhaustive_chance_planner_too_deep_is_a_typed_error() -> None:
+    """planning.chance stays recursive (exhaustive, for small problems): bounded by a typed error."""
+    import inspect
+    import sys
+
+    from planning.chance import chance_constrained_plan
+    from planning.errors import InvalidProblemError
+
+    d = inst.anchoring_domain()
+    c = CompiledProblem(d, inst.problem(inst.mark_search_text(1, 20, None), d))
+    with pytest.raises(InvalidConfigError, match="max_depth"):
+        chance_constrained_plan(c, 0.9, max_depth=-2)
+    limit = sys.getrecursionlimit()
+    try:
+        sys.setrecursionlimit(len(inspect.stack(0)) + 40)
+        with pytest.raises(InvalidProblemError, match="too deep for the exhaustive"):
+            chance_constrained_plan(c, 0.9)
+    finally:
+        sys.setrecursionlimit(limit)
