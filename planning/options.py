@@ -15,7 +15,13 @@ import numbers
 from belief.worlds import Semantics
 from planning.errors import InvalidConfigError
 
-__all__ = ["check_count", "check_search_options", "check_seconds", "check_semantics"]
+__all__ = [
+    "check_count",
+    "check_search_options",
+    "check_seconds",
+    "check_semantics",
+    "check_time_budget",
+]
 
 
 def check_semantics(value: object, what: str = "semantics") -> Semantics:
@@ -31,15 +37,23 @@ def check_semantics(value: object, what: str = "semantics") -> Semantics:
     raise InvalidConfigError(f"{what} = {value!r} is not one of {known} (or a Semantics member)")
 
 
-def check_count(value: object, what: str, *, minimum: int = 0) -> int | None:
-    """``value`` as an integer ``>= minimum`` (``None`` stays ``None``)."""
-    if value is None:
+def check_count(value: object, what: str, *, minimum: int = 0, none: bool = True) -> int | None:
+    """``value`` as a whole number ``>= minimum`` (``None`` passes when ``none``).
+
+    Integral numpy and Python integers are accepted; bools, floats (even ``2.0``:
+    a budget of expansions is counted, not measured), NaN and infinities are not.
+    """
+    if value is None and none:
         return None
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise InvalidConfigError(f"{what} must be an integer >= {minimum}, got {value!r}")
+        raise InvalidConfigError(
+            f"{what} must be a whole number >= {minimum}"
+            + (" or None" if none else "")
+            + f", got {value!r}"
+        )
     n = int(value)
     if n < minimum:
-        raise InvalidConfigError(f"{what} must be an integer >= {minimum}, got {n}")
+        raise InvalidConfigError(f"{what} must be a whole number >= {minimum}, got {value!r}")
     return n
 
 
@@ -53,6 +67,11 @@ def check_seconds(value: object, what: str) -> float | None:
     if not (math.isfinite(x) and x > 0):
         raise InvalidConfigError(f"{what} must be a finite number of seconds > 0, got {value!r}")
     return x
+
+
+def check_time_budget(value: object, what: str = "time_budget") -> float | None:
+    """A time budget: ``None`` (no budget) or a finite number of seconds ``> 0``."""
+    return check_seconds(value, what)
 
 
 def check_search_options(

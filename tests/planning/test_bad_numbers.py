@@ -139,7 +139,8 @@ def test_compiled_problem_checks_its_semantics(domain, mark_problem):
 def test_cli_bad_numbers_are_one_line_errors(capsys, args):
     assert main(["plan", str(DOMAIN), str(MARK), *args]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("error: "), err
+    # one line: the CLI's own ("error: ...") or argparse's ("python -m planning plan: error: ...")
+    assert err.count("\n") == 1 and "error: " in err, err
     assert "Traceback" not in err
 
 
