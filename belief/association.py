@@ -29,7 +29,8 @@ percepts to them:
   is), and every look whose :class:`~anchoring.measurement.FieldOfView` shows
   its predicted position well inside the image, in front of the walls and not
   behind a nearer object or furniture, without reporting it lowers it by the
-  detector's miss rate. Below ``drop_existence`` the object is dropped
+  detector's miss rate (an image that reports nothing at all is a lost image,
+  not evidence). Below ``drop_existence`` the object is dropped
   (:attr:`Association.lost`): a false detection, or an object that is gone (a
   person carried it away). A percept placed where the image could not have
   shown it (behind the camera, beyond its range or the walls of the robot's
@@ -533,7 +534,12 @@ class TrackedMemory(Mapping[str, Percept]):
             self._existence[oid] = (
                 self.new_existence if r is None else r / (r + (1.0 - r) * self.clutter)
             )
-        missed, lost = self._missed(ps, seen, fov, shift) if fov is not None else ((), ())
+        # an image with nothing at all in it is a lost image (the executor takes it for a sensor
+        # failure too), not evidence that everything in view is gone
+        empty = not ps and not refused
+        missed, lost = (
+            self._missed(ps, seen, fov, shift) if fov is not None and not empty else ((), ())
+        )
         self.last = Association(
             dict(assigned),
             tuple(new),

@@ -163,11 +163,20 @@ def test_an_object_seen_once_and_then_missed_twice_where_it_should_be_is_dropped
 def test_a_confirmed_object_survives_misses_a_detector_makes() -> None:
     mem = TrackedMemory()
     for t in range(3):
-        mem.see([_p(f"a{t}", 3.0, 0.0, t=float(t))], fov=FOV)
-    for _ in range(2):  # two misses in a row: a detector with a 10 % miss rate does that
-        mem.see([], fov=FOV)
+        mem.see([_p(f"a{t}", 3.0, 0.0, t=float(t)), _p(f"b{t}", 5.0, -1.0, "red")], fov=FOV)
+    for t in range(3, 5):  # two misses in a row: a detector with a 10 % miss rate does that
+        mem.see([_p(f"b{t}", 5.0, -1.0, "red", t=float(t))], fov=FOV)
         assert mem.last.missed == ("pi1",)
     assert "pi1" in mem and mem.existence("pi1") > 0.05
+
+
+def test_an_image_with_nothing_in_it_is_a_lost_image_not_evidence() -> None:
+    mem = TrackedMemory()
+    mem.see([_p("a1", 3.0, 0.0)], fov=FOV)
+    for _ in range(5):
+        mem.see([], fov=FOV)
+        assert mem.last.missed == ()
+    assert mem.existence("pi1") == pytest.approx(0.5)
 
 
 def test_only_what_the_image_shows_counts_as_missed() -> None:
