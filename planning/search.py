@@ -168,7 +168,7 @@ class _Hist(NamedTuple):
 
 _Stop = Stopped  # a node or time budget ran out (see planning.budgets)
 
-_CACHE_BYTES = 256 * 2**20
+_CACHE_BYTES = 64 * 2**20
 """Each of the planner's pure caches (candidate actions with their children's posteriors;
 belief bounds) is emptied when it holds more than this many bytes: only recomputation, never
 another result, so memory stays bounded on a problem of hundreds of worlds (a 200-candidate
