@@ -258,9 +258,7 @@ class TrackedMemory(Mapping[str, Percept]):
         try:
             return self._sensor_id[oid]
         except KeyError:
-            raise BeliefError(
-                f"no perceived object {oid!r} (have {', '.join(self._fused) or 'none'})"
-            ) from None
+            raise self._unknown(oid) from None
 
     def object_of(self, sensor_id: str) -> str | None:
         """The object a sensor id was associated to (``None``: never seen)."""
@@ -271,9 +269,10 @@ class TrackedMemory(Mapping[str, Percept]):
         try:
             return self._existence[oid]
         except KeyError:
-            raise BeliefError(
-                f"no perceived object {oid!r} (have {', '.join(self._fused) or 'none'})"
-            ) from None
+            raise self._unknown(oid) from None
+
+    def _unknown(self, oid: str) -> BeliefError:
+        return BeliefError(f"no perceived object {oid!r} (have {', '.join(self._fused) or 'none'})")
 
     def place(self, oid: str, position: np.ndarray, covariance: np.ndarray) -> None:
         """Set object ``oid``'s fused position (a pose graph's estimate); its track is kept.

@@ -29,6 +29,8 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from planning.options import check_seconds
+
 __all__ = ["main"]
 
 
@@ -90,12 +92,11 @@ def _budget(text: str) -> float | None:
     if text == "none":
         return None
     try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds or 'none', got {text!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"a budget is a finite number of seconds > 0, got {text}")
-    return x
+        return check_seconds(float(text), "a budget")
+    except ValueError as e:  # float() or InvalidConfigError (a ValueError too)
+        raise argparse.ArgumentTypeError(
+            f"expected seconds > 0 (finite) or 'none', got {text!r}"
+        ) from e
 
 
 def _positive_int(text: str) -> int:

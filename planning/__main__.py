@@ -9,13 +9,13 @@ one-line message naming the file, line and column on stderr).
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from collections.abc import Sequence
 
 from anchoring.errors import AnchoringError
 from planning.errors import BudgetExceeded, NoPlanError
+from planning.options import check_seconds
 
 __all__ = ["main"]
 
@@ -39,13 +39,14 @@ def _count(text: str) -> int:
 
 
 def _seconds(text: str) -> float:
-    """A finite number of seconds > 0."""
+    """A finite number of seconds > 0 (the planner's own check, :mod:`planning.options`)."""
     try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number of seconds > 0, got {text}")
+        x = check_seconds(float(text), "a time budget")
+    except ValueError as e:  # float() or InvalidConfigError (a ValueError too)
+        raise argparse.ArgumentTypeError(
+            f"expected a finite number of seconds > 0, got {text}"
+        ) from e
+    assert x is not None
     return x
 
 

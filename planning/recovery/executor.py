@@ -185,8 +185,6 @@ class ExecutionContext:
     """The latest look, under the perceived objects' ids."""
     fresh: set[str] = field(default_factory=set)
     """Objects first seen in the latest look."""
-    lost: set[str] = field(default_factory=set)
-    """Objects dropped (not seen where they should be) since the last :meth:`check_lost`."""
 
     def __post_init__(self) -> None:
         self.percepts = TrackedMemory(self.vocabulary, trust_ids=self.trust_ids)
@@ -222,7 +220,6 @@ class ExecutionContext:
             )
         if last.lost:
             self.log.append(f"drop {', '.join(last.lost)}: not seen where they should be")
-            self.lost |= set(last.lost)
             if self.aim in last.lost:
                 self.aim = None
         self._localize(percepts, sensor)
@@ -291,9 +288,8 @@ class ExecutionContext:
         The plan reasons about an object that, by the looks since, is not there (a
         false detection, or carried away): a new recovery starts from what is there.
         """
-        gone = sorted(self.lost & self.round.candidates)
+        gone = sorted(self.percepts.dropped & self.round.candidates)
         if gone:
-            self.lost.clear()
             raise Unforeseen(
                 f"candidate {', '.join(gone)} not seen where it should be: dropped", "lost"
             )
