@@ -61,12 +61,14 @@ from experiments.table1 import DETAIL_FIELDS, MODES, ROWS
 from experiments.witness import (
     COLOUR,
     FALSE_MARK,
+    GHOST,
     LOCALIZATION,
     MISSED_MARK,
     MISSED_OBJECT,
     MOVE_FAILURE,
     ODOUR,
     SHAPE,
+    SPLIT,
 )
 
 __all__ = [
@@ -92,6 +94,8 @@ SLIP_CAUSES = {
     MISSED_OBJECT: "missed object",
     MOVE_FAILURE: "move failure",
     LOCALIZATION: "bad self-localization",
+    GHOST: "percept of no object",
+    SPLIT: "object seen as two",
 }
 """The cause a wrong reading of each kind stands for."""
 
@@ -114,15 +118,15 @@ CAUSES = (
 READS = {FALSE_MARK: "mark", MISSED_MARK: "mark", ODOUR: "odor", SHAPE: "shape", COLOUR: "color"}
 """The description's property a wrong reading of each kind is about (the others always matter)."""
 
-FOR_THE_ANCHORED = (FALSE_MARK, ODOUR, COLOUR, SHAPE)
+FOR_THE_ANCHORED = (FALSE_MARK, ODOUR, COLOUR, SHAPE, GHOST)
 """Readings that make a wrong object fit (on the object anchored)."""
 AGAINST_THE_RIGHT = (MISSED_MARK, ODOUR, MISSED_OBJECT, COLOUR, SHAPE)
 """Readings that make the right object not fit (on the right object)."""
 ADDS_A_MATCH = (FALSE_MARK, ODOUR)
 """Readings that report a value an object does not have (a mark, a substance): on an object but
 the right one, what makes a second candidate fit in a conflict or doubt in a failure."""
-ANY_READING = (MISSED_MARK, MISSED_OBJECT, ODOUR, FALSE_MARK, LOCALIZATION, MOVE_FAILURE, COLOUR,
-               SHAPE)  # fmt: skip
+ANY_READING = (MISSED_MARK, MISSED_OBJECT, ODOUR, FALSE_MARK, GHOST, SPLIT, LOCALIZATION,
+               MOVE_FAILURE, COLOUR, SHAPE)  # fmt: skip
 """Any other reading of the anchoring, in this order (but a false mark on the right object, which
 speaks for it): what was not seen (on a secondary object, say), what was seen that is not
 there, the robot's motion (what it sees after a bad localization it sees from elsewhere), then

@@ -14,7 +14,16 @@ from typing import Any
 
 import numpy as np
 
-from experiments.table1 import ALL_MODES, ROWS, STABLE_IDS, TableRow, play, trial_specs
+from experiments.table1 import (
+    ALL_MODES,
+    ID_PERCEPTS,
+    ROWS,
+    TableRow,
+    base_mode,
+    mode_label,
+    play,
+    trial_specs,
+)
 
 __all__ = ["faults_figure", "map_figures", "plot_fault_success", "plot_success", "success_figure"]
 
@@ -49,11 +58,12 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
             vals.append(np.nan if s is None else s["success"])
             lo.append(0 if s is None else s["success"] - s["ci_low"])
             hi.append(0 if s is None else s["ci_high"] - s["success"])
-        base = mode.removesuffix(STABLE_IDS)
-        ablation = mode != base  # the stable-id oracle: hatched, beside the mode's own bar
+        base = base_mode(mode)
+        ablation = mode != base  # an ablation: hatched, beside the mode's own bar
+        hatch = ("..." if mode.endswith(ID_PERCEPTS) else "///") if ablation else None
         ax.bar(left + j * width, vals, width, yerr=[lo, hi], capsize=2, color=COLORS[base],
-               alpha=0.45 if ablation else 1.0, hatch="///" if ablation else None,
-               label=f"{base} mode, stable-id ablation" if ablation
+               alpha=0.45 if ablation else 1.0, hatch=hatch,
+               label=mode_label(mode) if ablation
                else f"simulation, {mode} mode (95% CI)")  # fmt: skip
     labels = [textwrap.fill(next(r.label for r in ROWS if r.key == k), 13) for k in keys]
     ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)

@@ -136,12 +136,21 @@ def _parser() -> argparse.ArgumentParser:
         "the paper mode always runs",
     )
     p.add_argument(
+        "--perception",
+        choices=["cloud", "ids", "both"],
+        default="cloud",
+        help="how a look becomes percepts: the RGB-D camera's point cloud through the perception "
+        "pipeline (cloud, default: the result); the ray cast's ground-truth segmentation with "
+        "drawn noise (ids, the id-percept ablation); or both (the ablation's column beside "
+        "each mode's)",
+    )
+    p.add_argument(
         "--ids",
         choices=["fresh", "stable", "both"],
-        default="both",
+        default="fresh",
         help="percept ids: fresh every look, as a real detector's, associated by the recovery "
-        "(the result); stable, the simulator's oracle (the ablation); or both (default: the "
-        "ablation's column beside each mode's)",
+        "(default); stable, the simulator's oracle with id percepts (the stable-id ablation); "
+        "or both",
     )
     return p
 
@@ -166,7 +175,7 @@ def _main(args: argparse.Namespace) -> int:
         args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
     )
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
-    modes = with_ids(MODES_BY_SEMANTICS[args.semantics], args.ids)
+    modes = with_ids(MODES_BY_SEMANTICS[args.semantics], args.ids, args.perception)
     cli.check_run_size(trials * len(rows) * len(modes))
     specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors)
     out = cli.writable_dir(args.out)

@@ -55,7 +55,12 @@ __all__ = [
     "MODES",
     "MODES_BY_SEMANTICS",
     "ROWS",
+    "ABLATIONS",
+    "ID_PERCEPTS",
     "STABLE_IDS",
+    "base_mode",
+    "mode_label",
+    "perception_of",
     "TOP_LEVEL_D",
     "Anchoring",
     "Played",
@@ -78,21 +83,57 @@ MODES = ("paper", "probabilistic", "possibilistic")
 """The run modes: a recovery mode and a semantics each (see :func:`recovery_config`)."""
 
 STABLE_IDS = "+stable-ids"
-"""The suffix of a run mode's stable-id ablation (``paper+stable-ids``): the simulator gives an
-object the same percept id in every look and the recovery trusts it (the oracle); without it, the
-simulator's ids are fresh every look, as a real detector's, and the recovery associates them."""
+"""The suffix of a run mode's stable-id ablation (``paper+stable-ids``): the simulator's earlier
+oracles, both of them: its percepts come from the ray cast's ground-truth segmentation (as with
+:data:`ID_PERCEPTS`) and an object keeps the same percept id in every look, which the recovery
+trusts."""
 
-ALL_MODES = MODES + tuple(m + STABLE_IDS for m in MODES)
-"""Every run mode: fresh percept ids (:data:`MODES`), then their stable-id ablations."""
+ID_PERCEPTS = "+id-percepts"
+"""The suffix of a run mode's id-percept ablation (``paper+id-percepts``): percepts from the ray
+cast's ground-truth segmentation with drawn noise (``SimulatedRobot(perception="ids")``) instead
+of the point-cloud pipeline, with fresh ids every look. Without a suffix a mode's percepts come
+from the RGB-D camera's point cloud (:mod:`sensors.pointcloud`) and its ids are fresh."""
+
+ABLATIONS = (ID_PERCEPTS, STABLE_IDS)
+"""The suffixes of the ablations, in the order their columns follow a mode's."""
+
+ALL_MODES = MODES + tuple(m + a for a in ABLATIONS for m in MODES)
+"""Every run mode: point-cloud percepts (:data:`MODES`), then the ablations'."""
 
 
-def with_ids(modes: Sequence[str], ids: str) -> tuple[str, ...]:
-    """The run modes for ``reproduce --ids``: ``fresh`` (default), ``stable`` or ``both``."""
-    fresh = tuple(modes) if ids in ("fresh", "both") else ()
-    stable = tuple(m + STABLE_IDS for m in modes) if ids in ("stable", "both") else ()
-    if not fresh and not stable:
+def base_mode(mode: str) -> str:
+    """A run mode without its ablation's suffix (``paper+id-percepts`` -> ``paper``)."""
+    for suffix in ABLATIONS:
+        mode = mode.removesuffix(suffix)
+    return mode
+
+
+def perception_of(mode: str) -> str:
+    """The simulated robot's perception in a run mode: ``cloud``, or ``ids`` for the ablations."""
+    return "cloud" if mode == base_mode(mode) else "ids"
+
+
+def with_ids(modes: Sequence[str], ids: str, perception: str = "cloud") -> tuple[str, ...]:
+    """The run modes for ``reproduce --perception P --ids I``.
+
+    ``perception``: ``cloud`` (default: the point-cloud pipeline), ``ids`` (the
+    id-percept ablation) or ``both``; ``ids``: ``fresh`` (default), ``stable``
+    (the stable-id ablation, id percepts and the id oracle) or ``both``.
+    Fresh ids come with every perception asked for; stable ids with id percepts only.
+    """
+    if perception not in ("cloud", "ids", "both"):
+        raise ValueError(f"unknown perception {perception!r}; expected cloud, ids or both")
+    if ids not in ("fresh", "stable", "both"):
         raise ValueError(f"unknown percept ids {ids!r}; expected fresh, stable or both")
-    return fresh + stable
+    out: tuple[str, ...] = ()
+    if ids in ("fresh", "both"):
+        if perception in ("cloud", "both"):
+            out += tuple(modes)
+        if perception in ("ids", "both"):
+            out += tuple(m + ID_PERCEPTS for m in modes)
+    if ids in ("stable", "both"):
+        out += tuple(m + STABLE_IDS for m in modes)
+    return out
 
 
 MODES_BY_SEMANTICS = {
@@ -193,7 +234,7 @@ def recovery_config(mode: str) -> Any:
     from belief.worlds import Semantics
     from planning.recovery import Mode, RecoveryConfig
 
-    base = mode.removesuffix(STABLE_IDS)
+    base = base_mode(mode)
     configs = {
         "paper": (Mode.PAPER, Semantics.PROBABILISTIC),
         "probabilistic": (Mode.PROBABILISTIC, Semantics.PROBABILISTIC),
@@ -232,6 +273,7 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
         noise = SensorNoise.from_model(true_model)
     scenario = make_scenario(row.family, row.n, rng, noise=noise)
     scenario.robot.stable_ids = spec.params["mode"].endswith(STABLE_IDS)  # before its first look
+    scenario.robot.perception = perception_of(spec.params["mode"])
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
     witness = Witness(robot, scenario.robot)
     recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"]))
@@ -567,7 +609,19 @@ def markdown(
 
 
 MODE_ABBREVIATIONS = {"paper": "paper", "probabilistic": "prob.", "possibilistic": "poss."}
-MODE_ABBREVIATIONS |= {m + STABLE_IDS: f"{a}, stable ids" for m, a in MODE_ABBREVIATIONS.items()}
+MODE_ABBREVIATIONS |= {
+    m + suffix: f"{a}, {what}"
+    for m, a in MODE_ABBREVIATIONS.items()
+    for suffix, what in ((ID_PERCEPTS, "id percepts"), (STABLE_IDS, "stable ids"))
+}
+ABLATION_LABELS = {ID_PERCEPTS: "id-percept ablation", STABLE_IDS: "stable-id ablation"}
+"""How a column of each ablation is headed."""
+
+
+def mode_label(mode: str) -> str:
+    """``paper mode`` or ``paper mode, id-percept ablation``: a column's or a legend's words."""
+    base = base_mode(mode)
+    return f"{base} mode" if mode == base else f"{base} mode, {ABLATION_LABELS[mode[len(base):]]}"
 
 
 def table_markdown(
@@ -584,12 +638,7 @@ def table_markdown(
     timed = [m for m in modes if m in MODES and m != "paper"] if timing is not None else []
     abbr = " / ".join(MODE_ABBREVIATIONS[m] for m in modes)
     head = ["row", "experiment", "paper #anchors", "paper success"]
-    head += [
-        f"ours, {m} mode [95% CI]"
-        if m in MODES
-        else f"ours, {m.removesuffix(STABLE_IDS)} mode, stable-id ablation [95% CI]"
-        for m in modes
-    ]
+    head += [f"ours, {mode_label(m)} [95% CI]" for m in modes]
     head += [f"mean actions ({abbr})"]
     head += [f"planning median / max, ms ({MODE_ABBREVIATIONS[m]})" for m in timed]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

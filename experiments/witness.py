@@ -20,6 +20,12 @@ Each error is a :class:`Slip` of one of :data:`SLIP_KINDS`:
     an object in view (enough pixels in the image, and at least 30% of its
     silhouette unoccluded from the robot's place) that the camera did not
     report;
+``ghost``
+    a percept of no object (the point-cloud pipeline's cluster of a wall's or a
+    piece of furniture's points);
+``split``
+    one object reported as two or more percepts of one look (an occluder cut
+    its points in two; the point-cloud pipeline);
 ``odour``
     an e-nose sample that reported another substance than the object's;
 ``move-failure``
@@ -55,6 +61,7 @@ from planning.recovery import Recovery, RecoveryReport
 __all__ = [
     "COLOUR",
     "FALSE_MARK",
+    "GHOST",
     "LOCALIZATION",
     "LOCALIZATION_ERROR",
     "MISSED_MARK",
@@ -63,6 +70,7 @@ __all__ = [
     "ODOUR",
     "SHAPE",
     "SLIP_KINDS",
+    "SPLIT",
     "Slip",
     "Witness",
     "WitnessedRecovery",
@@ -76,8 +84,11 @@ MISSED_OBJECT = "missed-object"
 ODOUR = "odour"
 MOVE_FAILURE = "move-failure"
 LOCALIZATION = "localization"
+GHOST = "ghost"
+SPLIT = "split"
 SLIP_KINDS = (
     FALSE_MARK, MISSED_MARK, SHAPE, COLOUR, MISSED_OBJECT, ODOUR, MOVE_FAILURE, LOCALIZATION,
+    GHOST, SPLIT,
 )  # fmt: skip
 """The kinds of :class:`Slip` (see the module docstring)."""
 
@@ -242,11 +253,20 @@ class Witness:
             return
         self._view = view
         from sensors.camera import mark_geometrically_visible
+        from sensors.robot import NO_OBJECT
 
         world, noise = self.truth.world, self.truth.noise
         detections = list(getattr(self.truth, "last_detections", []))
         reported = {d.name for d in detections}
+        seen: set[str] = set()
         for d in detections:
+            if d.name not in view.names:
+                self._add(GHOST, NO_OBJECT.name)  # the name a ghost's anchor is scored with
+                continue
+            if d.name in seen:
+                self._add(SPLIT, d.name)
+                continue
+            seen.add(d.name)
             obj = world.object(d.name)
             in_view = mark_geometrically_visible(world, view, view.names.index(d.name), noise)
             if d.mark_seen and not in_view:

@@ -45,6 +45,7 @@ __all__ = [
     "View",
     "cast",
     "detect",
+    "world_estimate",
 ]
 
 Pose = tuple[float, float, float]
@@ -133,7 +134,7 @@ class CameraModel:
     def rays(self, pose: Pose) -> np.ndarray:
         """One ray per pixel, shape (height, width, 6): origin then direction (z_cam = 1)."""
         ext, eye = self.extrinsic(pose)
-        d_world = _camera_directions(self) @ ext[:3, :3]  # R_wc @ d == d @ R_wc.T
+        d_world = camera_directions(self) @ ext[:3, :3]  # R_wc @ d == d @ R_wc.T
         o = np.broadcast_to(eye, d_world.shape)
         return np.concatenate([o, d_world], axis=-1)
 
@@ -148,7 +149,7 @@ class CameraModel:
 
 
 @functools.lru_cache(maxsize=16)
-def _camera_directions(cam: CameraModel) -> np.ndarray:
+def camera_directions(cam: CameraModel) -> np.ndarray:
     """Per-pixel ray directions in the camera frame (x right, y down, z = 1), cached."""
     u, v = np.meshgrid(np.arange(cam.width) + 0.5, np.arange(cam.height) + 0.5)
     f = cam.focal
@@ -183,6 +184,8 @@ class View:
     parts : ndarray of int, shape (h, w)
         What each pixel hit: 0 object body, 1 mark, 2 floor (or nothing), 3 wall,
         4 obstacle (see :mod:`sensors.geometry`).
+    normals : ndarray of float, shape (h, w, 3), optional
+        The world-frame normal of the surface each pixel hit (zero on a miss).
     """
 
     geometry_ids: np.ndarray
@@ -195,6 +198,7 @@ class View:
     names: tuple[str, ...]
     colors: tuple[str, ...] = ()
     parts: np.ndarray | None = None
+    normals: np.ndarray | None = None
 
     def pixels(self) -> np.ndarray:
         """Pixel count per object index (body and mark together)."""
@@ -219,7 +223,7 @@ def cast(world: World, pose: Pose, camera: CameraModel | None = None) -> View:
     cam = camera or CameraModel()
     geo = world.scene()
     rays = cam.rays(pose)
-    ids, t = cast_rays(geo, rays)
+    ids, t, normals = cast_rays(geo, rays)
     if not np.any(ids >= 0):
         raise EmptyViewError(
             f"the camera at pose ({pose[0]:.2f}, {pose[1]:.2f}, {pose[2]:.2f}) sees no geometry "
@@ -237,6 +241,7 @@ def cast(world: World, pose: Pose, camera: CameraModel | None = None) -> View:
         tuple(o.name for o in world.objects),
         tuple(o.color for o in world.objects),
         geo.part[ids],
+        normals,
     )
 
 
@@ -283,6 +288,21 @@ class Detection:
     position: np.ndarray
     covariance: np.ndarray
     bearing_range_covariance: np.ndarray | None = None
+
+
+def world_estimate(
+    believed: Pose, rho: float, beta: float, sd_range: float, sd_lateral: float, loc_var: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """A measured range and bearing as a floor position in the world, through the believed pose.
+
+    The covariance is the range and lateral noise turned to the world frame plus
+    the self-localization variance ``loc_var`` on each axis (symmetric).
+    """
+    phi = believed[2] + beta
+    pos = np.array([believed[0] + rho * math.cos(phi), believed[1] + rho * math.sin(phi)])
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    cov = rot @ np.diag([sd_range**2, sd_lateral**2]) @ rot.T + loc_var * np.eye(2)
+    return pos, 0.5 * (cov + cov.T)
 
 
 def mark_geometrically_visible(world: World, view: View, index: int, noise: SensorNoise) -> bool:
@@ -363,11 +383,8 @@ def detect(
         sd_r = noise.position_sd + noise.position_sd_per_m * rho
         rho_m = max(rho + sd_r * z[0], 0.0)
         beta_m = beta + noise.bearing_sd * z[1]
-        phi = bel[2] + beta_m
-        pos = np.array([bel[0] + rho_m * math.cos(phi), bel[1] + rho_m * math.sin(phi)])
         sr, sl = max(sd_r, 0.01), max(rho * noise.bearing_sd, 0.01)
-        rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
-        cov = rot @ np.diag([sr**2, sl**2]) @ rot.T + loc_var * np.eye(2)
+        pos, cov = world_estimate(bel, rho_m, beta_m, sr, sl, loc_var)
         # The measurement's covariance adds the segmentation error: the centroid of a
         # partly visible object (occluded, cut by the image border) is off by up to its
         # radius, mostly sideways, and the detector knows that its segment is cut
@@ -388,7 +405,7 @@ def detect(
                 rho_m,
                 math.remainder(beta_m, 2 * math.pi),
                 pos,
-                0.5 * (cov + cov.T),
+                cov,
                 br_cov,
             )
         )

@@ -161,8 +161,13 @@ def build_scene(
     )
 
 
-def cast(geometry: SceneGeometry, rays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cast float rays of shape (..., 6); return (geometry ids with -1 for misses, t_hit)."""
+def cast(
+    geometry: SceneGeometry, rays: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cast float rays of shape (..., 6); return geometry ids (-1 for misses), t_hit, normals.
+
+    The normals (shape (..., 3), world frame) are the hit triangles' (zero on a miss).
+    """
     import open3d as o3d
 
     shape = rays.shape[:-1]
@@ -171,4 +176,5 @@ def cast(geometry: SceneGeometry, rays: np.ndarray) -> tuple[np.ndarray, np.ndar
     ids = ans["geometry_ids"].numpy().astype(np.int64)
     ids[ids == o3d.t.geometry.RaycastingScene.INVALID_ID] = -1
     t = ans["t_hit"].numpy().astype(np.float64)
-    return ids.reshape(shape), t.reshape(shape)
+    normals = ans["primitive_normals"].numpy().astype(np.float64)
+    return ids.reshape(shape), t.reshape(shape), normals.reshape(*shape, 3)

@@ -45,6 +45,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -52,15 +53,21 @@ from anchoring.measurement import FieldOfView, Odometry, PoseFix, RelativeMeasur
 from anchoring.percept import Percept
 from belief.sensor_model import Detection as DetectionRates
 from belief.sensor_model import SensorModel
-from sensors.camera import CameraModel, Detection, View, cast, detect
+from sensors.camera import CameraModel, Detection, View, cast, detect, world_estimate
 from sensors.data_sensor import DataSensor
 from sensors.enose import ElectronicNose
 from sensors.errors import InvalidWorldError, UnknownPerceptIdError
 from sensors.noise import SensorNoise
 from sensors.objects import WorldObject
+from sensors.pointcloud import CloudPercept, CloudPerception, PositionModel, robot_from_camera
+from sensors.rgbd import DepthNoise, capture
 from sensors.world import World
 
-__all__ = ["MoveReport", "RobotConfig", "SimulatedRobot"]
+__all__ = ["NO_OBJECT", "MoveReport", "RobotConfig", "SimulatedRobot"]
+
+NO_OBJECT = WorldObject("no-object", "box", 0.0, 0.0)
+"""What :meth:`SimulatedRobot.truth` gives for a percept of no object (scoring only): it is
+never the answer of a trial, so anchoring to it scores as wrong."""
 
 Pose = tuple[float, float, float]
 
@@ -82,6 +89,8 @@ class RobotConfig:
         Seconds to grab and process one image.
     camera : CameraModel
         The camera.
+    depth : DepthNoise
+        The RGB-D camera's depth, dropout and colour noise (:mod:`sensors.rgbd`).
     enose : ElectronicNose
         The e-nose (its ``sample_time`` is the cost of a sniff).
     handle_time : float
@@ -92,6 +101,7 @@ class RobotConfig:
     turn_rate: float = 0.6
     look_time: float = 1.0
     camera: CameraModel = field(default_factory=CameraModel)
+    depth: DepthNoise = field(default_factory=DepthNoise)
     enose: ElectronicNose = field(default_factory=ElectronicNose)
     handle_time: float = 15.0
 
@@ -165,6 +175,16 @@ class SimulatedRobot:
     stable_ids : bool
         The stable-id oracle (an ablation): every look gives an object the id
         it got when first seen. Default ``False``: fresh ids every look.
+    perception : {"cloud", "ids"}
+        How a look becomes percepts. ``"cloud"`` (default): the RGB-D camera's
+        point cloud (:mod:`sensors.rgbd`) through the perception pipeline
+        (:mod:`sensors.pointcloud`), which reads no ground truth, with the
+        errors it makes (two touching objects seen as one, an object cut in two
+        by an occluder, shapes misjudged when partly hidden). ``"ids"``: the
+        ray cast's ground-truth segmentation with drawn noise
+        (:func:`sensors.camera.detect`), the earlier path, kept as an ablation.
+    position_model : PositionModel, optional
+        The pipeline's position error by range (default: the committed calibration).
     """
 
     def __init__(
@@ -176,6 +196,8 @@ class SimulatedRobot:
         config: RobotConfig | None = None,
         *,
         stable_ids: bool = False,
+        perception: str = "cloud",
+        position_model: PositionModel | None = None,
     ) -> None:
         if not isinstance(rng, np.random.Generator):
             raise InvalidWorldError("SimulatedRobot needs a numpy.random.Generator")
@@ -192,10 +214,18 @@ class SimulatedRobot:
         self._at: str | None = home
         self._clock = 0.0
         self.stable_ids = bool(stable_ids)
+        self.perception = perception
+        self._position_model = position_model
+        self._pipeline: CloudPerception | None = None
+        self.last_frame: Any = None
+        """The newest look's RGB-D frame (``perception="cloud"``), for pictures and scoring."""
+        self.last_cloud_percepts: list[CloudPercept] = []
+        """What the pipeline made of it (in the order of :attr:`last_detections`)."""
         self._ids: dict[str, str] = {}  # object name -> its newest percept id
         self._names: dict[str, str] = {}  # percept id -> object name
         self._last: dict[str, np.ndarray] = {}  # percept id -> last believed position
         self._distances: dict[tuple[str, str], float] = {}
+        self._ghosts = 0
         self.path: list[Pose] = [self._true]
         self.last_view: View | None = None
         self._fov: FieldOfView | None = None
@@ -262,9 +292,16 @@ class SimulatedRobot:
         return tuple(self._fixes)
 
     def truth(self, percept_id: str) -> WorldObject:
-        """The ground-truth object behind a percept id (scoring only)."""
+        """The ground-truth object behind a percept id (scoring only).
+
+        :data:`NO_OBJECT` for a percept the point-cloud pipeline made of no
+        object's points (a wall's or furniture's fragment).
+        """
         try:
-            return self.world.object(self._names[percept_id])
+            name = self._names[percept_id]
+            if name.startswith(NO_OBJECT.name + "-"):
+                return NO_OBJECT
+            return self.world.object(name)
         except KeyError:
             raise UnknownPerceptIdError(
                 f"percept id {percept_id!r} was never assigned (seen so far: "
@@ -435,8 +472,13 @@ class SimulatedRobot:
         self._err = np.array([sd * z[0], sd * z[1], sd_th * z[2]])
 
     # --------------------------------------------------------------- sensing
-    def _percept_id(self, name: str) -> str:
+    def _percept_id(self, name: str, taken: set[str] | None = None) -> str:
         pid = self._ids.get(name) if self.stable_ids else None
+        if pid is not None and taken is not None and pid in taken:
+            # the pipeline cut this object in two: the oracle's id goes to one part only
+            pid = f"s{len(self._names) + 1}"
+            self._names[pid] = name
+            return pid
         if pid is None:
             pid = f"s{len(self._ids) + 1}" if self.stable_ids else f"d{len(self._names) + 1}"
             self._ids[name] = pid
@@ -474,12 +516,21 @@ class SimulatedRobot:
         self.world.advance(self._clock)  # moving objects are where they are at the image's time
         view = cast(self.world, self._true, self.config.camera)
         believed = self.believed_pose()
-        dets = detect(self.world, view, self.noise, self.rng, believed)
-        self.last_view, self.last_detections = view, dets
         self._fov = self._field_of_view(believed)
+        if self.perception == "cloud":
+            dets = self._cloud_detections(view, believed)
+        elif self.perception == "ids":
+            dets = detect(self.world, view, self.noise, self.rng, believed)
+        else:
+            raise InvalidWorldError(
+                f"robot perception must be 'cloud' or 'ids', got {self.perception!r}"
+            )
+        self.last_view, self.last_detections = view, dets
         out = []
+        taken: set[str] = set()
         for d in dets:
-            pid = self._percept_id(d.name)
+            pid = self._percept_id(d.name, taken)
+            taken.add(pid)
             self._last[pid] = d.position
             props: dict[str, dict[str, float]] = {"shape": {d.shape: 1.0}, "color": {d.color: 1.0}}
             if d.mark_seen:
@@ -500,6 +551,80 @@ class SimulatedRobot:
                     self._at,
                     self._clock,
                     measurement=meas,
+                )
+            )
+        return out
+
+    def _cloud_detections(self, view: View, believed: Pose) -> list[Detection]:
+        """One look through the RGB-D camera and the point-cloud pipeline.
+
+        The pipeline sees the cloud and the robot's map (the furniture discs of
+        the field of view and the rooms' walls, in the believed robot frame) and
+        nothing else. Each percept is
+        then scored against the ground truth: the object most of its points came
+        from is its :attr:`Detection.name`, and a percept of no object's points
+        (a fragment of a wall or of furniture) is named ``no-object-<k>``
+        (:meth:`truth` gives :data:`NO_OBJECT` for it).
+        """
+        cam = self.config.camera
+        if self._pipeline is None:
+            n = self.noise
+            self._pipeline = CloudPerception(
+                cam.focal,
+                robot_from_camera(cam.mount_height, cam.tilt),
+                position=self._position_model or PositionModel.default(),
+                min_visible_fraction=n.min_visible_fraction,
+                mark_min_facing=n.mark_min_facing,
+                max_range=n.max_range,
+                depth_sd=(self.config.depth.sd0, self.config.depth.sd2),
+            )
+        marks = {i: o.mark.color for i, o in enumerate(self.world.objects) if o.mark is not None}
+        frame = capture(view, self.rng, self.config.depth, marks)
+        self.last_frame = frame
+        c, s_ = math.cos(believed[2]), math.sin(believed[2])
+
+        def local(x: float, y: float) -> tuple[float, float]:  # world -> believed robot frame
+            dx, dy = x - believed[0], y - believed[1]
+            return (c * dx + s_ * dy, -s_ * dx + c * dy)
+
+        assert self._fov is not None
+        furniture = [(*local(x, y), r) for x, y, r in self._fov.occluders]
+        walls = []
+        for room in self.world.rooms:
+            if room.walls:
+                corners = [(room.xmin, room.ymin), (room.xmax, room.ymin),
+                           (room.xmax, room.ymax), (room.xmin, room.ymax)]  # fmt: skip
+                for k in range(4):
+                    walls.append((*local(*corners[k]), *local(*corners[(k + 1) % 4])))
+        objects = view.objects.reshape(-1)[frame.pixels]
+        loc_var = self.noise.localization_sd**2
+        out = []
+        map_sd = (self.noise.localization_sd, self.noise.localization_sd_theta)
+        self.last_cloud_percepts = self._pipeline.percepts(frame.cloud, furniture, walls, map_sd)
+        for p in self.last_cloud_percepts:
+            own = objects[p.indices]
+            own = own[own >= 0]
+            if own.size:
+                name = view.names[int(np.bincount(own).argmax())]
+            else:
+                self._ghosts += 1
+                name = f"{NO_OBJECT.name}-{self._ghosts}"
+            sr, sl = self._pipeline.position.sd(p.range)
+            pos, cov = world_estimate(believed, p.range, p.bearing, sr, sl, loc_var)
+            out.append(
+                Detection(
+                    name,
+                    p.points,
+                    p.mark_points,
+                    p.visible_fraction,
+                    p.shape,
+                    p.color,
+                    p.mark_seen,
+                    p.range,
+                    p.bearing,
+                    pos,
+                    cov,
+                    p.covariance,
                 )
             )
         return out
@@ -699,7 +824,9 @@ class SimulatedRobot:
                 f"cannot {what} {target!r}: not a percept seen before "
                 f"({', '.join(self._names) or 'nothing seen yet'})"
             )
-        if self.stable_ids or target not in self._last or not self.world.objects:
+        if self.stable_ids and self.truth(target) is not NO_OBJECT:
+            return self.truth(target)
+        if target not in self._last or not self.world.objects:
             return self.truth(target)
         at = self._last[target][:2]
         return min(self.world.objects, key=lambda o: float(np.linalg.norm(o.xy - at)))

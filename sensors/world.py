@@ -400,7 +400,7 @@ class World:
         v = target - eye
         dist = float(np.linalg.norm(v))
         ray = np.concatenate([eye, v / dist])[None]
-        ids, t = cast(self.scene(), ray)
+        ids, t, _ = cast(self.scene(), ray)
         return int(ids[0]), float(t[0]), dist
 
     def side_visible_from(
@@ -495,7 +495,7 @@ class World:
         dirs = pts - eye
         dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
         rays = np.concatenate([np.broadcast_to(eye, dirs.shape), dirs], axis=1)
-        ids, _ = cast(self.scene(), rays)
+        ids, _, _ = cast(self.scene(), rays)
         geo = self.scene()
         hit = geo.object_of[ids] == i
         return bool(hit.mean() >= min_fraction)

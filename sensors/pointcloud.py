@@ -1,0 +1,552 @@
+"""Percepts from an RGB-D point cloud: what a real robot's vision does, on open3d.
+
+The pipeline takes one look's coloured point cloud in the camera frame (x right,
+y down, z forward, metres; the frame of every RGB-D driver) and the camera's
+mounting on the robot, and reports the objects in it as :class:`CloudPercept`
+values: shape, colour, whether a mark is seen, the bearing and range in the
+robot frame and their covariance. It reads nothing but the cloud, the camera's
+focal length and mounting, the robot's object models (:data:`sensors.objects.KINDS`,
+their sizes) and optionally the robot's map of furniture; no geometry id, no
+object name. :mod:`sensors.rgbd` makes such clouds in simulation; a recording of
+a real sensor read with ``open3d.t.io.read_point_cloud`` goes the same way.
+
+The steps, each an open3d or numpy call:
+
+1. The cloud goes to the robot frame (x forward, y left, z up, on the floor)
+   through the mounting transform.
+2. Voxel grid (:data:`VOXEL` m, numpy: every voxel keeps its points' mean). The
+   planes and clusters are found on the voxels, which is what makes one
+   160 x 120 frame take a few milliseconds instead of 40 (measured in
+   ``experiments.bench_sensors``); every point then takes its voxel's label.
+3. The floor is the largest near-horizontal plane (``segment_plane``, RANSAC);
+   walls are vertical planes larger than any object (inliers spanning more than
+   :data:`WALL_SPAN` m). Points within :data:`PLANE_DISTANCE` of them go.
+4. Furniture the map knows (discs in the robot frame) is removed.
+5. ``cluster_dbscan`` groups the rest: one cluster, one percept. Two objects
+   that touch are one cluster; an occluder that cuts an object in two gives two.
+6. Per cluster: the shape is the known kind whose height and seen width are
+   nearest (clusters like no kind are dropped); the colour is the palette word
+   nearest the brightest points' mean (:data:`COLOR_RGB`); a mark is seen when
+   enough points have the mark's colour and the patch they form faces the
+   camera; the position is the points' floor centroid moved back by the
+   perceived kind's surface bias, with the covariance of :class:`PositionModel`
+   plus the error of a partly seen segment.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sensors.errors import InvalidWorldError
+from sensors.objects import KINDS, ObjectKind
+
+__all__ = [
+    "COLOR_RGB",
+    "CloudPercept",
+    "CloudPerception",
+    "PositionModel",
+    "robot_from_camera",
+]
+
+COLOR_RGB: Mapping[str, tuple[float, float, float]] = {
+    "green": (0.10, 0.60, 0.15),
+    "olive": (0.50, 0.50, 0.10),
+    "red": (0.80, 0.10, 0.10),
+    "orange": (1.00, 0.55, 0.05),
+    "blue": (0.10, 0.20, 0.80),
+    "cyan": (0.05, 0.70, 0.80),
+    "white": (0.95, 0.95, 0.95),
+    "gray": (0.50, 0.50, 0.50),
+    "yellow": (0.95, 0.90, 0.10),
+    "black": (0.08, 0.08, 0.08),
+    "brown": (0.45, 0.27, 0.10),
+    "purple": (0.50, 0.10, 0.60),
+}
+"""The colour words and their prototypes (linear RGB in [0, 1]): the colour classifier's
+palette, and in simulation the objects' albedo (:mod:`sensors.rgbd`)."""
+
+VOXEL = 0.025
+"""Voxel size (m) of the grid that the planes and clusters are found on."""
+PLANE_DISTANCE = 0.02
+"""Points within this distance of the floor or a wall plane belong to it (m)."""
+WALL_SPAN = 1.2
+"""A vertical plane is a wall when its inliers span more than this, horizontally or up (m)."""
+FLOOR_BAND = 0.1
+"""Voxels below this height (m, by the mounting) are the candidates of the floor's plane."""
+PLANE_SAMPLE = 1200
+"""Most voxels a RANSAC plane proposal looks at (every k-th of those left)."""
+CLUSTER_EPS = 0.05
+"""DBSCAN neighbourhood radius (m) up to :data:`CLUSTER_RANGE`: two voxels, so that a gap of
+5 cm splits two objects (the ball 6 cm behind its can in setup c1) and a touching pair stays one
+cluster."""
+CLUSTER_RANGE = 3.0
+"""Beyond this range (m) the neighbourhood grows with the range, as the pixels' spacing and the
+depth noise do: the cloud is clustered in coordinates shrunk towards the camera by
+``range / CLUSTER_RANGE``, so a far object is not shattered into fragments."""
+
+
+def robot_from_camera(mount_height: float, tilt: float) -> np.ndarray:
+    """The 4 x 4 transform from the camera frame to the robot frame.
+
+    A camera ``mount_height`` m above the floor on the robot's axis, looking
+    forward and ``tilt`` rad down (the simulated robot's
+    :class:`sensors.camera.CameraModel`). A real robot gives its own transform
+    from its calibration (``CloudPerception(camera_to_robot=...)``).
+    """
+    c, s = math.cos(tilt), math.sin(tilt)
+    fwd = np.array([c, 0.0, -s])
+    right = np.array([0.0, -1.0, 0.0])
+    down = np.cross(fwd, right)
+    t = np.eye(4)
+    t[:3, :3] = np.stack([right, down, fwd], axis=1)
+    t[:3, 3] = [0.0, 0.0, mount_height]
+    return t
+
+
+@dataclass(frozen=True, slots=True)
+class PositionModel:
+    """The position error of the pipeline's percepts by range, and its covariance.
+
+    Attributes
+    ----------
+    ranges : tuple of float
+        Bin centres (m), increasing.
+    sd_range, sd_lateral : tuple of float
+        Root-mean-square error of the measured range and of the lateral
+        position (range times bearing error) in each bin (m).
+    source : str
+        Where the numbers come from (the calibration command that measured them).
+
+    ``sd(r)`` interpolates linearly between bin centres and holds the end values
+    outside them. :meth:`default` reads the committed calibration
+    (``sensors/models/cloud_position.json``, written by ``python -m experiments
+    calibrate``).
+    """
+
+    ranges: tuple[float, ...]
+    sd_range: tuple[float, ...]
+    sd_lateral: tuple[float, ...]
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        n = len(self.ranges)
+        if n == 0 or len(self.sd_range) != n or len(self.sd_lateral) != n:
+            raise InvalidWorldError(
+                "PositionModel needs as many range bins as range and lateral errors, at least one"
+            )
+        vals = (*self.ranges, *self.sd_range, *self.sd_lateral)
+        if not all(isinstance(v, int | float) and math.isfinite(v) and v >= 0 for v in vals):
+            raise InvalidWorldError(f"PositionModel values must be finite and >= 0: {vals}")
+        if any(b <= a for a, b in zip(self.ranges, self.ranges[1:], strict=False)):
+            raise InvalidWorldError(f"PositionModel ranges must increase: {self.ranges}")
+
+    def sd(self, rng: float) -> tuple[float, float]:
+        """The range and lateral standard deviations at range ``rng`` (m), at least 1 cm."""
+        r = np.interp(rng, self.ranges, self.sd_range)
+        lat = np.interp(rng, self.ranges, self.sd_lateral)
+        return max(float(r), 0.01), max(float(lat), 0.01)
+
+    @classmethod
+    def load(cls, path: str | Path) -> PositionModel:
+        """Read a table written by the calibration (JSON: ``ranges``, ``sd_range``, ``sd_lateral``)."""
+        try:
+            data = json.loads(Path(path).read_text())
+            return cls(
+                tuple(float(x) for x in data["ranges"]),
+                tuple(float(x) for x in data["sd_range"]),
+                tuple(float(x) for x in data["sd_lateral"]),
+                str(data.get("source", path)),
+            )
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise InvalidWorldError(f"{path}: not a position-error table ({e})") from None
+
+    @classmethod
+    def default(cls) -> PositionModel:
+        """The committed calibration, or the hand-set model (3 cm + 3 cm/m, 1 cm/m) without it."""
+        ref = resources.files("sensors") / "models" / "cloud_position.json"
+        if ref.is_file():
+            with resources.as_file(ref) as p:
+                return cls.load(p)
+        return cls.hand_set()
+
+    @classmethod
+    def hand_set(cls) -> PositionModel:
+        """The simulator's id-based camera noise: range 3 cm + 3 cm per m, bearing 0.01 rad."""
+        rs = (0.0, 10.0)
+        return cls(rs, tuple(0.03 + 0.03 * r for r in rs), tuple(0.01 * r for r in rs), "hand-set")
+
+
+@dataclass(frozen=True, eq=False)
+class CloudPercept:
+    """One object the pipeline found in a point cloud.
+
+    Attributes
+    ----------
+    shape, color : str
+        The perceived kind's name and colour word.
+    mark_seen : bool
+        Whether enough mark-coloured points face the camera.
+    bearing, range : float
+        Of the object's axis in the robot frame (rad, counter-clockwise from
+        forward; m, on the floor).
+    covariance : ndarray, shape (2, 2)
+        Of ``(bearing, range)``.
+    points, mark_points : int
+        The cluster's points, and those of them with the mark's colour.
+    visible_fraction : float
+        Points over those the whole silhouette of the perceived kind would
+        give at this range (1 when it is all in view).
+    height, width : float
+        The cluster's measured top (m above the floor) and width across the line of sight.
+    indices : ndarray of int
+        The cluster's points, as indices into the input cloud.
+    """
+
+    shape: str
+    color: str
+    mark_seen: bool
+    bearing: float
+    range: float
+    covariance: np.ndarray
+    points: int
+    mark_points: int
+    visible_fraction: float
+    height: float
+    width: float
+    indices: np.ndarray
+
+
+def _segment_distance(p: np.ndarray, a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
+    """Distance of each 2-D point in ``p`` (n, 2) to the segment from ``a`` to ``b``."""
+    a_, ab = np.asarray(a, float), np.asarray(b, float) - np.asarray(a, float)
+    t = np.clip((p - a_) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.asarray(np.linalg.norm(p - (a_ + t[:, None] * ab), axis=1))
+
+
+def _width_range(kind: ObjectKind) -> tuple[float, float]:
+    """The least and greatest horizontal width of a kind across a line of sight (m)."""
+    if kind.primitive == "box":
+        return min(kind.size[0], kind.size[1]), math.hypot(kind.size[0], kind.size[1])
+    if kind.primitive == "cup":
+        return 2.0 * kind.radius, 2.35 * kind.radius  # the handle sticks out on one side
+    return 2.0 * kind.radius, 2.0 * kind.radius
+
+
+@dataclass(frozen=True, eq=False)
+class CloudPerception:
+    """The point-cloud pipeline with its parameters (see the module's steps).
+
+    Parameters
+    ----------
+    focal : float
+        The camera's focal length in pixels (for the expected size of a silhouette).
+    camera_to_robot : ndarray, shape (4, 4)
+        Camera frame to robot frame (:func:`robot_from_camera`).
+    kinds : sequence of ObjectKind, optional
+        The objects the robot knows (default: every registered kind).
+    position : PositionModel, optional
+        The range and lateral error by range (default :meth:`PositionModel.default`).
+    mark_color : str
+        The colour word of marks (the paper's white).
+    min_points : int
+        Fewest points of a cluster for a percept (8: a cup 3.5 m away, whose
+        lowest 2.5 cm went with the floor, still is one).
+    min_visible_fraction : float
+        Fewest points as a share of the silhouette's for a percept.
+    mark_min_points : int
+        Fewest mark-coloured points for a mark.
+    mark_min_facing : float
+        Smallest cosine between the mark patch's normal and the line of sight.
+    max_range : float
+        Clusters farther than this are not reported (m).
+    depth_sd : tuple of float
+        The sensor's depth noise ``a + b z^2`` (m), its datasheet's: points within
+        2.5 sd of a plane belong to it (at least :data:`PLANE_DISTANCE`).
+    """
+
+    focal: float
+    camera_to_robot: np.ndarray
+    kinds: Sequence[ObjectKind] = field(default_factory=lambda: tuple(KINDS.values()))
+    position: PositionModel = field(default_factory=PositionModel.default)
+    mark_color: str = "white"
+    min_points: int = 8
+    min_visible_fraction: float = 0.1
+    mark_min_points: int = 5
+    mark_min_facing: float = 0.3
+    max_range: float = 8.0
+    depth_sd: tuple[float, float] = (0.0012, 0.0019)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.camera_to_robot, float)
+        if t.shape != (4, 4) or not np.all(np.isfinite(t)):
+            raise InvalidWorldError("camera_to_robot must be a finite 4 x 4 matrix")
+        if not (math.isfinite(self.focal) and self.focal > 0):
+            raise InvalidWorldError(f"focal must be a positive number of pixels, got {self.focal}")
+        if self.mark_color not in COLOR_RGB:
+            raise InvalidWorldError(
+                f"mark colour {self.mark_color!r} is not a palette colour ({', '.join(COLOR_RGB)})"
+            )
+        if not self.kinds:
+            raise InvalidWorldError("CloudPerception needs at least one object kind")
+        object.__setattr__(self, "camera_to_robot", t)
+
+    # ------------------------------------------------------------------ input
+    @staticmethod
+    def arrays(cloud: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Points (n, 3) and colours (n, 3, in [0, 1]) of an open3d tensor or legacy cloud."""
+        if hasattr(cloud, "point"):  # open3d.t.geometry.PointCloud
+            pts = cloud.point.positions.numpy()
+            cols = cloud.point.colors.numpy() if "colors" in cloud.point else None
+        elif hasattr(cloud, "points"):  # open3d.geometry.PointCloud
+            pts = np.asarray(cloud.points)
+            cols = np.asarray(cloud.colors) if cloud.has_colors() else None
+        else:
+            raise InvalidWorldError(f"not an open3d point cloud: {type(cloud).__name__}")
+        if cols is None or len(cols) != len(pts):
+            raise InvalidWorldError("the point cloud has no colours: an RGB-D cloud is needed")
+        cols = np.asarray(cols, np.float64)
+        if cols.size and cols.max() > 1.0 + 1e-6:  # 8-bit colours
+            cols = cols / 255.0
+        return np.asarray(pts, np.float64).reshape(-1, 3), cols.reshape(-1, 3)
+
+    # -------------------------------------------------------------- pipeline
+    def percepts(
+        self,
+        cloud: Any,
+        furniture: Sequence[tuple[float, float, float]] = (),
+        walls: Sequence[tuple[float, float, float, float]] = (),
+        map_sd: tuple[float, float] = (0.0, 0.0),
+    ) -> list[CloudPercept]:
+        """The objects in one look's cloud (camera frame), nearest first.
+
+        ``furniture`` lists discs ``(x, y, radius)`` and ``walls`` segments
+        ``(x1, y1, x2, y2)``, in the robot frame: what the robot's map knows, whose
+        points are not objects. The planes of step 3 find the walls without a
+        map; the map's walls take the strips of wall that the planes leave
+        between the objects in front of them (measured: without them about one
+        percept in ten was a strip of wall, in setup d). ``map_sd`` is how well the
+        robot knows where it is in its map (position sd in m, heading sd in rad):
+        a map's point ``d`` m away may be off by ``map_sd[0] + d * map_sd[1]``, and
+        the margins around the map's walls and furniture are twice that wider.
+        """
+        import open3d as o3d
+
+        pts_cam, cols = self.arrays(cloud)
+        ok = np.all(np.isfinite(pts_cam), axis=1)
+        idx = np.nonzero(ok)[0]
+        t = self.camera_to_robot
+        pts = pts_cam[ok] @ t[:3, :3].T + t[:3, 3]
+        cols = cols[ok]
+        if len(pts) == 0:
+            return []
+        # 2. voxel grid: ids per point and the voxels' mean points (a grid this regular
+        # is three numpy calls; open3d's voxel_down_sample would not say which voxel
+        # each point fell in, which the labels need)
+        g = np.floor(pts / VOXEL).astype(np.int64)
+        g -= g.min(axis=0)
+        dims = g.max(axis=0) + 1
+        _, inv, counts = np.unique(
+            (g[:, 0] * dims[1] + g[:, 1]) * dims[2] + g[:, 2], return_inverse=True, return_counts=True
+        )
+        inv = inv.reshape(-1)
+        nv = len(counts)
+        vox = np.stack([np.bincount(inv, pts[:, k], nv) for k in range(3)], 1) / counts[:, None]
+        keep = self._remove_planes(vox)
+        # 4. the map's furniture and walls
+        off = 2.0 * (map_sd[0] + map_sd[1] * np.hypot(vox[:, 0], vox[:, 1]))
+        for fx, fy, fr in furniture:
+            keep &= np.hypot(vox[:, 0] - fx, vox[:, 1] - fy) > fr + VOXEL + off
+        if len(walls):
+            spread = 2.0 * self._depth_sd(vox) + off + VOXEL
+            for x1, y1, x2, y2 in walls:
+                keep &= _segment_distance(vox[:, :2], (x1, y1), (x2, y2)) > spread
+        live = np.nonzero(keep)[0]
+        if len(live) == 0:
+            return []
+        # 5. clusters on the voxels that are left
+        eye = self.camera_to_robot[:3, 3]
+        rel = vox[live] - eye
+        shrink = np.maximum(1.0, np.linalg.norm(rel, axis=1) / CLUSTER_RANGE)
+        scaled = eye + rel / shrink[:, None]
+        sub = o3d.t.geometry.PointCloud(o3d.core.Tensor(scaled.astype(np.float32)))
+        lab_v = np.full(nv, -1, np.int64)
+        lab_v[live] = sub.cluster_dbscan(CLUSTER_EPS, 1).numpy()
+        labels = lab_v[inv]
+        out = []
+        for k in range(int(lab_v.max()) + 1):
+            members = np.nonzero(labels == k)[0]
+            if len(members) < self.min_points:
+                continue
+            p = self._percept(pts[members], cols[members], idx[members])
+            if p is not None:
+                out.append(p)
+        out.sort(key=lambda p: p.range)
+        return out
+
+    def _depth_sd(self, pts: np.ndarray) -> np.ndarray:
+        """The sensor's depth noise at each point (robot frame), from its distance to the camera."""
+        z = np.linalg.norm(pts - self.camera_to_robot[:3, 3], axis=1)
+        return self.depth_sd[0] + self.depth_sd[1] * z**2
+
+    def _remove_planes(self, vox: np.ndarray) -> np.ndarray:
+        """Which voxels are not floor or wall (step 3).
+
+        The floor is the RANSAC plane (open3d ``segment_plane``, on at most
+        :data:`PLANE_SAMPLE` voxels) of the voxels within :data:`FLOOR_BAND` of
+        the floor, when it is level and at the floor's height (otherwise the
+        mounting's floor, ``z = 0``). Then RANSAC proposes the largest plane of
+        what is left, again and again; its inliers go when it is a wall
+        (vertical, larger than any object, and solid: a plane through two
+        objects a metre apart spans as far but is mostly empty). A plane that
+        is not is kept and left out of the next proposals.
+        """
+        import open3d as o3d
+
+        rel = vox - self.camera_to_robot[:3, 3]
+        unit = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-9)
+        sd = self._depth_sd(vox)
+
+        def near(normal: np.ndarray) -> np.ndarray:
+            # a point's distance to a plane errs by the depth noise along its ray, times the
+            # cosine to the plane's normal (a floor far away is seen at a grazing angle)
+            return np.maximum(PLANE_DISTANCE, 2.5 * sd * np.abs(unit @ normal))
+
+        # the floor: RANSAC on the voxels low enough to be floor under a mounting that is a
+        # little off (a real robot's tilt is known to a degree or so, 5 cm at 3 m)
+        floor = np.array([0.0, 0.0, 1.0, 0.0])
+        low = np.nonzero(vox[:, 2] < FLOOR_BAND)[0]
+        if len(low) >= 3:
+            sample = low[:: max(1, len(low) // PLANE_SAMPLE)]
+            sub = o3d.t.geometry.PointCloud(o3d.core.Tensor(vox[sample].astype(np.float32)))
+            o3d.utility.random.seed(0)  # RANSAC's draws: the same cloud, the same planes
+            fit = sub.segment_plane(PLANE_DISTANCE, 3, 60)[0].numpy().astype(float)
+            if fit[2] < 0:
+                fit = -fit
+            if fit[2] > 0.99 and abs(fit[3] / fit[2]) < FLOOR_BAND / 2:
+                floor = fit
+        keep = vox @ floor[:3] + floor[3] > near(floor[:3])  # above the floor, with its noise
+        tried = np.zeros(len(vox), bool)
+        tallest = max(k.height for k in self.kinds)
+        misses = 0
+        for attempt in range(8):
+            live = np.nonzero(keep & ~tried)[0]
+            if len(live) < 3 * self.min_points or misses >= 2:
+                break
+            sample = live[:: max(1, len(live) // PLANE_SAMPLE)]
+            sub = o3d.t.geometry.PointCloud(o3d.core.Tensor(vox[sample].astype(np.float32)))
+            o3d.utility.random.seed(attempt)  # RANSAC's draws: the same cloud, the same planes
+            plane, _ = sub.segment_plane(PLANE_DISTANCE, 3, 60)
+            a, b, c, d = (float(x) for x in plane.numpy())
+            on = keep & (np.abs(vox @ np.array([a, b, c]) + d) < near(np.array([a, b, c])))
+            p_in = vox[on & ~tried]
+            if len(p_in) < 3:
+                break
+            if abs(c) < 0.2:
+                along = p_in[:, :2] @ (np.array([-b, a]) / max(math.hypot(a, b), 1e-9))
+                span, rise = float(np.ptp(along)), float(np.ptp(p_in[:, 2]))
+                gone = False
+                if span > WALL_SPAN or rise > tallest + 0.15:  # solid, or through two objects?
+                    cu = np.floor((along - along.min()) / (2 * VOXEL)).astype(np.int64)
+                    cv = np.floor((p_in[:, 2] - p_in[:, 2].min()) / (2 * VOXEL)).astype(np.int64)
+                    cells = np.unique(cu * (int(cv.max()) + 1) + cv).size
+                    gone = cells / ((int(cu.max()) + 1) * (int(cv.max()) + 1)) > 0.6
+            else:
+                gone = False
+            if gone:
+                keep &= ~on
+                misses = 0
+            else:
+                tried |= on
+                misses += 1
+        return keep
+
+    # ----------------------------------------------------------- per cluster
+    def _classify(self, height: float, width: float, rho: float) -> ObjectKind | None:
+        """The kind nearest in (height, width), or ``None`` when none is within 4 sd.
+
+        The top of an object is measured well (2 cm + 0.5 cm per m); its width less
+        so, and a cut segment is narrower than the object (a third of the weight).
+        """
+        sd_h, sd_w = 0.02 + 0.005 * rho, 0.03 + 0.02 * rho
+        best, score = None, 16.0
+        for kind in self.kinds:
+            lo, hi = _width_range(kind)
+            dw = max(width - hi, 0.0) + max(lo - width, 0.0) / 3.0
+            s = ((height - kind.height) / sd_h) ** 2 + (dw / sd_w) ** 2
+            if s < score:
+                best, score = kind, s
+        return best
+
+    def _percept(
+        self, pts: np.ndarray, cols: np.ndarray, indices: np.ndarray
+    ) -> CloudPercept | None:
+        cxy = pts[:, :2].mean(axis=0)
+        rho0 = float(np.hypot(*cxy))
+        if rho0 > self.max_range or rho0 < 1e-6:
+            return None
+        view = cxy / rho0
+        lateral = np.array([-view[1], view[0]])
+        height = float(np.percentile(pts[:, 2], 98))
+        along = pts[:, :2] @ lateral
+        width = float(np.percentile(along, 98) - np.percentile(along, 2)) + rho0 / self.focal
+        kind = self._classify(height, width, rho0)
+        if kind is None:
+            return None
+        # colours: the mark's points are those nearer its colour than the body's
+        mark = np.array(COLOR_RGB[self.mark_color])
+        bright = cols.sum(axis=1)
+        direction = cols / np.maximum(np.linalg.norm(cols, axis=1, keepdims=True), 1e-9)
+        m_dir = mark / np.linalg.norm(mark)
+        like_mark = (direction @ m_dir > 0.985) & (bright > 0.45 * mark.sum())
+        body = cols[~like_mark] if np.count_nonzero(~like_mark) >= 3 else cols
+        top = body[body.sum(axis=1) >= np.percentile(body.sum(axis=1), 70)]
+        mean = top.mean(axis=0)
+        color = min(COLOR_RGB, key=lambda c: float(np.sum((np.array(COLOR_RGB[c]) - mean) ** 2)))
+        if color == self.mark_color:
+            like_mark[:] = False  # a body of the mark's colour shows no mark
+        n_mark = int(np.count_nonzero(like_mark))
+        mark_seen = False
+        if n_mark >= self.mark_min_points:
+            mp = pts[like_mark]
+            centred = mp - mp.mean(axis=0)
+            _, _, vt = np.linalg.svd(centred, full_matrices=False)
+            normal = vt[-1]
+            eye = self.camera_to_robot[:3, 3]
+            los = eye - mp.mean(axis=0)
+            mark_seen = abs(float(normal @ los)) / float(np.linalg.norm(los)) >= self.mark_min_facing
+        # position: the visible points' centroid sits ``surface_bias`` in front of the axis
+        c_xy = cxy + kind.surface_bias * view
+        rho = float(np.hypot(*c_xy))
+        beta = math.atan2(c_xy[1], c_xy[0])
+        eye_h = self.camera_to_robot[2, 3]
+        dist3 = math.hypot(rho, eye_h - kind.height / 2)
+        expected = self.focal**2 * kind.projected_area / max(dist3, 1e-3) ** 2
+        frac = min(1.0, len(pts) / max(expected, 1e-9))
+        if frac < self.min_visible_fraction:
+            return None
+        sr, sl = self.position.sd(rho)
+        seg = kind.footprint_radius * (1.0 - frac)  # a cut segment's centroid is off sideways
+        lat_m, rng_m = math.hypot(sl, seg), math.hypot(sr, 0.25 * seg)
+        cov = np.diag([(lat_m / rho) ** 2, rng_m**2])
+        return CloudPercept(
+            kind.name,
+            color,
+            mark_seen,
+            beta,
+            rho,
+            cov,
+            len(pts),
+            n_mark,
+            frac,
+            height,
+            width,
+            np.asarray(indices, np.int64),
+        )
