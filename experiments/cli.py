@@ -29,6 +29,7 @@ __all__ = [
     "UsageError",
     "check_run_size",
     "count",
+    "probability",
     "run_command",
     "seconds",
     "seed",
@@ -76,6 +77,17 @@ def count(text: str) -> int:
     value = _int(text)
     if not 1 <= value <= MAX_TRIALS:
         raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_TRIALS}, got {value}")
+    return value
+
+
+def probability(text: str) -> float:
+    """``--rates``, a fault's rate: a number in [0, 1]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"must be a probability in [0, 1], got {text}")
     return value
 
 

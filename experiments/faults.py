@@ -303,16 +303,6 @@ def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
 PROG = "python -m experiments faults"
 
 
-def _probability(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not 0.0 <= value <= 1.0:  # NaN fails too
-        raise argparse.ArgumentTypeError(f"must be a probability in [0, 1], got {text}")
-    return value
-
-
 def _parser() -> argparse.ArgumentParser:
     p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
     p.add_argument(
@@ -336,7 +326,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--rates",
         nargs="+",
-        type=_probability,
+        type=cli.probability,
         default=None,
         help=f"fault rates, probabilities (default {' '.join(f'{r:g}' for r in RATES)})",
     )

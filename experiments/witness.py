@@ -42,7 +42,7 @@ runs record those themselves).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from typing import Any
 
@@ -66,6 +66,7 @@ __all__ = [
     "Slip",
     "Witness",
     "WitnessedRecovery",
+    "shown",
 ]
 
 FALSE_MARK = "false-mark"
@@ -257,17 +258,30 @@ class Witness:
                 self._add(SHAPE, d.name)
             if d.color != obj.color:
                 self._add(COLOUR, d.name)
-        place = self.truth.at
-        if place is None:
-            return  # between places: no ground truth of what should have been seen
-        pixels = view.pixels()
-        for i, name in enumerate(view.names):
-            if (
-                name not in reported
-                and int(pixels[i]) >= noise.min_pixels
-                and world.visible_from(name, place, min_fraction=MISSED_OBJECT_FRACTION)
-            ):
-                self._add(MISSED_OBJECT, name)
+        for name in shown(world, view, self.truth.at, noise, exclude=reported) or ():
+            self._add(MISSED_OBJECT, name)
+
+
+def shown(
+    world: Any, view: Any, place: str | None, noise: Any, exclude: Collection[str] = ()
+) -> list[str] | None:
+    """The objects an image shows well enough that a camera not reporting one missed it.
+
+    Those (not in ``exclude``) with enough pixels in ``view`` (``noise.min_pixels``)
+    and at least :data:`MISSED_OBJECT_FRACTION` of their silhouette unoccluded from
+    ``place``; ``None`` between places (``place`` is ``None``: a move stopped
+    part-way), where there is no ground truth of what should have been seen.
+    """
+    if place is None:
+        return None
+    pixels = view.pixels()
+    return [
+        name
+        for i, name in enumerate(view.names)
+        if name not in exclude
+        and int(pixels[i]) >= noise.min_pixels
+        and world.visible_from(name, place, min_fraction=MISSED_OBJECT_FRACTION)
+    ]
 
 
 class WitnessedRecovery(Recovery):
