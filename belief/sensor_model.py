@@ -344,9 +344,19 @@ class SensorModel:
     @staticmethod
     @cache
     def default() -> SensorModel:
-        """The library's model, ``belief/models/default.sensors``."""
-        res = resources.files("belief") / "models" / "default.sensors"
-        return SensorModel.parse(res.read_text(encoding="utf-8"), "belief/models/default.sensors")
+        """The library's hand-set model, ``belief/models/default.sensors``."""
+        return _shipped("default.sensors")
+
+    @staticmethod
+    @cache
+    def calibrated() -> SensorModel:
+        """The camera's measured model, ``belief/models/calibrated.sensors``.
+
+        Written by ``python -m experiments calibrate`` (its header says how):
+        the default's observables with ``mark``, ``presence``, ``shape`` and
+        ``color`` measured against the simulator's ground truth.
+        """
+        return _shipped("calibrated.sensors")
 
     def perfect(self) -> SensorModel:
         """The same sensors, never wrong (the paper's model: every observation trusted)."""
@@ -469,6 +479,12 @@ class SensorModel:
         """The model in the file's syntax (``parse(model.text()) == model``)."""
         body = "\n".join(f"  {o.text()}" for o in self.observables.values())
         return f"(sensor-model {self.name}\n{body})\n"
+
+
+def _shipped(name: str) -> SensorModel:
+    """A model of ``belief/models`` (package data)."""
+    res = resources.files("belief") / "models" / name
+    return SensorModel.parse(res.read_text(encoding="utf-8"), f"belief/models/{name}")
 
 
 def _observable(node: Node, source: str) -> Observable:

@@ -16,6 +16,7 @@ COMMANDS = {
     "demo": ("experiments.demo", "walk through the paper's anchoring situations"),
     "faults": ("experiments.faults", "recovery under injected faults, both modes"),
     "explain": ("experiments.explain", "why a reproduce run's rows come out as they do"),
+    "calibrate": ("experiments.calibrate", "measure the camera's sensor model on seeded scenes"),
 }
 
 
