@@ -450,13 +450,8 @@ def fault_option(text: str) -> Any:
 
 
 def _scenes(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 1 <= value <= MAX_SCENES:
-        raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_SCENES}, got {value}")
-    return value
+    """``--scenes``: an integer from 1 to :data:`MAX_SCENES`."""
+    return cli.bounded_count(text, MAX_SCENES)
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -25,14 +25,19 @@ __all__ = [
     "MAX_RUN_TRIALS",
     "MAX_TRIALS",
     "MAX_WORKERS",
+    "SENSOR_MODELS",
     "Parser",
     "UsageError",
+    "bounded_count",
     "check_run_size",
     "count",
     "probability",
     "run_command",
     "seconds",
     "seed",
+    "sensor_model_choice",
+    "sensor_model_params",
+    "sensor_model_text",
     "workers",
     "writable_dir",
 ]
@@ -72,12 +77,17 @@ def seed(text: str) -> int:
     return value
 
 
+def bounded_count(text: str, maximum: int) -> int:
+    """An integer from 1 to ``maximum`` (``--trials``, ``--workers``, ``calibrate --scenes``)."""
+    value = _int(text)
+    if not 1 <= value <= maximum:
+        raise argparse.ArgumentTypeError(f"must be from 1 to {maximum}, got {value}")
+    return value
+
+
 def count(text: str) -> int:
     """``--trials``: an integer from 1 to :data:`MAX_TRIALS`."""
-    value = _int(text)
-    if not 1 <= value <= MAX_TRIALS:
-        raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_TRIALS}, got {value}")
-    return value
+    return bounded_count(text, MAX_TRIALS)
 
 
 def probability(text: str) -> float:
@@ -93,10 +103,7 @@ def probability(text: str) -> float:
 
 def workers(text: str) -> int:
     """``--workers``: an integer from 1 to :data:`MAX_WORKERS`."""
-    value = _int(text)
-    if not 1 <= value <= MAX_WORKERS:
-        raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_WORKERS}, got {value}")
-    return value
+    return bounded_count(text, MAX_WORKERS)
 
 
 def seconds(text: str) -> float:
@@ -121,8 +128,45 @@ def sensor_model_text(text: str) -> str:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
+SENSOR_MODELS = ("calibrated", "hand")
+"""The belief's sensor models by name (``--sensor-model``; anything else is a file)."""
+
+
+def sensor_model_choice(text: str) -> str:
+    """``--sensor-model``: ``calibrated``, ``hand`` or a sensor-model file that loads."""
+    if text not in SENSOR_MODELS:
+        sensor_model_text(text)
+    return text
+
+
+def sensor_model_params(choice: str) -> dict[str, str]:
+    """A trial's ``params`` for ``--sensor-model`` (a file's text travels with the trial).
+
+    ``{"sensor_model": "calibrated"}``, ``{"sensor_model": "hand"}``, or
+    ``{"sensor_model": "file", "sensor_model_text": TEXT}``: workers and resumed
+    runs read the model the run started with (see
+    :func:`experiments.table1.belief_model`).
+    """
+    if choice in SENSOR_MODELS:
+        return {"sensor_model": choice}
+    try:
+        return {"sensor_model": "file", "sensor_model_text": sensor_model_text(choice)}
+    except argparse.ArgumentTypeError as e:  # the file changed since it was parsed
+        raise UsageError(f"--sensor-model {choice}: {e}") from None
+
+
 def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:
     """The options every trial-running command shares (``reproduce``, ``faults``)."""
+    p.add_argument(
+        "--sensor-model",
+        type=sensor_model_choice,
+        default="calibrated",
+        metavar="calibrated|hand|FILE",
+        help="the belief's sensor model: calibrated (default; belief/models/calibrated.sensors, "
+        "except for a robot with id-based perception, whose simulated noise is the hand-set "
+        "model), hand (belief/models/default.sensors) or a sensor-model FILE (used as it is); "
+        "not the simulator's noise (--true-sensors)",
+    )
     p.add_argument(
         "--seed", type=seed, default=2005, help="root seed, a non-negative integer (default 2005)"
     )
