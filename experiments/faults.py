@@ -133,10 +133,13 @@ def trial_specs(
     kinds: Sequence[str] = KINDS,
     rates: Sequence[float] = RATES,
     modes: Sequence[str] = MODES,
+    sensor_model: Mapping[str, str] | None = None,
 ) -> list[TrialSpec]:
     """Every (kind, rate, row, repetition, mode) trial, in the order of the result files.
 
     The baseline kind ``none`` runs once per row and repetition (rate 0).
+    ``sensor_model`` chooses the belief's model, as in
+    :func:`experiments.table1.trial_specs`.
     """
     specs = []
     for kind in kinds:
@@ -157,7 +160,8 @@ def trial_specs(
                                     "row": row.key,
                                     "rep": rep,
                                     "mode": mode,
-                                },
+                                }
+                                | dict(sensor_model or {}),
                             )
                         )
     return specs
@@ -357,7 +361,8 @@ def _main(args: argparse.Namespace) -> int:
     kinds = list(dict.fromkeys(args.kinds)) if args.kinds else list(KINDS)
     cells = sum(1 if k == NONE else len(rates) for k in kinds) * len(rows) * len(MODES)
     cli.check_run_size(cells * trials)
-    specs = trial_specs(args.seed, trials, rows, kinds, rates)
+    sensor_model = cli.sensor_model_params(args.sensor_model)
+    specs = trial_specs(args.seed, trials, rows, kinds, rates, sensor_model=sensor_model)
     out = cli.writable_dir(args.out)
     fingerprint = {
         "experiment": "faults",
@@ -367,6 +372,7 @@ def _main(args: argparse.Namespace) -> int:
         "kinds": kinds,
         "rates": [float(r) for r in rates],
         "hang_limit": args.hang_limit,
+        "sensor_model": sensor_model,
         "version": 2,  # 2: the unbelieved columns and the kinds of issue 14
     }
     with TrialStore(

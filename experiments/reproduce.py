@@ -168,7 +168,8 @@ def _main(args: argparse.Namespace) -> int:
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
     modes = with_ids(MODES_BY_SEMANTICS[args.semantics], args.ids)
     cli.check_run_size(trials * len(rows) * len(modes))
-    specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors)
+    sensor_model = cli.sensor_model_params(args.sensor_model)
+    specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors, sensor_model)
     out = cli.writable_dir(args.out)
     fingerprint = {
         "seed": args.seed,
@@ -177,6 +178,7 @@ def _main(args: argparse.Namespace) -> int:
         "modes": list(modes),
         "hang_limit": args.hang_limit,
         **({"true_sensors": args.true_sensors} if args.true_sensors else {}),
+        "sensor_model": sensor_model,
         "version": 2,  # 2: rows keep every anchoring's record and wrong readings (explain)
     }
     with TrialStore(

@@ -62,6 +62,7 @@ __all__ = [
     "TableRow",
     "anchoring_records",
     "anchorings",
+    "belief_model",
     "classify",
     "failure_row",
     "play_reports",
@@ -147,12 +148,15 @@ def trial_specs(
     rows: Sequence[TableRow] = ROWS,
     modes: Sequence[str] = MODES,
     true_sensors: str | None = None,
+    sensor_model: Mapping[str, str] | None = None,
 ) -> list[TrialSpec]:
     """Every (row, repetition, mode) trial, in the order of the result files.
 
     The seed's spawn key is ``(row index, repetition)``: every mode of a
     repetition sees the same layout and the same robot noise stream, so a
     mode's results do not depend on which other modes run beside it.
+    ``sensor_model`` (:func:`experiments.cli.sensor_model_params`) chooses the
+    belief's model (:func:`belief_model`; default ``calibrated``).
     """
     specs = []
     for ri, row in enumerate(ROWS):
@@ -166,7 +170,8 @@ def trial_specs(
                         (ri, rep),
                         seed,
                         {"row": row.key, "rep": rep, "mode": mode}
-                        | ({"true_sensors": true_sensors} if true_sensors else {}),
+                        | ({"true_sensors": true_sensors} if true_sensors else {})
+                        | dict(sensor_model or {}),
                     )
                 )
     return specs
@@ -177,13 +182,37 @@ Wrap = Callable[[Any, Any], Any]
 (the fault runs wrap it in a ``sensors.faults.FaultyRobot``)."""
 
 
-def recovery_config(mode: str) -> Any:
+def belief_model(params: Mapping[str, Any], perception: str) -> Any:
+    """The belief's sensor model of a trial (``params`` of :func:`trial_specs`).
+
+    ``params["sensor_model"]`` is ``hand`` (the hand-set model,
+    :meth:`~belief.sensor_model.SensorModel.default`), ``file`` (the model of
+    ``params["sensor_model_text"]``, whatever the perception) or ``calibrated``
+    (the default): :meth:`~belief.sensor_model.SensorModel.calibrated` for a robot
+    whose ``perception`` is the point-cloud pipeline, the hand-set model for one
+    with id-based perception (``ids``), whose simulated noise *is* the hand-set model.
+    """
+    from belief.sensor_model import SensorModel
+
+    choice = params.get("sensor_model", "calibrated")
+    if choice == "file":
+        return SensorModel.parse(params["sensor_model_text"], "<--sensor-model>")
+    if choice not in ("calibrated", "hand"):
+        raise ValueError(f"unknown sensor model {choice!r}; expected calibrated, hand or file")
+    if choice == "hand" or perception == "ids":
+        return SensorModel.default()
+    return SensorModel.calibrated()
+
+
+def recovery_config(mode: str, noise: Any = None) -> Any:
     """The :class:`planning.recovery.RecoveryConfig` of a run mode of :data:`MODES`.
 
     ``paper`` and ``probabilistic`` are the recovery modes of that name in the
     probabilistic semantics; ``possibilistic`` is the probabilistic mode (a
     noisy-sensor belief, anchoring at the confidence) in the possibilistic
-    semantics. Every other parameter is the default.
+    semantics. ``noise`` is the belief's sensor model (default: the hand-set
+    one, :meth:`~belief.sensor_model.SensorModel.default`). Every other parameter
+    is the default.
 
     Raises
     ------
@@ -202,8 +231,12 @@ def recovery_config(mode: str) -> Any:
     if base not in configs:
         raise ValueError(f"unknown run mode {mode!r}; expected one of {', '.join(ALL_MODES)}")
     recovery_mode, semantics = configs[base]
+    extra = {} if noise is None else {"noise": noise}
     return RecoveryConfig(
-        mode=recovery_mode, semantics=semantics, trust_percept_ids=mode.endswith(STABLE_IDS)
+        mode=recovery_mode,
+        semantics=semantics,
+        trust_percept_ids=mode.endswith(STABLE_IDS),
+        **extra,
     )
 
 
@@ -217,6 +250,7 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     anchoring operation runs. Neither draws a random number: a trial's
     readings and decisions are those of the bare robot.
     """
+    from experiments.calibrate import perception_of
     from experiments.witness import Witness, WitnessedRecovery
     from sensors.scenarios import make_scenario
 
@@ -234,7 +268,8 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     scenario.robot.stable_ids = spec.params["mode"].endswith(STABLE_IDS)  # before its first look
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
     witness = Witness(robot, scenario.robot)
-    recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"]))
+    belief = belief_model(spec.params, perception_of(scenario.robot))
+    recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"], belief))
     return scenario, recovery
 
 
