@@ -179,7 +179,7 @@ def test_the_shipped_calibrated_model_is_what_its_command_writes(tmp_path: Path)
     """Run the command named in the file's header again: the same model comes out."""
     text = (resources.files("belief") / "models" / "calibrated.sensors").read_text()
     command = text.splitlines()[1].removeprefix(";").strip()
-    words = shlex.split(command)[3:]  # after python -m experiments calibrate
+    words = shlex.split(command)[4:]  # after python -m experiments calibrate
     i, j = words.index("--out"), words.index("--position-out")
     words[i + 1], words[j + 1] = str(tmp_path / "c.sensors"), str(tmp_path / "c.json")
     assert main([*words, "--no-progress"]) == 0
