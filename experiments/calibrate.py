@@ -242,11 +242,14 @@ def calibrate(
     from sensors.faults import FaultyRobot
     from sensors.scenarios import FAMILIES, make_scenario
 
+    def scene(i: int) -> Any:
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
+        return make_scenario(FAMILIES[i % len(FAMILIES)], None, rng)
+
+    use_perception(scene(0).robot, perception)  # a robot without it fails before the bar shows
     tally = Tally()
     for i in tqdm(range(scenes), unit="scene", disable=not progress, smoothing=0.05):
-        family = FAMILIES[i % len(FAMILIES)]
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
-        scenario = make_scenario(family, None, rng)
+        scenario = scene(i)
         robot = scenario.robot
         use_perception(robot, perception)
         driven: Any = robot
