@@ -133,10 +133,13 @@ def trial_specs(
     kinds: Sequence[str] = KINDS,
     rates: Sequence[float] = RATES,
     modes: Sequence[str] = MODES,
+    sensor_model: Mapping[str, str] | None = None,
 ) -> list[TrialSpec]:
     """Every (kind, rate, row, repetition, mode) trial, in the order of the result files.
 
     The baseline kind ``none`` runs once per row and repetition (rate 0).
+    ``sensor_model`` chooses the belief's model, as in
+    :func:`experiments.table1.trial_specs`.
     """
     specs = []
     for kind in kinds:
@@ -157,7 +160,8 @@ def trial_specs(
                                     "row": row.key,
                                     "rep": rep,
                                     "mode": mode,
-                                },
+                                }
+                                | dict(sensor_model or {}),
                             )
                         )
     return specs
@@ -303,16 +307,6 @@ def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
 PROG = "python -m experiments faults"
 
 
-def _probability(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not 0.0 <= value <= 1.0:  # NaN fails too
-        raise argparse.ArgumentTypeError(f"must be a probability in [0, 1], got {text}")
-    return value
-
-
 def _parser() -> argparse.ArgumentParser:
     p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
     p.add_argument(
@@ -336,7 +330,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--rates",
         nargs="+",
-        type=_probability,
+        type=cli.probability,
         default=None,
         help=f"fault rates, probabilities (default {' '.join(f'{r:g}' for r in RATES)})",
     )
@@ -367,7 +361,8 @@ def _main(args: argparse.Namespace) -> int:
     kinds = list(dict.fromkeys(args.kinds)) if args.kinds else list(KINDS)
     cells = sum(1 if k == NONE else len(rates) for k in kinds) * len(rows) * len(MODES)
     cli.check_run_size(cells * trials)
-    specs = trial_specs(args.seed, trials, rows, kinds, rates)
+    sensor_model = cli.sensor_model_params(args.sensor_model)
+    specs = trial_specs(args.seed, trials, rows, kinds, rates, sensor_model=sensor_model)
     out = cli.writable_dir(args.out)
     fingerprint = {
         "experiment": "faults",
@@ -377,6 +372,7 @@ def _main(args: argparse.Namespace) -> int:
         "kinds": kinds,
         "rates": [float(r) for r in rates],
         "hang_limit": args.hang_limit,
+        "sensor_model": sensor_model,
         "version": 2,  # 2: the unbelieved columns and the kinds of issue 14
     }
     with TrialStore(
