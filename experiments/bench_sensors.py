@@ -2,7 +2,10 @@
 
 Measures, side by side in one run, the time of one camera observation (ray
 cast plus percept extraction, :func:`sensors.camera.cast` then
-:func:`sensors.camera.detect`) at 160x120 and 320x240 with 10 and 50 objects,
+:func:`sensors.camera.detect`), and of the point-cloud path (the RGB-D capture,
+:func:`sensors.rgbd.capture`, and the perception pipeline,
+:meth:`sensors.pointcloud.CloudPerception.percepts`, issue 17: at most 20 ms
+per 160x120 frame on one core) at 160x120 and 320x240 with 10 and 50 objects,
 the time of a full :meth:`sensors.SimulatedRobot.look` (the same plus the
 conversion to :class:`anchoring.Percept`), and of one e-nose sample
 (:meth:`sensors.SimulatedRobot.smell`). Reports medians over repeats after a
@@ -41,6 +44,8 @@ from sensors import (
     WorldObject,
 )
 from sensors.camera import cast, detect
+from sensors.pointcloud import CloudPerception, robot_from_camera
+from sensors.rgbd import capture
 
 KINDS = ("garbage-can", "gas-bottle", "cup", "ball", "box")
 COLORS = ("green", "red", "blue", "white", "yellow")
@@ -106,10 +111,34 @@ def _camera_fns(
     def observation() -> object:
         return detect(world, cast(world, pose, cam), noise, det_rng, pose)
 
+    cloud_rng = np.random.default_rng(seed + 4)
+    frame = capture(view, cloud_rng)
+    pipeline = CloudPerception(cam.focal, robot_from_camera(cam.mount_height, cam.tilt))
+
+    def capture_only() -> object:
+        return capture(view, cloud_rng)
+
+    def cloud_only() -> object:  # one frame to percepts: the pipeline alone
+        return pipeline.percepts(frame.cloud)
+
+    def cloud_observation() -> object:
+        return pipeline.percepts(capture(cast(world, pose, cam), cloud_rng).cloud)
+
+    ids_robot = SimulatedRobot(
+        world,
+        np.random.default_rng(seed + 2),
+        noise,
+        config=RobotConfig(camera=cam),
+        perception="ids",
+    )
     return {
         "cast_ms": cast_only,
         "extract_ms": extract_only,
         "cast_extract_ms": observation,
+        "look_ids_ms": ids_robot.look,
+        "capture_ms": capture_only,
+        "cloud_ms": cloud_only,
+        "cast_cloud_ms": cloud_observation,
         "look_ms": robot.look,
     }
 
@@ -134,12 +163,15 @@ def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
                 fns[f"{key}/{metric}"] = fn
             view = cast(world, world.place_pose("r1_1"), cam)
             detected = len(detect(world, view, SensorNoise.perfect(), np.random.default_rng(0)))
+            pipe = CloudPerception(cam.focal, robot_from_camera(cam.mount_height, cam.tilt))
+            clustered = len(pipe.percepts(capture(view, np.random.default_rng(0)).cloud))
             rows.append(
                 {
                     "measure": "camera observation",
                     "objects": n,
                     "resolution": f"{w}x{h}",
                     "detected": detected,
+                    "cloud_detected": clustered,
                     "scene_build_ms": round(build_ms, 2),
                     "_key": key,
                 }
@@ -153,11 +185,11 @@ def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
                 "objects": n,
                 "resolution": "-",
                 "detected": len(seen),
+                "cloud_detected": "-",
+                "cloud_over_ids": "-",
                 "scene_build_ms": "-",
-                "cast_ms": "-",
-                "extract_ms": "-",
+                **{m: "-" for m in CAMERA_METRICS if m != "cast_extract_ms"},
                 "_key": f"{n}/enose",
-                "look_ms": "-",
             }
         )
     med = _interleaved_medians(fns, repeats)
@@ -166,22 +198,40 @@ def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
         if row["measure"] == "e-nose sample":
             row["cast_extract_ms"] = round(med[key], 3)
             continue
-        for metric in ("cast_ms", "extract_ms", "cast_extract_ms", "look_ms"):
+        for metric in CAMERA_METRICS:
             row[metric] = round(med[f"{key}/{metric}"], 2)
+        row["cloud_over_ids"] = round(med[f"{key}/cloud_ms"] / med[f"{key}/extract_ms"], 1)
     return rows
 
+
+CAMERA_METRICS = (
+    "cast_ms",
+    "extract_ms",
+    "cast_extract_ms",
+    "look_ids_ms",
+    "capture_ms",
+    "cloud_ms",
+    "cast_cloud_ms",
+    "look_ms",
+)
+"""The timed steps of a camera observation: the id path (``extract_ms``: :func:`detect`
+on a cast), the RGB-D path (``capture_ms``: the cloud of a cast; ``cloud_ms``: the pipeline
+on a cloud, one frame to percepts), and whole looks of a robot with each perception."""
 
 COLUMNS = (
     "measure",
     "objects",
     "resolution",
     "detected",
+    "cloud_detected",
     "scene_build_ms",
-    "cast_ms",
-    "extract_ms",
-    "cast_extract_ms",
-    "look_ms",
+    *CAMERA_METRICS,
+    "cloud_over_ids",
 )
+
+
+def _cores() -> int | str:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else "?"
 
 
 def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
@@ -192,9 +242,14 @@ def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
     note = (
         f"\nMedians of {repeats} repeats (ms) after one warm-up, all timed round-robin; "
         f"Python {platform.python_version()}, "
-        f"{os.cpu_count()} CPUs, {platform.machine()}. `cast_extract_ms` is one camera "
-        "observation (cast + percept extraction) or, for the e-nose, one `smell`. "
-        "`look_ms` adds Percept construction.\n"
+        f"{os.cpu_count()} CPUs ({_cores()} used), {platform.machine()}. `cast_extract_ms` "
+        "is one camera observation on the id path (cast + percept extraction) or, for the "
+        "e-nose, one `smell`; `cloud_ms` is one frame to percepts on the point-cloud path "
+        "(the pipeline on a captured cloud) and `cast_cloud_ms` a whole observation on it "
+        "(cast + RGB-D capture + pipeline); `look_ids_ms` and `look_ms` are a robot's "
+        "`look` with id percepts and with the point cloud (Percept construction included). "
+        "`cloud_over_ids` is `cloud_ms / extract_ms`. `detected` / `cloud_detected`: "
+        "objects found by the id path without noise / by the pipeline.\n"
     )
     return "\n".join(["# bench_sensors", "", head, sep, *body, note])
 
@@ -210,7 +265,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--quick", action="store_true", help="few repeats (for tests)")
     parser.add_argument("--repeats", type=int, default=None, help="repeats per measurement")
+    parser.add_argument(
+        "--all-cores", action="store_true", help="do not pin the process to one core"
+    )
     args = parser.parse_args(argv)
+    if not args.all_cores and hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # the issue's "one core"
     repeats = args.repeats or (3 if args.quick else 50)
     rows = run(repeats)
     md = to_markdown(rows, repeats)

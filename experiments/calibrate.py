@@ -67,27 +67,25 @@ __all__ = [
     "BIN_WIDTH",
     "DEFAULT_PERCEPTION",
     "FLOOR",
-    "PERCEPTIONS",
     "CalibrationError",
     "Tally",
     "calibrate",
     "main",
     "model",
-    "perception_of",
     "tables",
-    "use_perception",
 ]
 
 PROG = "python -m experiments calibrate"
-PERCEPTIONS = ("cloud", "ids")
-"""The robot's perceptions: the point-cloud pipeline, or the ground-truth segmentation."""
 DEFAULT_PERCEPTION = "cloud"
-IDS = "ids"
-"""The perception of a robot without a ``perception`` attribute (before issue 17's pipeline)."""
 DEFAULT_SCENES = 400
 MAX_SCENES = 100_000
 BIN_WIDTH = 0.5
 """Metres of true range per bin of the position table."""
+
+FULL_VIEW = 0.9
+"""The position table counts the detections of objects seen whole (at least this share of the
+silhouette): the pipeline adds the error of a cut segment itself
+(:class:`sensors.pointcloud.PositionModel`), so the table is of whole views only."""
 FLOOR = 1e-4
 """No calibrated probability is below this or above ``1 - FLOOR`` (nor 0 or 1)."""
 DECIMALS = 4
@@ -100,33 +98,6 @@ EXIT_NO_MODEL = 1
 
 class CalibrationError(Exception):
     """The measurements make no sensor model (too few samples, or an uninformative report)."""
-
-
-# --------------------------------------------------------------------- perception
-def perception_of(robot: Any) -> str:
-    """The perception a robot uses: its ``perception`` attribute, :data:`IDS` without one."""
-    return str(getattr(robot, "perception", IDS))
-
-
-def use_perception(robot: Any, perception: str) -> None:
-    """Set a robot's perception before its first look (only when it is not already that one).
-
-    Raises
-    ------
-    CalibrationError
-        ``perception`` is not the robot's and the robot has no ``perception``
-        attribute to set: it knows only the ground-truth segmentation (``ids``).
-    """
-    if perception not in PERCEPTIONS:
-        raise ValueError(f"unknown perception {perception!r}; expected one of {PERCEPTIONS}")
-    if perception_of(robot) == perception:
-        return
-    if not hasattr(robot, "perception"):
-        raise CalibrationError(
-            f"this robot has no {perception!r} perception (it has no perception attribute: "
-            f"only {IDS!r}, the ground-truth segmentation)"
-        )
-    setattr(robot, "perception", perception)  # noqa: B010 (an attribute of later robots)
 
 
 # --------------------------------------------------------------------- the tally
@@ -147,6 +118,10 @@ class Tally:
     shape: Counter[tuple[str, str]] = field(default_factory=Counter)
     """(true, reported) -> detections."""
     color: Counter[tuple[str, str]] = field(default_factory=Counter)
+    ghosts: int = 0
+    """Percepts of no object (the point-cloud pipeline's fragments of walls or furniture)."""
+    splits: int = 0
+    """Percepts beyond the first of one object in one look (an object cut in two)."""
     position: dict[int, list[tuple[float, float]]] = field(default_factory=dict)
     """Bin (true range // :data:`BIN_WIDTH`) -> (range error, lateral error) per detection."""
 
@@ -172,7 +147,15 @@ class Tally:
         for name in shown(world, view, robot.at, noise) or ():
             self.shown += 1
             self.shown_reported += name in reported
+        named: set[str] = set()
         for d, p in pairs:
+            if d.name not in view.names:  # a percept of no object (a fragment of a wall)
+                self.ghosts += 1
+                continue
+            if d.name in named:  # the second part of an object cut in two
+                self.splits += 1
+                continue
+            named.add(d.name)
             obj = world.object(d.name)
             if mark_geometrically_visible(world, view, view.names.index(d.name), noise):
                 self.mark_visible += 1
@@ -188,7 +171,7 @@ class Tally:
                 if value is not None:
                     confusion[(true, value)] += 1
             error = _position_error(robot, obj, p)
-            if error is not None:
+            if error is not None and d.visible_fraction >= FULL_VIEW:
                 true_range, errors = error
                 self.position.setdefault(int(true_range // BIN_WIDTH), []).append(errors)
 
@@ -240,18 +223,20 @@ def calibrate(
 
     from anchoring.errors import RobotError
     from sensors.faults import FaultyRobot
+    from sensors.robot import PERCEPTIONS
     from sensors.scenarios import FAMILIES, make_scenario
 
     def scene(i: int) -> Any:
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
         return make_scenario(FAMILIES[i % len(FAMILIES)], None, rng)
 
-    use_perception(scene(0).robot, perception)  # a robot without it fails before the bar shows
+    if perception not in PERCEPTIONS:
+        raise ValueError(f"unknown perception {perception!r}; expected one of {PERCEPTIONS}")
     tally = Tally()
     for i in tqdm(range(scenes), unit="scene", disable=not progress, smoothing=0.05):
         scenario = scene(i)
         robot = scenario.robot
-        use_perception(robot, perception)
+        robot.perception = perception
         driven: Any = robot
         if faults:
             frng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i, 2)))
@@ -307,6 +292,8 @@ def tables(tally: Tally) -> dict[str, Any]:
             "shown": tally.shown,
             "reported": tally.shown_reported,
             "detection": _rate(tally.shown_reported, tally.shown),
+            "ghosts": tally.ghosts,
+            "splits": tally.splits,
         },
         "mark": {
             "visible": tally.mark_visible,
@@ -419,9 +406,13 @@ def header(tally: Tally, command: str, perception: str, faults: Sequence[str]) -
             cells = " ".join(f"{x:>{len(c['values'][j])}}" for j, x in enumerate(row))
             lines.append(f"  {v:<{width}}  {cells}")
     lines.append(
-        "Position error by true range, robot frame, from the true pose (m; the belief takes"
+        "Position error by true range, robot frame, from the true pose, objects seen whole (m;"
     )
-    lines.append("positions' covariances from the percepts, not from this table):")
+    lines.append("the point-cloud pipeline's covariances, sensors.pointcloud.PositionModel):")
+    lines.append(
+        f"{t['presence'].get('ghosts', 0)} percepts of no object, "
+        f"{t['presence'].get('splits', 0)} second parts of an object seen as two"
+    )
     lines.append("  range       n   rms range  rms lateral")
     for b in t["position"]["bins"]:
         lines.append(
@@ -473,7 +464,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--perception",
-        choices=list(PERCEPTIONS),
+        choices=["cloud", "ids"],  # sensors.robot.PERCEPTIONS (checked again by calibrate)
         default=DEFAULT_PERCEPTION,
         help="the robot's perception: the point-cloud pipeline (cloud, default) or the "
         "ground-truth segmentation (ids)",

@@ -126,7 +126,8 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="a sensor-model file for the simulator's true noise (mark, presence, shape, colour "
         "and odour rates), while the belief keeps the library's model: measures a mis-specified "
-        "model (default: the simulator has the belief's numbers)",
+        "model (default: the simulator has the belief's numbers); the camera's rates are drawn "
+        "only for id percepts (--perception ids): the point-cloud pipeline makes its own errors",
     )
     p.add_argument(
         "--semantics",

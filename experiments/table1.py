@@ -48,28 +48,28 @@ from experiments.runner import (
 from experiments.stats import median, wilson_interval
 
 __all__ = [
+    "ABLATIONS",
     "ALL_MODES",
     "AWAY_TIME",
     "COUNT_COLUMNS",
     "DETAIL_FIELDS",
+    "ID_PERCEPTS",
     "MODES",
     "MODES_BY_SEMANTICS",
     "ROWS",
-    "ABLATIONS",
-    "ID_PERCEPTS",
     "STABLE_IDS",
-    "base_mode",
-    "mode_label",
-    "perception_of",
     "TOP_LEVEL_D",
     "Anchoring",
     "Played",
     "TableRow",
     "anchoring_records",
     "anchorings",
+    "base_mode",
     "belief_model",
     "classify",
     "failure_row",
+    "mode_label",
+    "perception_of",
     "play_reports",
     "recovery_config",
     "run_trial",
@@ -291,7 +291,6 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     anchoring operation runs. Neither draws a random number: a trial's
     readings and decisions are those of the bare robot.
     """
-    from experiments.calibrate import perception_of
     from experiments.witness import Witness, WitnessedRecovery
     from sensors.scenarios import make_scenario
 
@@ -310,7 +309,7 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
     scenario.robot.perception = perception_of(spec.params["mode"])
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
     witness = Witness(robot, scenario.robot)
-    belief = belief_model(spec.params, perception_of(scenario.robot))
+    belief = belief_model(spec.params, scenario.robot.perception)
     recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"], belief))
     return scenario, recovery
 
@@ -656,7 +655,7 @@ ABLATION_LABELS = {ID_PERCEPTS: "id-percept ablation", STABLE_IDS: "stable-id ab
 def mode_label(mode: str) -> str:
     """``paper mode`` or ``paper mode, id-percept ablation``: a column's or a legend's words."""
     base = base_mode(mode)
-    return f"{base} mode" if mode == base else f"{base} mode, {ABLATION_LABELS[mode[len(base):]]}"
+    return f"{base} mode" if mode == base else f"{base} mode, {ABLATION_LABELS[mode[len(base) :]]}"
 
 
 def table_markdown(

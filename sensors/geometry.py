@@ -161,9 +161,7 @@ def build_scene(
     )
 
 
-def cast(
-    geometry: SceneGeometry, rays: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def cast(geometry: SceneGeometry, rays: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cast float rays of shape (..., 6); return geometry ids (-1 for misses), t_hit, normals.
 
     The normals (shape (..., 3), world frame) are the hit triangles' (zero on a miss).

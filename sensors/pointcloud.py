@@ -18,9 +18,13 @@ The steps, each an open3d or numpy call:
    planes and clusters are found on the voxels, which is what makes one
    160 x 120 frame take a few milliseconds instead of 40 (measured in
    ``experiments.bench_sensors``); every point then takes its voxel's label.
-3. The floor is the largest near-horizontal plane (``segment_plane``, RANSAC);
-   walls are vertical planes larger than any object (inliers spanning more than
-   :data:`WALL_SPAN` m). Points within :data:`PLANE_DISTANCE` of them go.
+3. The floor is the RANSAC plane of the low points, when it is level;
+   walls are vertical RANSAC planes larger than any object and solid (inliers
+   spanning more than :data:`WALL_SPAN` m, mostly filled). Points within the
+   depth noise (at least :data:`PLANE_DISTANCE`) of them go. RANSAC is
+   :func:`_ransac_plane`, a seeded numpy one: open3d's ``segment_plane`` gives
+   the same cloud different planes now and then (its OpenMP threads share one
+   generator), and a trial must be the same for the same seed.
 4. Furniture the map knows (discs in the robot frame) is removed.
 5. ``cluster_dbscan`` groups the rest: one cluster, one percept. Two objects
    that touch are one cluster; an occluder that cuts an object in two gives two.
@@ -35,6 +39,7 @@ The steps, each an open3d or numpy call:
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -75,12 +80,22 @@ palette, and in simulation the objects' albedo (:mod:`sensors.rgbd`)."""
 
 VOXEL = 0.025
 """Voxel size (m) of the grid that the planes and clusters are found on."""
+MIN_BIN = 10
+"""Fewest detections of a calibration's range bin for :class:`PositionModel` to use it."""
 PLANE_DISTANCE = 0.02
 """Points within this distance of the floor or a wall plane belong to it (m)."""
 WALL_SPAN = 1.2
 """A vertical plane is a wall when its inliers span more than this, horizontally or up (m)."""
 FLOOR_BAND = 0.1
 """Voxels below this height (m, by the mounting) are the candidates of the floor's plane."""
+MARK_PLANE_POINTS = 30
+"""From this many mark points on, the patch's facing is its own plane's normal (up close the
+object's axis, from a cut cluster, is not known well enough to say which side it is on)."""
+SPLIT_SHARE = 0.08
+"""Share of a cluster's coloured points a second hue needs to make it two objects (a red ball
+against a green can seen side-on: 10%; colour noise and white balance: well under 1%)."""
+RANSAC_TRIALS = 60
+"""Planes RANSAC tries per proposal (the chance of missing a plane of 30% of the points: 0.2%)."""
 PLANE_SAMPLE = 1200
 """Most voxels a RANSAC plane proposal looks at (every k-th of those left)."""
 CLUSTER_EPS = 0.05
@@ -91,6 +106,28 @@ CLUSTER_RANGE = 3.0
 """Beyond this range (m) the neighbourhood grows with the range, as the pixels' spacing and the
 depth noise do: the cloud is clustered in coordinates shrunk towards the camera by
 ``range / CLUSTER_RANGE``, so a far object is not shattered into fragments."""
+
+
+_HUE_DIRECTIONS = np.array(
+    [np.array(c) / np.linalg.norm(c) for c in COLOR_RGB.values()]
+)  # fmt: skip
+_ACHROMATIC = np.array([i for i, c in enumerate(COLOR_RGB) if c in ("white", "gray", "black")])
+
+
+def _hue_families() -> np.ndarray:
+    """Each palette colour's hue family (an index shared within the family).
+
+    Colours whose directions are within 16 degrees (cosine 0.96), chained: olive,
+    yellow, brown and orange differ in brightness, not hue.
+    """
+    fam = np.arange(len(_HUE_DIRECTIONS))
+    close = _HUE_DIRECTIONS @ _HUE_DIRECTIONS.T > 0.96
+    for _ in range(len(fam)):
+        fam = np.array([fam[close[i]].min() for i in range(len(fam))])
+    return fam
+
+
+_HUE_FAMILY = _hue_families()
 
 
 def robot_from_camera(mount_height: float, tilt: float) -> np.ndarray:
@@ -127,7 +164,7 @@ class PositionModel:
 
     ``sd(r)`` interpolates linearly between bin centres and holds the end values
     outside them. :meth:`default` reads the committed calibration
-    (``sensors/models/cloud_position.json``, written by ``python -m experiments
+    (``belief/models/calibrated.json``, written by ``python -m experiments
     calibrate``).
     """
 
@@ -156,32 +193,46 @@ class PositionModel:
 
     @classmethod
     def load(cls, path: str | Path) -> PositionModel:
-        """Read a table written by the calibration (JSON: ``ranges``, ``sd_range``, ``sd_lateral``)."""
+        """Read the position table of a calibration (``python -m experiments calibrate``'s JSON).
+
+        Its ``position.bins`` (``range_min``, ``range_max``, ``count``, ``rms_range``,
+        ``rms_lateral``, whole views only); bins of fewer than :data:`MIN_BIN` are left out.
+        """
         try:
             data = json.loads(Path(path).read_text())
+            bins = [b for b in data["position"]["bins"] if int(b["count"]) >= MIN_BIN]
             return cls(
-                tuple(float(x) for x in data["ranges"]),
-                tuple(float(x) for x in data["sd_range"]),
-                tuple(float(x) for x in data["sd_lateral"]),
-                str(data.get("source", path)),
+                tuple(0.5 * (float(b["range_min"]) + float(b["range_max"])) for b in bins),
+                tuple(float(b["rms_range"]) for b in bins),
+                tuple(float(b["rms_lateral"]) for b in bins),
+                str(data.get("command", path)),
             )
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            raise InvalidWorldError(f"{path}: not a position-error table ({e})") from None
+        except (OSError, ValueError, KeyError, TypeError, InvalidWorldError) as e:
+            raise InvalidWorldError(f"{path}: not a calibration's position table ({e})") from None
 
     @classmethod
     def default(cls) -> PositionModel:
-        """The committed calibration, or the hand-set model (3 cm + 3 cm/m, 1 cm/m) without it."""
-        ref = resources.files("sensors") / "models" / "cloud_position.json"
-        if ref.is_file():
-            with resources.as_file(ref) as p:
-                return cls.load(p)
-        return cls.hand_set()
+        """The committed calibration of the point-cloud pipeline, or :meth:`hand_set` without one.
+
+        ``belief/models/calibrated.json`` when its perception is ``cloud``.
+        """
+        return _committed_position()
 
     @classmethod
     def hand_set(cls) -> PositionModel:
         """The simulator's id-based camera noise: range 3 cm + 3 cm per m, bearing 0.01 rad."""
         rs = (0.0, 10.0)
         return cls(rs, tuple(0.03 + 0.03 * r for r in rs), tuple(0.01 * r for r in rs), "hand-set")
+
+
+@functools.cache
+def _committed_position() -> PositionModel:
+    ref = resources.files("belief") / "models" / "calibrated.json"
+    if ref.is_file():
+        with resources.as_file(ref) as p:
+            if json.loads(Path(p).read_text()).get("perception") == "cloud":
+                return PositionModel.load(p)
+    return PositionModel.hand_set()
 
 
 @dataclass(frozen=True, eq=False)
@@ -222,6 +273,37 @@ class CloudPercept:
     height: float
     width: float
     indices: np.ndarray
+
+
+def _ransac_plane(pts: np.ndarray, seed: int) -> np.ndarray:
+    """The largest plane ``(a, b, c, d)`` (unit normal) of some points, by RANSAC.
+
+    :data:`RANSAC_TRIALS` planes through three points drawn with a generator seeded
+    by ``seed``; the one with the most points within :data:`PLANE_DISTANCE` is
+    refitted to them by least squares (SVD). Written here rather than open3d's
+    ``segment_plane`` because open3d runs its trials on OpenMP threads that share
+    one generator, so the same cloud does not always give the same plane
+    (measured: the tensor and the legacy clouds' both, once in about ten calls,
+    which broke the simulator's same-seed-same-trial guarantee); vectorized, the
+    trials cost the same (0.3 ms on 1200 points).
+    """
+    rng = np.random.default_rng(seed)
+    tri = pts[rng.integers(0, len(pts), size=(RANSAC_TRIALS, 3))]
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    norm = np.linalg.norm(normals, axis=1)
+    ok = norm > 1e-12
+    normals = normals[ok] / norm[ok, None]
+    if len(normals) == 0:
+        return np.array([0.0, 0.0, 1.0, 0.0])
+    offsets = -np.sum(normals * tri[ok, 0], axis=1)
+    counts = np.count_nonzero(np.abs(pts @ normals.T + offsets) < PLANE_DISTANCE, axis=0)
+    k = int(np.argmax(counts))
+    inl = pts[np.abs(pts @ normals[k] + offsets[k]) < PLANE_DISTANCE]
+    if len(inl) >= 3:
+        centre = inl.mean(axis=0)
+        normal = np.linalg.svd(inl - centre, full_matrices=False)[2][-1]
+        return np.array([*normal, -float(normal @ centre)])
+    return np.array([*normals[k], offsets[k]])
 
 
 def _segment_distance(p: np.ndarray, a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
@@ -354,7 +436,9 @@ class CloudPerception:
         g -= g.min(axis=0)
         dims = g.max(axis=0) + 1
         _, inv, counts = np.unique(
-            (g[:, 0] * dims[1] + g[:, 1]) * dims[2] + g[:, 2], return_inverse=True, return_counts=True
+            (g[:, 0] * dims[1] + g[:, 1]) * dims[2] + g[:, 2],
+            return_inverse=True,
+            return_counts=True,
         )
         inv = inv.reshape(-1)
         nv = len(counts)
@@ -376,25 +460,27 @@ class CloudPerception:
         rel = vox[live] - eye
         shrink = np.maximum(1.0, np.linalg.norm(rel, axis=1) / CLUSTER_RANGE)
         scaled = eye + rel / shrink[:, None]
-        sub = o3d.t.geometry.PointCloud(o3d.core.Tensor(scaled.astype(np.float32)))
+        sub = o3d.t.geometry.PointCloud(o3d.core.Tensor.from_numpy(scaled.astype(np.float32)))
         lab_v = np.full(nv, -1, np.int64)
         lab_v[live] = sub.cluster_dbscan(CLUSTER_EPS, 1).numpy()
         labels = lab_v[inv]
         out = []
         for k in range(int(lab_v.max()) + 1):
-            members = np.nonzero(labels == k)[0]
-            if len(members) < self.min_points:
-                continue
-            p = self._percept(pts[members], cols[members], idx[members])
-            if p is not None:
-                out.append(p)
+            cluster = np.nonzero(labels == k)[0]
+            for members in self._split_by_colour(pts[cluster], cols[cluster]):
+                members = cluster[members]
+                if len(members) < self.min_points:
+                    continue
+                p = self._percept(pts[members], cols[members], idx[members])
+                if p is not None:
+                    out.append(p)
         out.sort(key=lambda p: p.range)
         return out
 
     def _depth_sd(self, pts: np.ndarray) -> np.ndarray:
         """The sensor's depth noise at each point (robot frame), from its distance to the camera."""
         z = np.linalg.norm(pts - self.camera_to_robot[:3, 3], axis=1)
-        return self.depth_sd[0] + self.depth_sd[1] * z**2
+        return np.asarray(self.depth_sd[0] + self.depth_sd[1] * z**2)
 
     def _remove_planes(self, vox: np.ndarray) -> np.ndarray:
         """Which voxels are not floor or wall (step 3).
@@ -408,8 +494,6 @@ class CloudPerception:
         objects a metre apart spans as far but is mostly empty). A plane that
         is not is kept and left out of the next proposals.
         """
-        import open3d as o3d
-
         rel = vox - self.camera_to_robot[:3, 3]
         unit = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-9)
         sd = self._depth_sd(vox)
@@ -417,7 +501,7 @@ class CloudPerception:
         def near(normal: np.ndarray) -> np.ndarray:
             # a point's distance to a plane errs by the depth noise along its ray, times the
             # cosine to the plane's normal (a floor far away is seen at a grazing angle)
-            return np.maximum(PLANE_DISTANCE, 2.5 * sd * np.abs(unit @ normal))
+            return np.asarray(np.maximum(PLANE_DISTANCE, 2.5 * sd * np.abs(unit @ normal)))
 
         # the floor: RANSAC on the voxels low enough to be floor under a mounting that is a
         # little off (a real robot's tilt is known to a degree or so, 5 cm at 3 m)
@@ -425,9 +509,7 @@ class CloudPerception:
         low = np.nonzero(vox[:, 2] < FLOOR_BAND)[0]
         if len(low) >= 3:
             sample = low[:: max(1, len(low) // PLANE_SAMPLE)]
-            sub = o3d.t.geometry.PointCloud(o3d.core.Tensor(vox[sample].astype(np.float32)))
-            o3d.utility.random.seed(0)  # RANSAC's draws: the same cloud, the same planes
-            fit = sub.segment_plane(PLANE_DISTANCE, 3, 60)[0].numpy().astype(float)
+            fit = _ransac_plane(vox[sample], 0)
             if fit[2] < 0:
                 fit = -fit
             if fit[2] > 0.99 and abs(fit[3] / fit[2]) < FLOOR_BAND / 2:
@@ -441,10 +523,7 @@ class CloudPerception:
             if len(live) < 3 * self.min_points or misses >= 2:
                 break
             sample = live[:: max(1, len(live) // PLANE_SAMPLE)]
-            sub = o3d.t.geometry.PointCloud(o3d.core.Tensor(vox[sample].astype(np.float32)))
-            o3d.utility.random.seed(attempt)  # RANSAC's draws: the same cloud, the same planes
-            plane, _ = sub.segment_plane(PLANE_DISTANCE, 3, 60)
-            a, b, c, d = (float(x) for x in plane.numpy())
+            a, b, c, d = (float(x) for x in _ransac_plane(vox[sample], attempt + 1))
             on = keep & (np.abs(vox @ np.array([a, b, c]) + d) < near(np.array([a, b, c])))
             p_in = vox[on & ~tried]
             if len(p_in) < 3:
@@ -466,7 +545,37 @@ class CloudPerception:
             else:
                 tried |= on
                 misses += 1
-        return keep
+        return np.asarray(keep, bool)
+
+    def _split_by_colour(self, pts: np.ndarray, cols: np.ndarray) -> list[np.ndarray]:
+        """A cluster of two touching objects of two colours, as two (indices into it).
+
+        Each point's hue is the family (:func:`_hue_families`) of the palette colour
+        nearest in direction (brightness, which the shading changes, left out); the
+        achromatic ones (white, gray, black: a mark, a shadow) do not count. When the
+        second commonest hue has :data:`SPLIT_SHARE` of the chromatic points (and
+        :attr:`min_points`), the cluster is two objects, split at the two hues'
+        points; every other point goes with the part whose centroid is nearest.
+        One colour, one cluster: two touching objects of one colour stay one percept.
+        """
+        everything = [np.arange(len(pts))]
+        if len(pts) < 2 * self.min_points:
+            return everything
+        norm = cols / np.maximum(np.linalg.norm(cols, axis=1, keepdims=True), 1e-9)
+        nearest = np.argmax(norm @ _HUE_DIRECTIONS.T, axis=1)
+        chromatic = ~np.isin(nearest, _ACHROMATIC) & (np.ptp(cols, axis=1) > 0.15)
+        hue = _HUE_FAMILY[nearest]
+        counts = np.bincount(hue[chromatic], minlength=len(_HUE_DIRECTIONS))
+        a, b = np.argsort(counts)[::-1][:2]
+        need = max(self.min_points, SPLIT_SHARE * int(np.count_nonzero(chromatic)))
+        if counts[b] < need:
+            return everything
+        centres = np.stack([pts[chromatic & (hue == h)].mean(axis=0) for h in (a, b)])
+        near_b = np.linalg.norm(pts - centres[1], axis=1) < np.linalg.norm(pts - centres[0], axis=1)
+        side = np.where(
+            chromatic & (hue == a), False, np.where(chromatic & (hue == b), True, near_b)
+        )
+        return [np.nonzero(~side)[0], np.nonzero(side)[0]]
 
     # ----------------------------------------------------------- per cluster
     def _classify(self, height: float, width: float, rho: float) -> ObjectKind | None:
@@ -513,17 +622,25 @@ class CloudPerception:
         if color == self.mark_color:
             like_mark[:] = False  # a body of the mark's colour shows no mark
         n_mark = int(np.count_nonzero(like_mark))
-        mark_seen = False
-        if n_mark >= self.mark_min_points:
-            mp = pts[like_mark]
-            centred = mp - mp.mean(axis=0)
-            _, _, vt = np.linalg.svd(centred, full_matrices=False)
-            normal = vt[-1]
-            eye = self.camera_to_robot[:3, 3]
-            los = eye - mp.mean(axis=0)
-            mark_seen = abs(float(normal @ los)) / float(np.linalg.norm(los)) >= self.mark_min_facing
         # position: the visible points' centroid sits ``surface_bias`` in front of the axis
         c_xy = cxy + kind.surface_bias * view
+        mark_seen = False
+        if n_mark >= self.mark_min_points:
+            # the patch faces the camera when its normal points at it: a patch of many points
+            # gives its plane; a few (a sliver at the silhouette's edge) their side of the
+            # object, the angle at its axis between them and the camera
+            mp = pts[like_mark]
+            to_cam = self.camera_to_robot[:3, 3] - mp.mean(axis=0)
+            if n_mark >= MARK_PLANE_POINTS:
+                # enough points for the patch's own plane: its normal against the line of sight
+                out_dir = np.linalg.svd(mp - mp.mean(axis=0), full_matrices=False)[2][-1]
+                out_dir = out_dir * np.sign(out_dir @ to_cam)
+            else:
+                out_dir = np.append(mp[:, :2].mean(axis=0) - c_xy, 0.0)
+            cos = float(out_dir @ to_cam) / max(
+                float(np.linalg.norm(out_dir) * np.linalg.norm(to_cam)), 1e-12
+            )
+            mark_seen = cos >= self.mark_min_facing
         rho = float(np.hypot(*c_xy))
         beta = math.atan2(c_xy[1], c_xy[0])
         eye_h = self.camera_to_robot[2, 3]

@@ -12,7 +12,8 @@ a structured-light or time-of-flight camera would report, in the camera frame
   none beyond the sensor's range;
 * **colour**: the object's palette colour (:data:`sensors.pointcloud.COLOR_RGB`),
   shaded by the angle between the surface and the line of sight (a light at
-  the camera plus ambient light), with per-point sensor noise; a mark is a
+  the camera plus ambient light), with the look's exposure and white balance
+  off by a random factor and per-point sensor noise; a mark is a
   patch of its colour on the object's surface (the simulator paints it where
   the object's mark patch lies; in the cloud it is only coloured points, no
   object of its own); floor, walls and furniture have their own colours.
@@ -34,7 +35,7 @@ from sensors.errors import InvalidWorldError
 from sensors.geometry import PART_FLOOR, PART_MARK, PART_OBSTACLE, PART_WALL
 from sensors.pointcloud import COLOR_RGB
 
-__all__ = ["DepthNoise", "Frame", "capture"]
+__all__ = ["Frame", "RGBDNoise", "capture"]
 
 SURFACE_RGB = {
     PART_FLOOR: (0.55, 0.50, 0.42),
@@ -45,7 +46,7 @@ SURFACE_RGB = {
 
 
 @dataclass(frozen=True, slots=True)
-class DepthNoise:
+class RGBDNoise:
     """The depth camera's noise (see the module).
 
     Parameters
@@ -56,7 +57,12 @@ class DepthNoise:
         Cosines between the surface normal and the line of sight below which
         every return (``grazing_drop``) or half of them (``grazing_half``) are lost.
     color_sd : float
-        Per-channel colour noise (in [0, 1] units).
+        Per-channel colour noise of each point (in [0, 1] units).
+    exposure_sd, white_balance_sd : float
+        Per look, the image's brightness is off by a factor drawn with
+        ``exposure_sd`` (auto-exposure), and each channel by one drawn with
+        ``white_balance_sd`` (auto white balance under another light): what makes
+        a real camera call a yellow can olive, or a white mark gray.
     ambient : float
         Share of ambient light in the shading (the rest falls off with the angle).
     max_depth : float
@@ -68,23 +74,30 @@ class DepthNoise:
     grazing_drop: float = 0.17
     grazing_half: float = 0.34
     color_sd: float = 0.02
+    exposure_sd: float = 0.1
+    white_balance_sd: float = 0.04
     ambient: float = 0.55
     max_depth: float = 8.0
 
     def __post_init__(self) -> None:
-        for name in ("sd0", "sd2", "grazing_drop", "grazing_half", "color_sd", "ambient"):
+        for name in (
+            "sd0", "sd2", "grazing_drop", "grazing_half", "color_sd", "exposure_sd",
+            "white_balance_sd", "ambient",
+        ):  # fmt: skip
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-                raise InvalidWorldError(f"DepthNoise.{name} must be a finite number >= 0, got {v}")
+                raise InvalidWorldError(f"RGBDNoise.{name} must be a finite number >= 0, got {v}")
         if not (self.grazing_drop <= self.grazing_half <= 1 and self.ambient <= 1):
-            raise InvalidWorldError("DepthNoise: need grazing_drop <= grazing_half <= 1, ambient <= 1")
+            raise InvalidWorldError(
+                "RGBDNoise: need grazing_drop <= grazing_half <= 1, ambient <= 1"
+            )
         if not self.max_depth > 0:
-            raise InvalidWorldError(f"DepthNoise.max_depth must be > 0, got {self.max_depth}")
+            raise InvalidWorldError(f"RGBDNoise.max_depth must be > 0, got {self.max_depth}")
 
     @classmethod
-    def perfect(cls) -> DepthNoise:
+    def perfect(cls) -> RGBDNoise:
         """No depth or colour noise, full light, no dropouts."""
-        return cls(0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        return cls(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,7 +144,7 @@ def _albedo(view: View, colors: dict[int, str]) -> np.ndarray:
 def capture(
     view: View,
     rng: np.random.Generator,
-    noise: DepthNoise | None = None,
+    noise: RGBDNoise | None = None,
     mark_colors: dict[int, str] | None = None,
 ) -> Frame:
     """The point cloud a depth camera reports for a ray-cast view.
@@ -142,14 +155,14 @@ def capture(
         A cast with normals (:func:`sensors.camera.cast`).
     rng : numpy.random.Generator
         Draws the depth, dropout and colour noise (a fixed number per pixel).
-    noise : DepthNoise, optional
-        Default :class:`DepthNoise()`.
+    noise : RGBDNoise, optional
+        Default :class:`RGBDNoise()`.
     mark_colors : dict, optional
         The mark colour of each object index with a mark (default white).
     """
     import open3d as o3d
 
-    n = noise or DepthNoise()
+    n = noise or RGBDNoise()
     if view.normals is None:
         raise InvalidWorldError("capture needs a view cast with normals (sensors.camera.cast)")
     cam = view.camera
@@ -162,19 +175,24 @@ def capture(
     z = view.depth
     u = rng.random((h, w))
     g = rng.standard_normal((h, w, 4))
+    light = rng.standard_normal(4)
+    gain = max(0.2, 1.0 + n.exposure_sd * light[0]) * np.maximum(
+        0.2, 1.0 + n.white_balance_sd * light[1:]
+    )
     hit = np.isfinite(z) & (z < n.max_depth)
     keep = hit & (cos >= n.grazing_drop) & ((cos >= n.grazing_half) | (u < 0.5))
     marks = {i: "white" for i in range(len(view.names))}
     if mark_colors:
         marks.update(mark_colors)
-    rgb = _albedo(view, marks) * (n.ambient + (1.0 - n.ambient) * cos)[..., None]
+    rgb = _albedo(view, marks) * (n.ambient + (1.0 - n.ambient) * cos)[..., None] * gain
     rgb = np.clip(rgb + n.color_sd * g[..., 1:], 0.0, 1.0)
     zz = np.where(hit, z, 0.0)
     zn = zz + (n.sd0 + n.sd2 * (zz - 0.4) ** 2) * g[..., 0]
     pts = d_cam * zn[..., None]
     flat = np.nonzero(keep.reshape(-1))[0]
+    tensor = o3d.core.Tensor.from_numpy
     cloud = o3d.t.geometry.PointCloud(
-        o3d.core.Tensor(pts.reshape(-1, 3)[flat].astype(np.float32))
+        tensor(np.ascontiguousarray(pts.reshape(-1, 3)[flat], np.float32))
     )
-    cloud.point.colors = o3d.core.Tensor(rgb.reshape(-1, 3)[flat].astype(np.float32))
+    cloud.point.colors = tensor(np.ascontiguousarray(rgb.reshape(-1, 3)[flat], np.float32))
     return Frame(cloud, flat, view)

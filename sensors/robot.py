@@ -60,10 +60,14 @@ from sensors.errors import InvalidWorldError, UnknownPerceptIdError
 from sensors.noise import SensorNoise
 from sensors.objects import WorldObject
 from sensors.pointcloud import CloudPercept, CloudPerception, PositionModel, robot_from_camera
-from sensors.rgbd import DepthNoise, capture
+from sensors.rgbd import RGBDNoise, capture
 from sensors.world import World
 
-__all__ = ["NO_OBJECT", "MoveReport", "RobotConfig", "SimulatedRobot"]
+__all__ = ["NO_OBJECT", "PERCEPTIONS", "MoveReport", "RobotConfig", "SimulatedRobot"]
+
+PERCEPTIONS = ("cloud", "ids")
+"""How a look becomes percepts (:attr:`SimulatedRobot.perception`): the point-cloud pipeline,
+or the ray cast's ground-truth segmentation with drawn noise (the ablation)."""
 
 NO_OBJECT = WorldObject("no-object", "box", 0.0, 0.0)
 """What :meth:`SimulatedRobot.truth` gives for a percept of no object (scoring only): it is
@@ -89,7 +93,7 @@ class RobotConfig:
         Seconds to grab and process one image.
     camera : CameraModel
         The camera.
-    depth : DepthNoise
+    depth : RGBDNoise
         The RGB-D camera's depth, dropout and colour noise (:mod:`sensors.rgbd`).
     enose : ElectronicNose
         The e-nose (its ``sample_time`` is the cost of a sniff).
@@ -101,7 +105,7 @@ class RobotConfig:
     turn_rate: float = 0.6
     look_time: float = 1.0
     camera: CameraModel = field(default_factory=CameraModel)
-    depth: DepthNoise = field(default_factory=DepthNoise)
+    depth: RGBDNoise = field(default_factory=RGBDNoise)
     enose: ElectronicNose = field(default_factory=ElectronicNose)
     handle_time: float = 15.0
 
@@ -214,7 +218,7 @@ class SimulatedRobot:
         self._at: str | None = home
         self._clock = 0.0
         self.stable_ids = bool(stable_ids)
-        self.perception = perception
+        self.perception = perception  # checked by the property
         self._position_model = position_model
         self._pipeline: CloudPerception | None = None
         self.last_frame: Any = None
@@ -243,6 +247,19 @@ class SimulatedRobot:
         """The start pose (pose stamp 0), known exactly (to 0.1 mm and 0.1 mrad)."""
 
     # ---------------------------------------------------------------- state
+    @property
+    def perception(self) -> str:
+        """How a look becomes percepts: ``"cloud"`` or ``"ids"`` (see the class); settable."""
+        return self._perception
+
+    @perception.setter
+    def perception(self, value: str) -> None:
+        if value not in PERCEPTIONS:
+            raise InvalidWorldError(
+                f"robot perception must be one of {', '.join(PERCEPTIONS)}, got {value!r}"
+            )
+        self._perception = value
+
     @property
     def places(self) -> tuple[str, ...]:
         """Names of the world's places."""
@@ -519,12 +536,8 @@ class SimulatedRobot:
         self._fov = self._field_of_view(believed)
         if self.perception == "cloud":
             dets = self._cloud_detections(view, believed)
-        elif self.perception == "ids":
-            dets = detect(self.world, view, self.noise, self.rng, believed)
         else:
-            raise InvalidWorldError(
-                f"robot perception must be 'cloud' or 'ids', got {self.perception!r}"
-            )
+            dets = detect(self.world, view, self.noise, self.rng, believed)
         self.last_view, self.last_detections = view, dets
         out = []
         taken: set[str] = set()

@@ -59,9 +59,12 @@ def _feed(
     return graph, readings
 
 
-def _tour(seed: int, scale: float, fixes: bool) -> tuple[SimulatedRobot, PoseGraph]:
+def _tour(
+    seed: int, scale: float, fixes: bool, perception: str = "cloud"
+) -> tuple[SimulatedRobot, PoseGraph]:
     """Setup d (six objects, ten places): every place once, then home."""
     robot = make_scenario("d", None, np.random.default_rng(seed), noise=_noise(scale)).robot
+    robot.perception = perception
     return robot, _feed(robot, (*robot.places[1:], robot.places[0]), fixes)[0]
 
 
@@ -81,16 +84,18 @@ def test_positions_agree_with_the_truth_within_their_covariance(fixes: bool) -> 
 
 def test_position_covariance_grows_with_odometry_noise() -> None:
     """Same seed, same trajectory and percepts: only the odometry noise is four times larger."""
+    # id percepts: with the point cloud's centimetre ranges the graph's relinearization moves
+    # a covariance by 1e-5 m^2 either way, more than the growth this compares
     for fixes in (False, True):
-        _, low = _tour(3, 1.0, fixes)
-        _, high = _tour(3, 4.0, fixes)
+        _, low = _tour(3, 1.0, fixes, "ids")
+        _, high = _tour(3, 4.0, fixes, "ids")
         assert low.names() == high.names()
         for key in low.names():
             grown = high.position(key)[1] - low.position(key)[1]
             assert np.linalg.eigvalsh(grown).min() > 0.0, key  # strictly larger (Loewner)
     # without fixes the odometry is all the robot knows of its pose: much larger
-    _, low = _tour(3, 1.0, False)
-    _, high = _tour(3, 4.0, False)
+    _, low = _tour(3, 1.0, False, "ids")
+    _, high = _tour(3, 4.0, False, "ids")
     assert (
         max(np.trace(high.position(k)[1]) / np.trace(low.position(k)[1]) for k in low.names()) > 4
     )
@@ -115,8 +120,11 @@ def _two_objects() -> World:
 
 
 def _near_run(seed: int, scale: float) -> tuple[SimulatedRobot, PoseGraph, Readings]:
-    robot = SimulatedRobot(
-        _two_objects(), np.random.default_rng(seed), _noise(scale).with_(move_failure_prob=0.0)
+    robot = SimulatedRobot(  # id percepts: the readings these seeds were chosen with
+        _two_objects(),
+        np.random.default_rng(seed),
+        _noise(scale).with_(move_failure_prob=0.0),
+        perception="ids",
     )
     return robot, *_feed(robot, ("side", "back"), fixes=False)
 

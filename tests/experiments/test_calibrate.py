@@ -5,16 +5,10 @@ import shlex
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from belief.sensor_model import Accuracy, Detection, SensorModel
-from experiments.calibrate import (
-    CalibrationError,
-    main,
-    perception_of,
-    use_perception,
-)
+from experiments.calibrate import main
 from sensors.noise import SensorNoise
 
 PROG = "python -m experiments calibrate"
@@ -51,7 +45,8 @@ def test_a_calibration_with_ids_perception_measures_the_simulators_rates(
     for name in ("odor", "near", "touching"):  # not measured: the hand-set model's
         assert model[name] == SensorModel.default()[name]
     bins = t["position"]["bins"]
-    assert sum(b["count"] for b in bins) == t["shape"]["n"]
+    # whole views only (the pipeline adds a cut segment's error itself)
+    assert 0 < sum(b["count"] for b in bins) <= t["shape"]["n"]
     near = [b for b in bins if b["range_max"] <= 2.0 and b["count"] >= 20]
     far = [b for b in bins if b["range_min"] >= 4.0 and b["count"] >= 5]
     assert near and far
@@ -131,38 +126,19 @@ def test_out_is_required(capsys: pytest.CaptureFixture[str]) -> None:
     assert "--out" in capsys.readouterr().err
 
 
-def test_cloud_perception_needs_a_robot_that_has_it(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    from sensors.scenarios import make_scenario
-
-    robot = make_scenario("c2", None, np.random.default_rng(0)).robot
-    if hasattr(robot, "perception"):
-        pytest.skip("the robot has a point-cloud perception (issue 17)")
-    out = tmp_path / "cal.sensors"
-    assert main(["--scenes", "1", "--no-progress", "--out", str(out)]) == 2  # default: cloud
-    assert "no 'cloud' perception" in capsys.readouterr().err
-    assert not out.exists()
-
-
-class _Robot:
-    perception = "cloud"
-
-
-def test_perception_is_set_only_when_another_is_asked_for() -> None:
-    class Old:  # a robot of before issue 17: ids only
-        pass
-
-    old = Old()
-    use_perception(old, "ids")
-    assert not hasattr(old, "perception") and perception_of(old) == "ids"
-    with pytest.raises(CalibrationError, match="no 'cloud' perception"):
-        use_perception(old, "cloud")
-    new = _Robot()
-    use_perception(new, "cloud")
-    assert "perception" not in vars(new)  # the default stays the class's
-    use_perception(new, "ids")
-    assert perception_of(new) == "ids"
+def test_a_calibration_of_the_point_cloud_pipeline(tmp_path: Path) -> None:
+    """The pipeline's rates are measured, not drawn: presence, shapes and colours mostly
+    right, and its whole-view positions within centimetres near the robot."""
+    out, tables = tmp_path / "cal.sensors", tmp_path / "cal.json"
+    argv = ["--seed", "7", "--scenes", "15", "--perception", "cloud", "--no-progress"]
+    assert main([*argv, "--out", str(out), "--position-out", str(tables)]) == 0
+    model, t = SensorModel.load(out), json.loads(tables.read_text())
+    assert t["perception"] == "cloud"
+    presence, shape = model["presence"].likelihood, model["shape"].likelihood
+    assert isinstance(presence, Detection) and presence.detection > 0.9
+    assert isinstance(shape, Accuracy) and shape.accuracy > 0.9
+    near = [b for b in t["position"]["bins"] if b["range_max"] <= 2.5 and b["count"] >= 10]
+    assert near and all(b["rms_range"] < 0.05 and b["rms_lateral"] < 0.05 for b in near)
 
 
 def test_the_shipped_calibrated_model_loads_and_says_how_it_was_made() -> None:
@@ -171,7 +147,7 @@ def test_the_shipped_calibrated_model_loads_and_says_how_it_was_made() -> None:
     assert model.name == "calibrated"
     assert set(model.observables) == set(SensorModel.default().observables)
     assert model != SensorModel.default()
-    assert "python -m experiments calibrate" in text and "perception ids" in text
+    assert "python -m experiments calibrate" in text and "perception cloud" in text
 
 
 @pytest.mark.slow

@@ -322,6 +322,7 @@ def test_the_witness_records_false_and_missed_marks_against_the_truth() -> None:
     perfect = SensorNoise.perfect()
     # every detection without a visible mark reports one
     s = make_scenario("c2", None, np.random.default_rng(0), perfect.with_(false_mark_rate=1.0))
+    s.robot.perception = "ids"  # the id percepts' noise is what these rates set
     w = Witness(s.robot, s.robot)
     w.begin()
     w.look()
@@ -329,6 +330,7 @@ def test_the_witness_records_false_and_missed_marks_against_the_truth() -> None:
     assert {o for _, o in (x.as_list() for x in w.of(0))} == {"can_1", "ball_1"}
     # a mark in view is never seen
     s = make_scenario("c2", None, np.random.default_rng(0), perfect.with_(mark_detect_prob=0.0))
+    s.robot.perception = "ids"
     view = next(p for p in s.places if s.world.mark_visible_from("ball_1", p))
     w = Witness(s.robot, s.robot)
     w.move_to(view)
@@ -336,6 +338,7 @@ def test_the_witness_records_false_and_missed_marks_against_the_truth() -> None:
     assert [x.as_list() for x in w.of(-1)] == [[MISSED_MARK, "ball_1"]]
     # with perfect sensors nothing is wrong
     s = make_scenario("c2", None, np.random.default_rng(0), perfect)
+    s.robot.perception = "ids"
     w = Witness(s.robot, s.robot)
     for p in s.places:
         w.move_to(p)

@@ -24,27 +24,28 @@ def run(out: Path, *extra: str) -> None:
 def test_quick_reproduction_writes_every_file_and_row(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    run(tmp_path / "serial", "--workers", "1", "--ids", "both")
+    run(tmp_path / "serial", "--workers", "1", "--perception", "both", "--ids", "both")
     out = capsys.readouterr().out
     assert "Table 1 in simulation" in out and "| d | Multiple recoveries | 24 | 79.0% |" in out
     for name in (*DETERMINISTIC, "timings.csv", "timing.md", "config.json", "trials.jsonl"):
         assert (tmp_path / "serial" / name).exists(), name
     trials = list(csv.DictReader((tmp_path / "serial/trials.csv").read_text().splitlines()))
-    assert len(trials) == 6 * len(ROWS)  # every mode, with fresh ids and the stable-id ablation
-    assert [r["mode"] for r in trials[:6]] == list(ALL_MODES)
+    assert len(trials) == 9 * len(ROWS)  # every mode, with point clouds and both ablations
+    assert [r["mode"] for r in trials[:9]] == list(ALL_MODES)
     assert list(ALL_MODES[:3]) == ["paper", "probabilistic", "possibilistic"] == list(MODES)
     summary = list(csv.DictReader((tmp_path / "serial/summary.csv").read_text().splitlines()))
-    assert [s["row"] for s in summary[::6]] == [r.key for r in ROWS]
-    assert [s["mode"] for s in summary[:6]] == list(ALL_MODES)
+    assert [s["row"] for s in summary[::9]] == [r.key for r in ROWS]
+    assert [s["mode"] for s in summary[:9]] == list(ALL_MODES)
     # the README's table: one line per row, a column per mode and per ablation
     table = (tmp_path / "serial/table1.md").read_text().splitlines()
     assert "ours, possibilistic mode [95% CI]" in table[0] and len(table) == 2 + len(ROWS)
     assert "ours, paper mode, stable-id ablation [95% CI]" in table[0]
+    assert "ours, paper mode, id-percept ablation [95% CI]" in table[0]
     assert "(poss.)" in table[0] and "| d | Multiple recoveries | 24 | 79% |" in out
     config = json.loads((tmp_path / "serial/config.json").read_text())
     assert config["arguments"]["seed"] == 2005 and "gtsam" in config["versions"]
     # the same seed on two worker processes gives byte-identical result files
-    run(tmp_path / "pool", "--workers", "2", "--ids", "both")
+    run(tmp_path / "pool", "--workers", "2", "--perception", "both", "--ids", "both")
     for name in DETERMINISTIC:
         assert (tmp_path / "serial" / name).read_bytes() == (
             tmp_path / "pool" / name
@@ -212,14 +213,15 @@ def test_true_sensors_flag_gives_the_simulator_another_sensor_model(tmp_path: Pa
     model = SensorModel.default().with_(mark=Detection(0.5, 0.1))
     path = tmp_path / "worse.sensors"
     path.write_text(model.text())
-    spec = trial_specs(2005, 1, [ROW_BY_KEY["c2"]], ["probabilistic"], path.read_text())[0]
+    mode = "probabilistic+id-percepts"  # the camera's rates are the id percepts' drawn noise
+    spec = trial_specs(2005, 1, [ROW_BY_KEY["c2"]], [mode], path.read_text())[0]
     scenario, recovery = build(spec)
     assert (scenario.robot.noise.mark_detect_prob, scenario.robot.noise.false_mark_rate) == (
         0.5,
         0.1,
     )
     assert recovery.config.noise == SensorModel.default()  # the belief keeps the library's model
-    plain = trial_specs(2005, 1, [ROW_BY_KEY["c2"]], ["probabilistic"])[0]
+    plain = trial_specs(2005, 1, [ROW_BY_KEY["c2"]], [mode])[0]
     assert "true_sensors" not in plain.params  # default runs are unchanged
     out = tmp_path / "run"
     code = main(["--quick", "--rows", "c2", "--semantics", "probabilistic", "--workers", "1",

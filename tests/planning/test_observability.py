@@ -56,7 +56,10 @@ def test_a_weight_scale_declared_as_data_is_recovered(mode: Mode, heavy: int) ->
     world = _cups_world(masses, ["green"] * 3)
     vocab = DEFAULT_VOCABULARY.extended(PropertySpec("mass", MASSES, modality="touch"))
     model = SensorModel.default().with_(Observable("mass", "scale", From.NEAR, 2.0, SCALE, "weigh"))
-    robot = SimulatedRobot(world, np.random.default_rng(heavy), SensorNoise.perfect(), "r1_1")
+    # id percepts: the draws of the scale's noise this test's seeds were chosen with
+    robot = SimulatedRobot(
+        world, np.random.default_rng(heavy), SensorNoise.perfect(), "r1_1", perception="ids"
+    )
     robot.add_sensor(DataSensor.from_model(model, "mass"))
     rec = Recovery(robot, config=RecoveryConfig(mode=mode, noise=model), vocabulary=vocab)
     rep = rec.find("c1", "(and (shape c1 = cup) (color c1 = green) (mass c1 = heavy))")

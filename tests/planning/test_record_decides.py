@@ -106,7 +106,9 @@ def test_without_the_gtsam_update_the_recovery_decides_otherwise(
     """Disabling the record's update (``observe`` a no-op) changes the recovery's decisions:
     the belief stays the prior, so the anchor never reaches the confidence; the loop observes
     on until a later look classifies the situation otherwise."""
+    # id percepts: the readings (and the conflict) this seed was chosen for
     sc = make_scenario("a", 4, np.random.default_rng(7))
+    sc.robot.perception = "ids"
     decided = Recovery(sc.robot, config=RecoveryConfig(Mode.PROBABILISTIC))
     real = decided.find(sc.symbol, sc.description)
     assert real.status == "anchored" and sc.is_correct(real.detection)
@@ -115,6 +117,7 @@ def test_without_the_gtsam_update_the_recovery_decides_otherwise(
 
     monkeypatch.setattr(BeliefRecord, "observe", lambda self, observations, place: None)
     sc = make_scenario("a", 4, np.random.default_rng(7))
+    sc.robot.perception = "ids"
     blind = Recovery(sc.robot, config=RecoveryConfig(Mode.PROBABILISTIC))
     frozen = blind.find(sc.symbol, sc.description)
     assert (frozen.status, frozen.percept) != (real.status, real.percept)

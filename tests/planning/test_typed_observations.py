@@ -195,6 +195,7 @@ def test_a_recovery_compares_observations_as_values(monkeypatch, mode):
     monkeypatch.setattr(BeliefRecord, "observe", spy_observe)
 
     sc = make_scenario("c2", None, np.random.default_rng(4))
+    sc.robot.perception = "ids"  # the percepts' order (pi1, pi2) this test names is the ids'
     rep = Recovery(sc.robot, config=RecoveryConfig(mode=mode)).find(sc.symbol, sc.description)
     assert rep.status == "anchored", rep.reason
     assert solved and executed

@@ -10,6 +10,7 @@ from scipy import stats
 
 from anchoring import Odometry, PoseFix
 from sensors import Place, Room, SensorNoise, SimulatedRobot, World, WorldObject
+from sensors.robot import NO_OBJECT
 from sensors.scenarios import make_scenario
 
 pytestmark = pytest.mark.open3d
@@ -63,6 +64,8 @@ def test_relative_measurements_agree_with_their_covariance() -> None:
             for p in robot.look():
                 m = p.measurement
                 assert m is not None
+                if robot.truth(p.id) is NO_OBJECT:  # a strip of wall: no truth to compare
+                    continue
                 e = np.array([m.bearing, m.range]) - _bearing_range(
                     robot.true_pose(), robot.truth(p.id).xy
                 )

@@ -27,6 +27,9 @@ def _case(s: Scenario, percepts: list[Percept], index: int = 0) -> int:
 def test_a_cups_odor_only_up_close(n: int) -> None:
     for seed in SEEDS:
         s = make_scenario("a", n, np.random.default_rng(seed), PERFECT)
+        # the setup's premise (every cup in the first image) is the ray cast's ground truth;
+        # the point-cloud pipeline may miss a cup of 20 pixels, as a real one would
+        s.robot.perception = "ids"
         assert s.places[0] == "r1_1"
         assert len(s.places) == n + 1
         cups = [o for o in s.world.objects if o.name.startswith("cup_")]
