@@ -108,6 +108,8 @@ depth noise do: the cloud is clustered in coordinates shrunk towards the camera 
 ``range / CLUSTER_RANGE``, so a far object is not shattered into fragments."""
 
 
+_COLOR_NAMES = tuple(COLOR_RGB)
+_PALETTE = np.array([COLOR_RGB[c] for c in _COLOR_NAMES])
 _HUE_DIRECTIONS = np.array(
     [np.array(c) / np.linalg.norm(c) for c in COLOR_RGB.values()]
 )  # fmt: skip
@@ -306,6 +308,13 @@ def _ransac_plane(pts: np.ndarray, seed: int) -> np.ndarray:
     return np.array([*normals[k], offsets[k]])
 
 
+def _quantile(x: np.ndarray, q: float) -> float:
+    """The ``q`` quantile of ``x`` (the lower of the two nearest ranks), by a partial sort:
+    ``np.percentile`` costs ten times as much on the few hundred points of a cluster."""
+    k = int(q * (len(x) - 1))
+    return float(np.partition(x, k)[k])
+
+
 def _segment_distance(p: np.ndarray, a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
     """Distance of each 2-D point in ``p`` (n, 2) to the segment from ``a`` to ``b``."""
     a_, ab = np.asarray(a, float), np.asarray(b, float) - np.asarray(a, float)
@@ -464,9 +473,13 @@ class CloudPerception:
         lab_v = np.full(nv, -1, np.int64)
         lab_v[live] = sub.cluster_dbscan(CLUSTER_EPS, 1).numpy()
         labels = lab_v[inv]
+        order = np.argsort(labels, kind="stable")
+        bounds = np.searchsorted(labels[order], np.arange(int(lab_v.max()) + 2))
         out = []
         for k in range(int(lab_v.max()) + 1):
-            cluster = np.nonzero(labels == k)[0]
+            cluster = order[bounds[k] : bounds[k + 1]]
+            if len(cluster) < self.min_points:
+                continue
             for members in self._split_by_colour(pts[cluster], cols[cluster]):
                 members = cluster[members]
                 if len(members) < self.min_points:
@@ -603,9 +616,9 @@ class CloudPerception:
             return None
         view = cxy / rho0
         lateral = np.array([-view[1], view[0]])
-        height = float(np.percentile(pts[:, 2], 98))
+        height = _quantile(pts[:, 2], 0.98)
         along = pts[:, :2] @ lateral
-        width = float(np.percentile(along, 98) - np.percentile(along, 2)) + rho0 / self.focal
+        width = _quantile(along, 0.98) - _quantile(along, 0.02) + rho0 / self.focal
         kind = self._classify(height, width, rho0)
         if kind is None:
             return None
@@ -616,9 +629,9 @@ class CloudPerception:
         m_dir = mark / np.linalg.norm(mark)
         like_mark = (direction @ m_dir > 0.985) & (bright > 0.45 * mark.sum())
         body = cols[~like_mark] if np.count_nonzero(~like_mark) >= 3 else cols
-        top = body[body.sum(axis=1) >= np.percentile(body.sum(axis=1), 70)]
+        top = body[body.sum(axis=1) >= _quantile(body.sum(axis=1), 0.7)]
         mean = top.mean(axis=0)
-        color = min(COLOR_RGB, key=lambda c: float(np.sum((np.array(COLOR_RGB[c]) - mean) ** 2)))
+        color = _COLOR_NAMES[int(np.argmin(np.sum((_PALETTE - mean) ** 2, axis=1)))]
         if color == self.mark_color:
             like_mark[:] = False  # a body of the mark's colour shows no mark
         n_mark = int(np.count_nonzero(like_mark))

@@ -119,25 +119,30 @@ class Frame:
     view: View
 
 
-def _albedo(view: View, colors: dict[int, str]) -> np.ndarray:
-    """The per-pixel colour before shading: the objects' and marks' words, the surfaces'."""
-    h, w = view.depth.shape
-    out = np.zeros((h, w, 3))
-    parts = view.parts if view.parts is not None else np.full((h, w), PART_FLOOR)
-    for part, rgb in SURFACE_RGB.items():
-        out[parts == part] = rgb
-    for i, name in enumerate(view.names):
-        word = view.colors[i] if i < len(view.colors) else "gray"
+def _albedo(view: View, colors: dict[int, str], at: np.ndarray) -> np.ndarray:
+    """The colour before shading of the flat pixels ``at``: objects', marks', surfaces'."""
+    parts = (view.parts if view.parts is not None else np.full(view.depth.shape, PART_FLOOR))
+    part, obj, mark = (a.reshape(-1)[at] for a in (parts, view.objects, view.marks))
+    words = [view.colors[i] if i < len(view.colors) else "gray" for i in range(len(view.names))]
+    for i, word in enumerate(words):
         if word not in COLOR_RGB:
             raise InvalidWorldError(
-                f"object {name!r} has colour {word!r}, which the RGB-D camera cannot show "
-                f"(palette: {', '.join(COLOR_RGB)})"
+                f"object {view.names[i]!r} has colour {word!r}, which the RGB-D camera cannot "
+                f"show (palette: {', '.join(COLOR_RGB)})"
             )
-        out[(view.objects == i) & (parts != PART_MARK)] = COLOR_RGB[word]
-    for i, word in colors.items():
+    for word in colors.values():
         if word not in COLOR_RGB:
             raise InvalidWorldError(f"a mark of colour {word!r} is not in the palette")
-        out[view.marks == i] = COLOR_RGB[word]
+    out = np.zeros((len(at), 3))
+    for p, rgb in SURFACE_RGB.items():
+        out[part == p] = rgb
+    if words:  # one row per object index: its body's colour, then its mark's
+        body = np.array([COLOR_RGB[w] for w in words])
+        marks = np.array([COLOR_RGB[colors.get(i, "white")] for i in range(len(words))])
+        on = (obj >= 0) & (part != PART_MARK)
+        out[on] = body[obj[on]]
+        on = mark >= 0
+        out[on] = marks[mark[on]]
     return out
 
 
@@ -154,7 +159,7 @@ def capture(
     view : View
         A cast with normals (:func:`sensors.camera.cast`).
     rng : numpy.random.Generator
-        Draws the depth, dropout and colour noise (a fixed number per pixel).
+        Draws the depth, dropout and colour noise (a fixed number per pixel with a return).
     noise : RGBDNoise, optional
         Default :class:`RGBDNoise()`.
     mark_colors : dict, optional
@@ -166,33 +171,27 @@ def capture(
     if view.normals is None:
         raise InvalidWorldError("capture needs a view cast with normals (sensors.camera.cast)")
     cam = view.camera
-    h, w = view.depth.shape
-    d_cam = camera_directions(cam)
+    z = view.depth.reshape(-1)
+    hit = np.nonzero(np.isfinite(z) & (z < n.max_depth))[0]  # the pixels with a return
+    d_cam = camera_directions(cam).reshape(-1, 3)[hit]
     ext, _ = cam.extrinsic(view.pose)
     d_world = d_cam @ ext[:3, :3]
     unit = d_world / np.linalg.norm(d_world, axis=-1, keepdims=True)
-    cos = np.abs(np.sum(unit * view.normals, axis=-1))
-    z = view.depth
-    u = rng.random((h, w))
-    g = rng.standard_normal((h, w, 4))
+    cos = np.abs(np.sum(unit * view.normals.reshape(-1, 3)[hit], axis=-1))
+    u = rng.random(len(hit))
+    g = rng.standard_normal((len(hit), 4))
     light = rng.standard_normal(4)
     gain = max(0.2, 1.0 + n.exposure_sd * light[0]) * np.maximum(
         0.2, 1.0 + n.white_balance_sd * light[1:]
     )
-    hit = np.isfinite(z) & (z < n.max_depth)
-    keep = hit & (cos >= n.grazing_drop) & ((cos >= n.grazing_half) | (u < 0.5))
-    marks = {i: "white" for i in range(len(view.names))}
-    if mark_colors:
-        marks.update(mark_colors)
-    rgb = _albedo(view, marks) * (n.ambient + (1.0 - n.ambient) * cos)[..., None] * gain
-    rgb = np.clip(rgb + n.color_sd * g[..., 1:], 0.0, 1.0)
-    zz = np.where(hit, z, 0.0)
-    zn = zz + (n.sd0 + n.sd2 * (zz - 0.4) ** 2) * g[..., 0]
-    pts = d_cam * zn[..., None]
-    flat = np.nonzero(keep.reshape(-1))[0]
+    keep = (cos >= n.grazing_drop) & ((cos >= n.grazing_half) | (u < 0.5))
+    rgb = _albedo(view, mark_colors or {}, hit) * (n.ambient + (1.0 - n.ambient) * cos)[:, None]
+    rgb = np.clip(rgb * gain + n.color_sd * g[:, 1:], 0.0, 1.0)
+    zh = z[hit]
+    zn = zh + (n.sd0 + n.sd2 * (zh - 0.4) ** 2) * g[:, 0]
+    pts = d_cam * zn[:, None]
+    flat = hit[keep]
     tensor = o3d.core.Tensor.from_numpy
-    cloud = o3d.t.geometry.PointCloud(
-        tensor(np.ascontiguousarray(pts.reshape(-1, 3)[flat], np.float32))
-    )
-    cloud.point.colors = tensor(np.ascontiguousarray(rgb.reshape(-1, 3)[flat], np.float32))
+    cloud = o3d.t.geometry.PointCloud(tensor(np.ascontiguousarray(pts[keep], np.float32)))
+    cloud.point.colors = tensor(np.ascontiguousarray(rgb[keep], np.float32))
     return Frame(cloud, flat, view)

@@ -79,14 +79,15 @@ def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() ->
     belief rejected the anchor (P < 0.95), and a later look's match was anchored anyway --
     the wrong bottle. The recovery now ends with the belief's probability as its reason.
     (Which repetitions take that path depends on the association of fresh percept ids, so
-    every one of the first 8 that does is checked, and at least one must.)"""
+    every one of the first 12 that does is checked, and at least one must: with point-cloud
+    percepts, repetition 9.)"""
     below = re.compile(
         r"matches the description, but the recovery's belief gives "
         r"P\(anchor gb-b = pi\d+\) = 0\.\d+ < 0\.95"
     )
     specs = [
         s
-        for s in trial_specs(2005, 8, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
+        for s in trial_specs(2005, 12, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
         if s.params["mode"] == "probabilistic"
     ]
     rows = [run_fault_trial(s) for s in specs]
