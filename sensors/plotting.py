@@ -1,6 +1,6 @@
-"""Pictures of the simulated world: a top-down map and the camera's view.
+"""Pictures of the simulated world: a top-down map, the camera's view, one look's cloud.
 
-Both functions take an optional matplotlib ``ax`` and return it (they never
+The functions take an optional matplotlib ``ax`` and return it (they never
 call ``plt.show()``). matplotlib is imported inside them, so importing
 :mod:`sensors` does not pull it in.
 
@@ -12,6 +12,12 @@ call ``plt.show()``). matplotlib is imported inside them, so importing
   coloured by the object it hit (shaded by depth), the floor and walls in
   neutral tones, mark pixels highlighted in magenta, and one labelled box per
   detection (with the percept id when a robot is given).
+* :func:`plot_cloud` draws one RGB-D look (:class:`sensors.rgbd.Frame`) in the
+  robot frame, from above or from the side: the points the pipeline set aside
+  (floor, walls, furniture, clusters like no object) in light gray, each
+  cluster that became a percept in its points' colours with an outline of its
+  own, and each :class:`~sensors.pointcloud.CloudPercept`'s axis position,
+  label and 2-sigma position ellipse.
 """
 
 from __future__ import annotations
@@ -24,14 +30,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sensors.camera import CameraModel, Detection, View
+from sensors.errors import InvalidWorldError
 from sensors.geometry import PART_FLOOR, PART_OBSTACLE, PART_WALL
 from sensors.objects import COLORS
+from sensors.pointcloud import CloudPercept, CloudPerception, robot_from_camera
 from sensors.world import World
 
 if TYPE_CHECKING:
+    from sensors.rgbd import Frame
     from sensors.robot import SimulatedRobot
 
-__all__ = ["plot_map", "plot_view", "view_image"]
+__all__ = ["percept_xy", "plot_cloud", "plot_map", "plot_view", "view_image"]
 
 
 def _rgb(name: str) -> tuple[float, float, float]:
@@ -377,4 +386,235 @@ def plot_view(
     )
     ax.set_xticks([])
     ax.set_yticks([])
+    return ax
+
+
+def percept_xy(percept: CloudPercept) -> tuple[np.ndarray, np.ndarray]:
+    """A cloud percept's axis position in the robot frame and its covariance.
+
+    The position is ``(r cos b, r sin b)`` from the percept's bearing ``b`` and
+    range ``r``; its covariance is ``J C J^T``, ``C`` the percept's covariance of
+    ``(bearing, range)`` and ``J = [[-r sin b, cos b], [r cos b, sin b]]`` the
+    Jacobian of the position with respect to ``(bearing, range)``.
+
+    Parameters
+    ----------
+    percept : CloudPercept
+        One of :attr:`SimulatedRobot.last_cloud_percepts` (or of
+        :meth:`CloudPerception.percepts`).
+
+    Returns
+    -------
+    xy : ndarray, shape (2,)
+        Metres, x forward and y left of the robot.
+    cov : ndarray, shape (2, 2)
+        Of ``xy`` (m^2).
+    """
+    b, r = float(percept.bearing), float(percept.range)
+    c = np.asarray(percept.covariance, float)
+    if not (math.isfinite(b) and math.isfinite(r) and r >= 0):
+        raise InvalidWorldError(
+            f"percept {percept.shape!r}: bearing and range must be finite, range >= 0 "
+            f"(got {b}, {r})"
+        )
+    if c.shape != (2, 2) or not np.all(np.isfinite(c)):
+        raise InvalidWorldError(
+            f"percept {percept.shape!r}: the covariance of (bearing, range) must be a finite "
+            f"2 x 2 matrix, got shape {c.shape}"
+        )
+    cb, sb = math.cos(b), math.sin(b)
+    jac = np.array([[-r * sb, cb], [r * cb, sb]])
+    return np.array([r * cb, r * sb]), jac @ c @ jac.T
+
+
+def _ellipse(centre: np.ndarray, cov: np.ndarray, k: float = 2.0, n: int = 72) -> np.ndarray:
+    """Points (n, 2) of the ``k``-sigma ellipse of a 2-D covariance around ``centre``."""
+    w, v = np.linalg.eigh((cov + cov.T) / 2.0)
+    t = np.linspace(0.0, 2.0 * math.pi, n)
+    unit = np.stack([np.cos(t), np.sin(t)])
+    return np.asarray(centre + (k * (v * np.sqrt(np.clip(w, 0.0, None))) @ unit).T)
+
+
+def _hull(pts: np.ndarray) -> np.ndarray:
+    """The convex hull (closed, counter-clockwise) of 2-D points, by Andrew's monotone chain."""
+    p = np.unique(np.round(pts, 4), axis=0)  # sorted by x, then y
+    if len(p) < 3:
+        return p
+
+    def half(seq: np.ndarray) -> list[np.ndarray]:
+        out: list[np.ndarray] = []
+        for q in seq:
+            while len(out) >= 2:
+                (ax_, ay), (bx, by) = out[-2], out[-1]
+                if (bx - ax_) * (q[1] - ay) - (by - ay) * (q[0] - ax_) > 0:
+                    break
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(p), half(p[::-1])
+    ring = lower[:-1] + upper[:-1]
+    return np.array([*ring, ring[0]])
+
+
+_CLOUD_VIEWS = {"top": (1, "y (m, left of the robot)"), "side": (2, "z (m, up from the floor)")}
+
+
+def plot_cloud(
+    frame: Frame,
+    percepts: Sequence[CloudPercept],
+    ax: Any = None,
+    *,
+    camera_to_robot: np.ndarray | None = None,
+    title: str | None = None,
+    view: str = "top",
+) -> Any:
+    """One RGB-D look in the robot frame: its points, its clusters and their percepts.
+
+    The points that are in no percept (the floor, the walls, the furniture the
+    pipeline removed, and clusters it dropped) are light gray; the points of
+    each percept's cluster are drawn in their own RGB colours and outlined (the
+    convex hull, in this view) in a colour per percept. Each percept's axis
+    position (:func:`percept_xy`) is a black cross labelled
+    ``k: shape colour +mark`` (``k`` its index in ``percepts``, ``+mark`` when
+    the mark is seen); from above, its 2-sigma position ellipse is drawn, from
+    the side a vertical bar up to the measured height with the 2-sigma error
+    of ``x``. The camera is the black triangle.
+
+    Parameters
+    ----------
+    frame : Frame
+        One look (``robot.last_frame``, or :func:`sensors.rgbd.capture`).
+    percepts : sequence of CloudPercept
+        The pipeline's percepts of this frame (``robot.last_cloud_percepts``);
+        their :attr:`~CloudPercept.indices` point into ``frame.cloud``.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure when omitted.
+    camera_to_robot : ndarray, shape (4, 4), optional
+        Camera frame to robot frame; default :func:`robot_from_camera` of the
+        frame's camera mounting (what the simulated robot's pipeline uses).
+    title : str, optional
+        Axes title (default: the pose of the look and the counts).
+    view : {"top", "side"}
+        From above (x forward to the right, y left up the page) or from the
+        robot's right (x forward to the right, z up).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Raises
+    ------
+    InvalidWorldError
+        For an unknown ``view``, a ``camera_to_robot`` that is not a finite
+        4 x 4 matrix, a cloud without colours, or percepts whose indices are
+        not points of this cloud.
+    """
+    if view not in _CLOUD_VIEWS:
+        raise InvalidWorldError(f"view must be one of {', '.join(_CLOUD_VIEWS)}, got {view!r}")
+    pts_cam, cols = CloudPerception.arrays(frame.cloud)
+    if camera_to_robot is None:
+        cam = frame.view.camera
+        t = robot_from_camera(cam.mount_height, cam.tilt)
+    else:
+        t = np.asarray(camera_to_robot, float)
+        if t.shape != (4, 4) or not np.all(np.isfinite(t)):
+            raise InvalidWorldError(
+                f"camera_to_robot must be a finite 4 x 4 matrix, got shape {t.shape}"
+            )
+    pts = pts_cam @ t[:3, :3].T + t[:3, 3]
+    n = len(pts)
+    owner = np.full(n, -1, np.int64)
+    for k, p in enumerate(percepts):
+        idx = np.asarray(p.indices)
+        if idx.ndim != 1 or not np.issubdtype(idx.dtype, np.integer):
+            raise InvalidWorldError(f"percept {k} ({p.shape}): indices must be a 1-D integer array")
+        if idx.size and (int(idx.min()) < 0 or int(idx.max()) >= n):
+            raise InvalidWorldError(
+                f"percept {k} ({p.shape}) has point indices outside the cloud's {n} points "
+                "(percepts of another look?)"
+            )
+        owner[idx] = k
+    xy_cov = [percept_xy(p) for p in percepts]  # checks every percept before drawing
+    ok = np.all(np.isfinite(pts), axis=1)
+    j, ylabel = _CLOUD_VIEWS[view]
+    ax = _axes(ax, (7.0, 5.0))
+    rest = ok & (owner < 0)
+    ax.scatter(
+        pts[rest, 0],
+        pts[rest, j],
+        s=1,
+        c=[(0.8, 0.8, 0.8)],
+        lw=0,
+        rasterized=True,
+        zorder=1,
+        label="in no percept (floor, walls, ...)",
+    )
+    order = np.argsort([xy[1] for xy, _ in xy_cov])[::-1]  # labels staggered from the left
+    for rank, k in enumerate(order):
+        p = percepts[k]
+        xy, cov = xy_cov[k]
+        tint = _DISTINCT[k % len(_DISTINCT)]
+        m = ok & (owner == k)
+        ax.scatter(
+            pts[m, 0], pts[m, j], s=3, c=np.clip(cols[m], 0, 1), lw=0, rasterized=True, zorder=3
+        )
+        if np.count_nonzero(m):
+            hull = _hull(pts[m][:, [0, j]])
+            ax.plot(hull[:, 0], hull[:, 1], color=tint, lw=1.2, zorder=4)
+        if view == "top":
+            e = _ellipse(xy, cov)
+            ax.plot(e[:, 0], e[:, 1], color="black", lw=1.0, zorder=6)
+            at = (float(xy[0]), float(xy[1]))
+        else:
+            sx = 2.0 * math.sqrt(max(float(cov[0, 0]), 0.0))
+            ax.plot([xy[0], xy[0]], [0.0, p.height], color="black", lw=0.8, zorder=5)
+            ax.plot([xy[0] - sx, xy[0] + sx], [p.height / 2] * 2, color="black", lw=1.5, zorder=6)
+            at = (float(xy[0]), float(p.height))
+        ax.plot(*at, marker="+", color="black", ms=8, mew=1.2, zorder=6)
+        ax.annotate(
+            f"{k}: {p.shape} {p.color}{' +mark' if p.mark_seen else ''}",
+            xy=at,
+            xytext=(12, 14 + 13 * (rank % 3)),
+            textcoords="offset points",
+            fontsize=7,
+            color="black",
+            bbox={"facecolor": "white", "edgecolor": tint, "alpha": 0.85, "pad": 1.5},
+            arrowprops={"arrowstyle": "-", "color": tint, "lw": 0.8},
+            zorder=7,
+        )
+    eye = t[:3, 3]
+    ax.plot(
+        eye[0],
+        eye[j],
+        marker=">",
+        color="black",
+        ms=7,
+        ls="none",
+        zorder=6,
+        label="camera",
+    )
+    what = "2 sd ellipse" if view == "top" else "at its height, 2 sd of x"
+    ax.plot([], [], marker="+", color="black", ls="none", label=f"percept axis ({what})")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, forward)")
+    ax.set_ylabel(ylabel)
+    from matplotlib.transforms import offset_copy
+
+    legend = ax.legend(  # under the x label: a cloud fills its axes, wherever the objects are
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        bbox_transform=offset_copy(ax.transAxes, ax.figure, y=-30, units="points"),
+        ncol=3,
+        fontsize=7,
+        frameon=False,
+    )
+    legend.legend_handles[0].set_sizes([16.0])  # the gray points' 1-point marker, visible
+    if title is None:
+        x, y, th = frame.view.pose
+        title = (
+            f"look from ({x:.2f}, {y:.2f}, {math.degrees(th):.0f}°), {view} view: "
+            f"{n} points, {len(percepts)} percepts"
+        )
+    ax.set_title(textwrap.fill(title, 70), fontsize=9)
     return ax

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from pathlib import Path
 
 import matplotlib
@@ -9,7 +11,8 @@ import numpy as np
 import pytest
 
 from sensors import make_scenario
-from sensors.plotting import plot_map, plot_view
+from sensors.errors import InvalidWorldError
+from sensors.plotting import _hull, percept_xy, plot_cloud, plot_map, plot_view
 from sensors.scenarios import FAMILIES
 
 matplotlib.use("Agg")
@@ -37,6 +40,67 @@ def test_map_and_view_pictures(family: str, tmp_path: Path) -> None:
     plt.close(ax3.figure)
     for name in (f"{family}_map.png", f"{family}_view.png", f"{family}_segments.png"):
         assert (tmp_path / name).stat().st_size > 5_000
+
+
+@pytest.mark.parametrize("view", ["top", "side"])
+def test_cloud_picture(view: str, tmp_path: Path) -> None:
+    s = make_scenario("c2", None, np.random.default_rng(3))
+    s.robot.look()
+    frame, percepts = s.robot.last_frame, s.robot.last_cloud_percepts
+    assert len(percepts) >= 2  # the can and the ball
+    fig, ax = plt.subplots()
+    assert plot_cloud(frame, percepts, ax, view=view) is ax
+    labels = sorted(t.get_text() for t in ax.texts)
+    assert labels == [
+        f"{k}: {p.shape} {p.color}{' +mark' if p.mark_seen else ''}" for k, p in enumerate(percepts)
+    ]
+    assert ax.get_xlabel() == "x (m, forward)"
+    n = len(frame.cloud.point.positions)
+    assert f"{n} points, {len(percepts)} percepts" in ax.get_title()
+    fig.savefig(tmp_path / "cloud.png", dpi=60)
+    plt.close(fig)
+    assert (tmp_path / "cloud.png").stat().st_size > 5_000
+
+
+def test_cloud_picture_refuses_bad_input() -> None:
+    s = make_scenario("c2", None, np.random.default_rng(3))
+    s.robot.look()
+    frame, percepts = s.robot.last_frame, s.robot.last_cloud_percepts
+    n = len(frame.cloud.point.positions)
+    with pytest.raises(InvalidWorldError, match="view must be one of top, side"):
+        plot_cloud(frame, percepts, view="front")
+    with pytest.raises(InvalidWorldError, match="finite 4 x 4"):
+        plot_cloud(frame, percepts, camera_to_robot=np.eye(3))
+    stranger = replace(percepts[0], indices=np.array([0, n]))
+    with pytest.raises(InvalidWorldError, match=f"outside the cloud's {n} points"):
+        plot_cloud(frame, [stranger])
+    with pytest.raises(InvalidWorldError, match="covariance"):
+        plot_cloud(frame, [replace(percepts[0], covariance=np.eye(3))])
+    plt.close("all")
+
+
+def test_percept_xy_turns_bearing_range_covariance() -> None:
+    s = make_scenario("c2", None, np.random.default_rng(3))
+    s.robot.look()
+    p = s.robot.last_cloud_percepts[0]
+    vb, vr = 0.01**2, 0.05**2
+    ahead = replace(p, bearing=0.0, range=2.0, covariance=np.diag([vb, vr]))
+    xy, cov = percept_xy(ahead)
+    np.testing.assert_allclose(xy, [2.0, 0.0])
+    np.testing.assert_allclose(cov, np.diag([vr, 4.0 * vb]), atol=1e-15)  # range along x
+    left = replace(ahead, bearing=math.pi / 2)
+    xy, cov = percept_xy(left)
+    np.testing.assert_allclose(xy, [0.0, 2.0], atol=1e-12)
+    np.testing.assert_allclose(cov, np.diag([4.0 * vb, vr]), atol=1e-15)  # range along y
+    with pytest.raises(InvalidWorldError, match="range >= 0"):
+        percept_xy(replace(p, range=-1.0))
+
+
+def test_hull_of_a_square_with_inside_points() -> None:
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    inside = np.random.default_rng(0).uniform(0.1, 0.9, (50, 2))
+    hull = _hull(np.vstack([inside, square]))
+    assert hull.tolist() == [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]]
 
 
 def test_benchmark_quick(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
