@@ -21,8 +21,8 @@ a documented parameter (:class:`SensorNoise`) and an explicit
   ``smell``, ``believed_pose``: the narrow interface the plan executor drives;
 * the four setups, and the Track setups with moving objects (:mod:`sensors.scenarios`):
   :func:`make_scenario`;
-* pictures (:mod:`sensors.plotting`): :func:`~sensors.plotting.plot_map` and
-  :func:`~sensors.plotting.plot_view`.
+* pictures (:mod:`sensors.plotting`): :func:`~sensors.plotting.plot_map`,
+  :func:`~sensors.plotting.plot_view` and :func:`~sensors.plotting.plot_cloud`.
 
 Importing :mod:`sensors` does not import open3d (about 1.4 s) or matplotlib:
 they are imported where rays are cast and pictures drawn.
@@ -52,7 +52,7 @@ from sensors.objects import (
     WorldObject,
     register_kind,
 )
-from sensors.plotting import plot_map, plot_view
+from sensors.plotting import plot_cloud, plot_map, plot_view
 from sensors.robot import MoveReport, RobotConfig, SimulatedRobot
 from sensors.scenarios import FAMILIES, TRACKING, Scenario, Target, make_scenario
 from sensors.world import World
@@ -89,6 +89,7 @@ __all__ = [
     "World",
     "WorldObject",
     "make_scenario",
+    "plot_cloud",
     "plot_map",
     "plot_view",
     "register_kind",
