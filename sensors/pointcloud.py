@@ -309,8 +309,10 @@ def _ransac_plane(pts: np.ndarray, seed: int) -> np.ndarray:
 
 
 def _quantile(x: np.ndarray, q: float) -> float:
-    """The ``q`` quantile of ``x`` (the lower of the two nearest ranks), by a partial sort:
-    ``np.percentile`` costs ten times as much on the few hundred points of a cluster."""
+    """The ``q`` quantile of ``x`` (the lower of the two nearest ranks), by a partial sort.
+
+    ``np.percentile`` costs ten times as much on the few hundred points of a cluster.
+    """
     k = int(q * (len(x) - 1))
     return float(np.partition(x, k)[k])
 

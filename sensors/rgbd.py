@@ -121,7 +121,7 @@ class Frame:
 
 def _albedo(view: View, colors: dict[int, str], at: np.ndarray) -> np.ndarray:
     """The colour before shading of the flat pixels ``at``: objects', marks', surfaces'."""
-    parts = (view.parts if view.parts is not None else np.full(view.depth.shape, PART_FLOOR))
+    parts = view.parts if view.parts is not None else np.full(view.depth.shape, PART_FLOOR)
     part, obj, mark = (a.reshape(-1)[at] for a in (parts, view.objects, view.marks))
     words = [view.colors[i] if i < len(view.colors) else "gray" for i in range(len(view.names))]
     for i, word in enumerate(words):
