@@ -208,3 +208,16 @@ def test_the_sensor_model_flag_travels_with_the_trials_and_a_resume_checks_it(
     bad.write_text("(sensor-model x (observe mark :from nowhere))")
     assert reproduce.main([*argv, "--sensor-model", str(bad)]) == 2
     assert faults.main(["--quick", "--out", str(tmp_path / "f"), "--sensor-model", "nope"]) == 2
+
+
+def test_the_shipped_reflective_calibration_knows_the_room_has_reflections() -> None:
+    """belief/models/calibrated-reflection-0.2.sensors: the command run with
+    ``--fault reflection:0.2`` (docs/sensors.md compares it with the others on that fault)."""
+    ref = resources.files("belief") / "models" / "calibrated-reflection-0.2.sensors"
+    with resources.as_file(ref) as path:
+        model = SensorModel.load(path)
+    text = ref.read_text()
+    assert "--fault reflection:0.2" in text and "perception cloud" in text
+    mark, plain = model["mark"].likelihood, SensorModel.calibrated()["mark"].likelihood
+    assert isinstance(mark, Detection) and isinstance(plain, Detection)
+    assert 0.15 < mark.false_alarm < 0.3 and plain.false_alarm < 0.02
