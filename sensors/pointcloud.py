@@ -188,10 +188,14 @@ class PositionModel:
             raise InvalidWorldError(f"PositionModel ranges must increase: {self.ranges}")
 
     def sd(self, rng: float) -> tuple[float, float]:
-        """The range and lateral standard deviations at range ``rng`` (m), at least 1 cm."""
+        """The range and lateral standard deviations at range ``rng`` (m), at least 2 mm.
+
+        (The calibration's whole views are 6-10 mm rms laterally up to 3 m: a floor of
+        1 cm, the id path's, made their bearings three times too uncertain.)
+        """
         r = np.interp(rng, self.ranges, self.sd_range)
         lat = np.interp(rng, self.ranges, self.sd_lateral)
-        return max(float(r), 0.01), max(float(lat), 0.01)
+        return max(float(r), 0.002), max(float(lat), 0.002)
 
     @classmethod
     def load(cls, path: str | Path) -> PositionModel:
@@ -433,7 +437,10 @@ class CloudPerception:
         import open3d as o3d
 
         pts_cam, cols = self.arrays(cloud)
+        # finite, and within reach: nothing beyond max_range is reported, and a far-off point
+        # (a driver's junk return) would blow the voxel grid's keys up
         ok = np.all(np.isfinite(pts_cam), axis=1)
+        ok[ok] = np.linalg.norm(pts_cam[ok], axis=1) < self.max_range + 2.0
         idx = np.nonzero(ok)[0]
         t = self.camera_to_robot
         pts = pts_cam[ok] @ t[:3, :3].T + t[:3, 3]
@@ -665,8 +672,10 @@ class CloudPerception:
         if frac < self.min_visible_fraction:
             return None
         sr, sl = self.position.sd(rho)
-        seg = kind.footprint_radius * (1.0 - frac)  # a cut segment's centroid is off sideways
-        lat_m, rng_m = math.hypot(sl, seg), math.hypot(sr, 0.25 * seg)
+        # a cut segment's centroid is off sideways, and in range half as much (measured over
+        # setup d's looks: with a quarter, the partial views' range errors were twice their sd)
+        seg = kind.footprint_radius * (1.0 - frac)
+        lat_m, rng_m = math.hypot(sl, seg), math.hypot(sr, 0.5 * seg)
         cov = np.diag([(lat_m / rho) ** 2, rng_m**2])
         return CloudPercept(
             kind.name,

@@ -235,3 +235,22 @@ def test_an_empty_cloud_has_no_percepts() -> None:
     empty = o3d.t.geometry.PointCloud(o3d.core.Tensor(np.zeros((0, 3), np.float32)))
     empty.point.colors = o3d.core.Tensor(np.zeros((0, 3), np.float32))
     assert CloudPerception(100.0, robot_from_camera(0.6, 0.3)).percepts(empty) == []
+
+
+def test_junk_returns_far_away_or_not_finite_are_ignored() -> None:
+    import open3d as o3d
+
+    from sensors.scenarios import make_scenario
+
+    s = make_scenario("c2", None, np.random.default_rng(3))
+    s.robot.look()
+    cloud = s.robot.last_frame.cloud
+    cam = s.robot.config.camera
+    pipeline = CloudPerception(cam.focal, robot_from_camera(cam.mount_height, cam.tilt))
+    pts, cols = pipeline.arrays(cloud)
+    junk = np.array([[1e7, 1e7, 1e7], [np.nan, 0.0, 1.0], [0.0, np.inf, 2.0]])
+    dirty = o3d.t.geometry.PointCloud(o3d.core.Tensor(np.vstack([pts, junk]).astype(np.float32)))
+    dirty.point.colors = o3d.core.Tensor(np.vstack([cols, np.zeros((3, 3))]).astype(np.float32))
+    assert [(p.shape, p.points) for p in pipeline.percepts(dirty)] == [
+        (p.shape, p.points) for p in pipeline.percepts(cloud)
+    ]
