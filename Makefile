@@ -14,7 +14,7 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 .PHONY: reproduce test test-all lint typecheck pytest install clean
 
-# The main job: the paper's Table 1 in simulation (every run mode, every row).
+# The main job: the paper's Table 1 in simulation (every run mode, every row, point-cloud percepts).
 reproduce: $(STAMP)
 	$(PY) -m experiments reproduce
 
