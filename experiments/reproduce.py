@@ -126,7 +126,8 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="a sensor-model file for the simulator's true noise (mark, presence, shape, colour "
         "and odour rates), while the belief keeps the library's model: measures a mis-specified "
-        "model (default: the simulator has the belief's numbers)",
+        "model (default: the simulator has the belief's numbers); the camera's rates are drawn "
+        "only for id percepts (--perception ids): the point-cloud pipeline makes its own errors",
     )
     p.add_argument(
         "--semantics",
@@ -136,12 +137,21 @@ def _parser() -> argparse.ArgumentParser:
         "the paper mode always runs",
     )
     p.add_argument(
+        "--perception",
+        choices=["cloud", "ids", "both"],
+        default="cloud",
+        help="how a look becomes percepts: the RGB-D camera's point cloud through the perception "
+        "pipeline (cloud, default: the result); the ray cast's ground-truth segmentation with "
+        "drawn noise (ids, the id-percept ablation); or both (the ablation's column beside "
+        "each mode's)",
+    )
+    p.add_argument(
         "--ids",
         choices=["fresh", "stable", "both"],
-        default="both",
+        default="fresh",
         help="percept ids: fresh every look, as a real detector's, associated by the recovery "
-        "(the result); stable, the simulator's oracle (the ablation); or both (default: the "
-        "ablation's column beside each mode's)",
+        "(default); stable, the simulator's oracle with id percepts (the stable-id ablation); "
+        "or both",
     )
     return p
 
@@ -166,9 +176,10 @@ def _main(args: argparse.Namespace) -> int:
         args.trials if args.trials is not None else (QUICK_TRIALS if args.quick else DEFAULT_TRIALS)
     )
     rows = [r for r in ROWS if args.rows is None or r.key in args.rows]
-    modes = with_ids(MODES_BY_SEMANTICS[args.semantics], args.ids)
+    modes = with_ids(MODES_BY_SEMANTICS[args.semantics], args.ids, args.perception)
     cli.check_run_size(trials * len(rows) * len(modes))
-    specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors)
+    sensor_model = cli.sensor_model_params(args.sensor_model)
+    specs = trial_specs(args.seed, trials, rows, modes, args.true_sensors, sensor_model)
     out = cli.writable_dir(args.out)
     fingerprint = {
         "seed": args.seed,
@@ -177,6 +188,7 @@ def _main(args: argparse.Namespace) -> int:
         "modes": list(modes),
         "hang_limit": args.hang_limit,
         **({"true_sensors": args.true_sensors} if args.true_sensors else {}),
+        "sensor_model": sensor_model,
         "version": 2,  # 2: rows keep every anchoring's record and wrong readings (explain)
     }
     with TrialStore(

@@ -48,10 +48,12 @@ from experiments.runner import (
 from experiments.stats import median, wilson_interval
 
 __all__ = [
+    "ABLATIONS",
     "ALL_MODES",
     "AWAY_TIME",
     "COUNT_COLUMNS",
     "DETAIL_FIELDS",
+    "ID_PERCEPTS",
     "MODES",
     "MODES_BY_SEMANTICS",
     "ROWS",
@@ -62,8 +64,12 @@ __all__ = [
     "TableRow",
     "anchoring_records",
     "anchorings",
+    "base_mode",
+    "belief_model",
     "classify",
     "failure_row",
+    "mode_label",
+    "perception_of",
     "play_reports",
     "recovery_config",
     "run_trial",
@@ -78,21 +84,57 @@ MODES = ("paper", "probabilistic", "possibilistic")
 """The run modes: a recovery mode and a semantics each (see :func:`recovery_config`)."""
 
 STABLE_IDS = "+stable-ids"
-"""The suffix of a run mode's stable-id ablation (``paper+stable-ids``): the simulator gives an
-object the same percept id in every look and the recovery trusts it (the oracle); without it, the
-simulator's ids are fresh every look, as a real detector's, and the recovery associates them."""
+"""The suffix of a run mode's stable-id ablation (``paper+stable-ids``): the simulator's earlier
+oracles, both of them: its percepts come from the ray cast's ground-truth segmentation (as with
+:data:`ID_PERCEPTS`) and an object keeps the same percept id in every look, which the recovery
+trusts."""
 
-ALL_MODES = MODES + tuple(m + STABLE_IDS for m in MODES)
-"""Every run mode: fresh percept ids (:data:`MODES`), then their stable-id ablations."""
+ID_PERCEPTS = "+id-percepts"
+"""The suffix of a run mode's id-percept ablation (``paper+id-percepts``): percepts from the ray
+cast's ground-truth segmentation with drawn noise (``SimulatedRobot(perception="ids")``) instead
+of the point-cloud pipeline, with fresh ids every look. Without a suffix a mode's percepts come
+from the RGB-D camera's point cloud (:mod:`sensors.pointcloud`) and its ids are fresh."""
+
+ABLATIONS = (ID_PERCEPTS, STABLE_IDS)
+"""The suffixes of the ablations, in the order their columns follow a mode's."""
+
+ALL_MODES = MODES + tuple(m + a for a in ABLATIONS for m in MODES)
+"""Every run mode: point-cloud percepts (:data:`MODES`), then the ablations'."""
 
 
-def with_ids(modes: Sequence[str], ids: str) -> tuple[str, ...]:
-    """The run modes for ``reproduce --ids``: ``fresh`` (default), ``stable`` or ``both``."""
-    fresh = tuple(modes) if ids in ("fresh", "both") else ()
-    stable = tuple(m + STABLE_IDS for m in modes) if ids in ("stable", "both") else ()
-    if not fresh and not stable:
+def base_mode(mode: str) -> str:
+    """A run mode without its ablation's suffix (``paper+id-percepts`` -> ``paper``)."""
+    for suffix in ABLATIONS:
+        mode = mode.removesuffix(suffix)
+    return mode
+
+
+def perception_of(mode: str) -> str:
+    """The simulated robot's perception in a run mode: ``cloud``, or ``ids`` for the ablations."""
+    return "cloud" if mode == base_mode(mode) else "ids"
+
+
+def with_ids(modes: Sequence[str], ids: str, perception: str = "cloud") -> tuple[str, ...]:
+    """The run modes for ``reproduce --perception P --ids I``.
+
+    ``perception``: ``cloud`` (default: the point-cloud pipeline), ``ids`` (the
+    id-percept ablation) or ``both``; ``ids``: ``fresh`` (default), ``stable``
+    (the stable-id ablation, id percepts and the id oracle) or ``both``.
+    Fresh ids come with every perception asked for; stable ids with id percepts only.
+    """
+    if perception not in ("cloud", "ids", "both"):
+        raise ValueError(f"unknown perception {perception!r}; expected cloud, ids or both")
+    if ids not in ("fresh", "stable", "both"):
         raise ValueError(f"unknown percept ids {ids!r}; expected fresh, stable or both")
-    return fresh + stable
+    out: tuple[str, ...] = ()
+    if ids in ("fresh", "both"):
+        if perception in ("cloud", "both"):
+            out += tuple(modes)
+        if perception in ("ids", "both"):
+            out += tuple(m + ID_PERCEPTS for m in modes)
+    if ids in ("stable", "both"):
+        out += tuple(m + STABLE_IDS for m in modes)
+    return out
 
 
 MODES_BY_SEMANTICS = {
@@ -147,12 +189,15 @@ def trial_specs(
     rows: Sequence[TableRow] = ROWS,
     modes: Sequence[str] = MODES,
     true_sensors: str | None = None,
+    sensor_model: Mapping[str, str] | None = None,
 ) -> list[TrialSpec]:
     """Every (row, repetition, mode) trial, in the order of the result files.
 
     The seed's spawn key is ``(row index, repetition)``: every mode of a
     repetition sees the same layout and the same robot noise stream, so a
     mode's results do not depend on which other modes run beside it.
+    ``sensor_model`` (:func:`experiments.cli.sensor_model_params`) chooses the
+    belief's model (:func:`belief_model`; default ``calibrated``).
     """
     specs = []
     for ri, row in enumerate(ROWS):
@@ -166,7 +211,8 @@ def trial_specs(
                         (ri, rep),
                         seed,
                         {"row": row.key, "rep": rep, "mode": mode}
-                        | ({"true_sensors": true_sensors} if true_sensors else {}),
+                        | ({"true_sensors": true_sensors} if true_sensors else {})
+                        | dict(sensor_model or {}),
                     )
                 )
     return specs
@@ -177,13 +223,37 @@ Wrap = Callable[[Any, Any], Any]
 (the fault runs wrap it in a ``sensors.faults.FaultyRobot``)."""
 
 
-def recovery_config(mode: str) -> Any:
+def belief_model(params: Mapping[str, Any], perception: str) -> Any:
+    """The belief's sensor model of a trial (``params`` of :func:`trial_specs`).
+
+    ``params["sensor_model"]`` is ``hand`` (the hand-set model,
+    :meth:`~belief.sensor_model.SensorModel.default`), ``file`` (the model of
+    ``params["sensor_model_text"]``, whatever the perception) or ``calibrated``
+    (the default): :meth:`~belief.sensor_model.SensorModel.calibrated` for a robot
+    whose ``perception`` is the point-cloud pipeline, the hand-set model for one
+    with id-based perception (``ids``), whose simulated noise *is* the hand-set model.
+    """
+    from belief.sensor_model import SensorModel
+
+    choice = params.get("sensor_model", "calibrated")
+    if choice == "file":
+        return SensorModel.parse(params["sensor_model_text"], "<--sensor-model>")
+    if choice not in ("calibrated", "hand"):
+        raise ValueError(f"unknown sensor model {choice!r}; expected calibrated, hand or file")
+    if choice == "hand" or perception == "ids":
+        return SensorModel.default()
+    return SensorModel.calibrated()
+
+
+def recovery_config(mode: str, noise: Any = None) -> Any:
     """The :class:`planning.recovery.RecoveryConfig` of a run mode of :data:`MODES`.
 
     ``paper`` and ``probabilistic`` are the recovery modes of that name in the
     probabilistic semantics; ``possibilistic`` is the probabilistic mode (a
     noisy-sensor belief, anchoring at the confidence) in the possibilistic
-    semantics. Every other parameter is the default.
+    semantics. ``noise`` is the belief's sensor model (default: the hand-set
+    one, :meth:`~belief.sensor_model.SensorModel.default`). Every other parameter
+    is the default.
 
     Raises
     ------
@@ -193,7 +263,7 @@ def recovery_config(mode: str) -> Any:
     from belief.worlds import Semantics
     from planning.recovery import Mode, RecoveryConfig
 
-    base = mode.removesuffix(STABLE_IDS)
+    base = base_mode(mode)
     configs = {
         "paper": (Mode.PAPER, Semantics.PROBABILISTIC),
         "probabilistic": (Mode.PROBABILISTIC, Semantics.PROBABILISTIC),
@@ -202,8 +272,12 @@ def recovery_config(mode: str) -> Any:
     if base not in configs:
         raise ValueError(f"unknown run mode {mode!r}; expected one of {', '.join(ALL_MODES)}")
     recovery_mode, semantics = configs[base]
+    extra = {} if noise is None else {"noise": noise}
     return RecoveryConfig(
-        mode=recovery_mode, semantics=semantics, trust_percept_ids=mode.endswith(STABLE_IDS)
+        mode=recovery_mode,
+        semantics=semantics,
+        trust_percept_ids=mode.endswith(STABLE_IDS),
+        **extra,
     )
 
 
@@ -232,9 +306,11 @@ def build(spec: TrialSpec, wrap: Wrap | None = None) -> tuple[Any, Any]:
         noise = SensorNoise.from_model(true_model)
     scenario = make_scenario(row.family, row.n, rng, noise=noise)
     scenario.robot.stable_ids = spec.params["mode"].endswith(STABLE_IDS)  # before its first look
+    scenario.robot.perception = perception_of(spec.params["mode"])
     robot = scenario.robot if wrap is None else wrap(scenario.robot, scenario)
     witness = Witness(robot, scenario.robot)
-    recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"]))
+    belief = belief_model(spec.params, scenario.robot.perception)
+    recovery = WitnessedRecovery(witness, config=recovery_config(spec.params["mode"], belief))
     return scenario, recovery
 
 
@@ -567,7 +643,19 @@ def markdown(
 
 
 MODE_ABBREVIATIONS = {"paper": "paper", "probabilistic": "prob.", "possibilistic": "poss."}
-MODE_ABBREVIATIONS |= {m + STABLE_IDS: f"{a}, stable ids" for m, a in MODE_ABBREVIATIONS.items()}
+MODE_ABBREVIATIONS |= {
+    m + suffix: f"{a}, {what}"
+    for m, a in MODE_ABBREVIATIONS.items()
+    for suffix, what in ((ID_PERCEPTS, "id percepts"), (STABLE_IDS, "stable ids"))
+}
+ABLATION_LABELS = {ID_PERCEPTS: "id-percept ablation", STABLE_IDS: "stable-id ablation"}
+"""How a column of each ablation is headed."""
+
+
+def mode_label(mode: str) -> str:
+    """``paper mode`` or ``paper mode, id-percept ablation``: a column's or a legend's words."""
+    base = base_mode(mode)
+    return f"{base} mode" if mode == base else f"{base} mode, {ABLATION_LABELS[mode[len(base) :]]}"
 
 
 def table_markdown(
@@ -584,12 +672,7 @@ def table_markdown(
     timed = [m for m in modes if m in MODES and m != "paper"] if timing is not None else []
     abbr = " / ".join(MODE_ABBREVIATIONS[m] for m in modes)
     head = ["row", "experiment", "paper #anchors", "paper success"]
-    head += [
-        f"ours, {m} mode [95% CI]"
-        if m in MODES
-        else f"ours, {m.removesuffix(STABLE_IDS)} mode, stable-id ablation [95% CI]"
-        for m in modes
-    ]
+    head += [f"ours, {mode_label(m)} [95% CI]" for m in modes]
     head += [f"mean actions ({abbr})"]
     head += [f"planning median / max, ms ({MODE_ABBREVIATIONS[m]})" for m in timed]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -20,6 +20,12 @@ Each error is a :class:`Slip` of one of :data:`SLIP_KINDS`:
     an object in view (enough pixels in the image, and at least 30% of its
     silhouette unoccluded from the robot's place) that the camera did not
     report;
+``ghost``
+    a percept of no object (the point-cloud pipeline's cluster of a wall's or a
+    piece of furniture's points);
+``split``
+    one object reported as two or more percepts of one look (an occluder cut
+    its points in two; the point-cloud pipeline);
 ``odour``
     an e-nose sample that reported another substance than the object's;
 ``move-failure``
@@ -42,7 +48,7 @@ runs record those themselves).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from typing import Any
 
@@ -55,6 +61,7 @@ from planning.recovery import Recovery, RecoveryReport
 __all__ = [
     "COLOUR",
     "FALSE_MARK",
+    "GHOST",
     "LOCALIZATION",
     "LOCALIZATION_ERROR",
     "MISSED_MARK",
@@ -63,9 +70,11 @@ __all__ = [
     "ODOUR",
     "SHAPE",
     "SLIP_KINDS",
+    "SPLIT",
     "Slip",
     "Witness",
     "WitnessedRecovery",
+    "shown",
 ]
 
 FALSE_MARK = "false-mark"
@@ -76,8 +85,11 @@ MISSED_OBJECT = "missed-object"
 ODOUR = "odour"
 MOVE_FAILURE = "move-failure"
 LOCALIZATION = "localization"
+GHOST = "ghost"
+SPLIT = "split"
 SLIP_KINDS = (
     FALSE_MARK, MISSED_MARK, SHAPE, COLOUR, MISSED_OBJECT, ODOUR, MOVE_FAILURE, LOCALIZATION,
+    GHOST, SPLIT,
 )  # fmt: skip
 """The kinds of :class:`Slip` (see the module docstring)."""
 
@@ -242,11 +254,20 @@ class Witness:
             return
         self._view = view
         from sensors.camera import mark_geometrically_visible
+        from sensors.robot import NO_OBJECT
 
         world, noise = self.truth.world, self.truth.noise
         detections = list(getattr(self.truth, "last_detections", []))
         reported = {d.name for d in detections}
+        seen: set[str] = set()
         for d in detections:
+            if d.name not in view.names:
+                self._add(GHOST, NO_OBJECT.name)  # the name a ghost's anchor is scored with
+                continue
+            if d.name in seen:
+                self._add(SPLIT, d.name)
+                continue
+            seen.add(d.name)
             obj = world.object(d.name)
             in_view = mark_geometrically_visible(world, view, view.names.index(d.name), noise)
             if d.mark_seen and not in_view:
@@ -257,17 +278,30 @@ class Witness:
                 self._add(SHAPE, d.name)
             if d.color != obj.color:
                 self._add(COLOUR, d.name)
-        place = self.truth.at
-        if place is None:
-            return  # between places: no ground truth of what should have been seen
-        pixels = view.pixels()
-        for i, name in enumerate(view.names):
-            if (
-                name not in reported
-                and int(pixels[i]) >= noise.min_pixels
-                and world.visible_from(name, place, min_fraction=MISSED_OBJECT_FRACTION)
-            ):
-                self._add(MISSED_OBJECT, name)
+        for name in shown(world, view, self.truth.at, noise, exclude=reported) or ():
+            self._add(MISSED_OBJECT, name)
+
+
+def shown(
+    world: Any, view: Any, place: str | None, noise: Any, exclude: Collection[str] = ()
+) -> list[str] | None:
+    """The objects an image shows well enough that a camera not reporting one missed it.
+
+    Those (not in ``exclude``) with enough pixels in ``view`` (``noise.min_pixels``)
+    and at least :data:`MISSED_OBJECT_FRACTION` of their silhouette unoccluded from
+    ``place``; ``None`` between places (``place`` is ``None``: a move stopped
+    part-way), where there is no ground truth of what should have been seen.
+    """
+    if place is None:
+        return None
+    pixels = view.pixels()
+    return [
+        name
+        for i, name in enumerate(view.names)
+        if name not in exclude
+        and int(pixels[i]) >= noise.min_pixels
+        and world.visible_from(name, place, min_fraction=MISSED_OBJECT_FRACTION)
+    ]
 
 
 class WitnessedRecovery(Recovery):
