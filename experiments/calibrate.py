@@ -133,6 +133,7 @@ class Tally:
         """
         from experiments.witness import shown
         from sensors.camera import mark_geometrically_visible
+        from sensors.robot import is_no_object
 
         view, detections = robot.last_view, list(robot.last_detections)
         if percepts and len(percepts) != len(detections):
@@ -149,7 +150,7 @@ class Tally:
             self.shown_reported += name in reported
         named: set[str] = set()
         for d, p in pairs:
-            if d.name not in view.names:  # a percept of no object (a fragment of a wall)
+            if is_no_object(d.name):  # a percept of no object (a fragment of a wall)
                 self.ghosts += 1
                 continue
             if d.name in named:  # the second part of an object cut in two
@@ -449,6 +450,8 @@ def _scenes(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from sensors.robot import PERCEPTIONS
+
     p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0])
     p.add_argument(
         "--seed",
@@ -464,7 +467,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--perception",
-        choices=["cloud", "ids"],  # sensors.robot.PERCEPTIONS (checked again by calibrate)
+        choices=list(PERCEPTIONS),
         default=DEFAULT_PERCEPTION,
         help="the robot's perception: the point-cloud pipeline (cloud, default) or the "
         "ground-truth segmentation (ids)",

@@ -254,14 +254,14 @@ class Witness:
             return
         self._view = view
         from sensors.camera import mark_geometrically_visible
-        from sensors.robot import NO_OBJECT
+        from sensors.robot import NO_OBJECT, is_no_object
 
         world, noise = self.truth.world, self.truth.noise
         detections = list(getattr(self.truth, "last_detections", []))
         reported = {d.name for d in detections}
         seen: set[str] = set()
         for d in detections:
-            if d.name not in view.names:
+            if is_no_object(d.name):
                 self._add(GHOST, NO_OBJECT.name)  # the name a ghost's anchor is scored with
                 continue
             if d.name in seen:

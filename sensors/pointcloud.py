@@ -226,9 +226,19 @@ class PositionModel:
 
     @classmethod
     def hand_set(cls) -> PositionModel:
-        """The simulator's id-based camera noise: range 3 cm + 3 cm per m, bearing 0.01 rad."""
-        rs = (0.0, 10.0)
-        return cls(rs, tuple(0.03 + 0.03 * r for r in rs), tuple(0.01 * r for r in rs), "hand-set")
+        """The id-based camera's drawn noise, :class:`sensors.noise.SensorNoise`'s defaults.
+
+        Range 3 cm + 3 cm per m, bearing 0.01 rad.
+        """
+        from sensors.noise import SensorNoise
+
+        n, rs = SensorNoise(), (0.0, 10.0)
+        return cls(
+            rs,
+            tuple(n.position_sd + n.position_sd_per_m * r for r in rs),
+            tuple(n.bearing_sd * r for r in rs),
+            "hand-set",
+        )
 
 
 @functools.cache

@@ -63,7 +63,14 @@ from sensors.pointcloud import CloudPercept, CloudPerception, PositionModel, rob
 from sensors.rgbd import RGBDNoise, capture
 from sensors.world import World
 
-__all__ = ["NO_OBJECT", "PERCEPTIONS", "MoveReport", "RobotConfig", "SimulatedRobot"]
+__all__ = [
+    "NO_OBJECT",
+    "PERCEPTIONS",
+    "MoveReport",
+    "RobotConfig",
+    "SimulatedRobot",
+    "is_no_object",
+]
 
 PERCEPTIONS = ("cloud", "ids")
 """How a look becomes percepts (:attr:`SimulatedRobot.perception`): the point-cloud pipeline,
@@ -72,6 +79,12 @@ or the ray cast's ground-truth segmentation with drawn noise (the ablation)."""
 NO_OBJECT = WorldObject("no-object", "box", 0.0, 0.0)
 """What :meth:`SimulatedRobot.truth` gives for a percept of no object (scoring only): it is
 never the answer of a trial, so anchoring to it scores as wrong."""
+
+
+def is_no_object(name: str) -> bool:
+    """Whether a detection's ground-truth name is that of a percept of no object (a ghost)."""
+    return name.startswith(NO_OBJECT.name + "-")
+
 
 Pose = tuple[float, float, float]
 
@@ -316,7 +329,7 @@ class SimulatedRobot:
         """
         try:
             name = self._names[percept_id]
-            if name.startswith(NO_OBJECT.name + "-"):
+            if is_no_object(name):
                 return NO_OBJECT
             return self.world.object(name)
         except KeyError:
