@@ -1,4 +1,4 @@
-"""The planner's budgets: a wall-clock deadline checked at every long step, and checked values.
+"""The planner's budgets: a deadline checked at every long step, and checked values.
 
 A time budget is honoured by a :class:`Deadline` that every step of
 :func:`planning.search.plan` which can take long asks (compiling a known state's
@@ -9,6 +9,16 @@ into its anytime result (the best plan found so far, ``optimal=False``) or, with
 no plan yet, :class:`~planning.errors.BudgetExceeded`. The clock is read with
 :func:`time.monotonic` (a few tens of nanoseconds a read); a test passes a fake
 clock to check the deadline logic without timing anything.
+
+A *step budget* counts those same checks instead of seconds: ``Deadline(None,
+steps=n)`` stops at the ``n``-th checked step. It is deterministic (the same
+problem is stopped at the same point on any machine, under any load, in any
+process), which a time budget, even of CPU seconds, is not: a plan that comes
+within a hair of its time budget is cut on one machine and not on another. The
+recovery loop's default is a step budget, with a CPU-time budget far beyond it
+as a safety net (:class:`planning.recovery.RecoveryConfig`). Measured on the
+planner (``docs/recovery.md``, "Budgets"): 11,000 to 25,000 checked steps per
+CPU second, from Table 1's problems to 601 hypotheses.
 
 The ``check_*`` functions turn a user's budget, depth or count into a value or
 an :class:`~planning.errors.InvalidConfigError` that says what was expected.
@@ -37,7 +47,9 @@ class Stopped(Exception):
 
 
 class Deadline:
-    """A point in time after which :meth:`check` raises :class:`Stopped`.
+    """A point in time, or a count of checked steps, past which :meth:`check` raises.
+
+    What it raises is :class:`Stopped`, which the planner turns into its anytime result.
 
     Parameters
     ----------
@@ -53,28 +65,45 @@ class Deadline:
         0.2 us a reading, against 2 us for the thread's CPU time): only once its
         deadline has passed is the CPU time read, and the deadline moved on by
         what is left of the budget.
+    steps : int, optional
+        A deterministic budget as well: the ``steps``-th call of :meth:`check`
+        (or :meth:`expired`) stops (see the module text). ``None``: no step
+        budget. Checked by :func:`~planning.options.check_count` (>= 1).
+
+    Attributes
+    ----------
+    spent : str or None
+        Which budget ran out, once one has: ``"step"`` or ``"time"``.
     """
 
-    __slots__ = ("budget", "clock", "cpu_clock", "cpu_start", "end")
+    __slots__ = ("budget", "clock", "cpu_clock", "cpu_start", "end", "left", "spent", "steps")
 
     def __init__(
-        self, budget: float | None, clock: Clock | None = None, *, cpu_clock: Clock | None = None
+        self,
+        budget: float | None,
+        clock: Clock | None = None,
+        *,
+        cpu_clock: Clock | None = None,
+        steps: int | None = None,
     ) -> None:
         self.budget = budget
         self.clock: Clock = time.monotonic if clock is None else clock
         self.cpu_clock = cpu_clock
         self.cpu_start = 0.0 if cpu_clock is None or budget is None else cpu_clock()
         self.end = math.inf if budget is None else self.clock() + budget
+        self.steps = check_count(steps, "steps", minimum=1)
+        self.left = math.inf if self.steps is None else self.steps
+        self.spent: str | None = None
 
     @classmethod
-    def cpu(cls, budget: float | None) -> Deadline:
+    def cpu(cls, budget: float | None, *, steps: int | None = None) -> Deadline:
         """A budget of CPU seconds of the calling thread (results do not depend on the load)."""
-        return cls(budget, cpu_clock=time.thread_time)
+        return cls(budget, cpu_clock=time.thread_time, steps=steps)
 
     @property
     def limited(self) -> bool:
         """Whether the deadline can expire at all."""
-        return self.end != math.inf
+        return self.end != math.inf or self.steps is not None
 
     def _passed(self) -> bool:
         """Whether the budget is spent, the clock's deadline having passed (CPU: else move it)."""
@@ -87,16 +116,25 @@ class Deadline:
         return False
 
     def expired(self) -> bool:
-        """Whether the deadline has passed."""
-        return self.end != math.inf and self.clock() >= self.end and self._passed()
+        """Whether the deadline has passed (a checked step of the step budget)."""
+        if self.spent is not None:
+            return True
+        self.left -= 1
+        if self.left < 0:
+            self.spent = "step"
+        elif self.end != math.inf and self.clock() >= self.end and self._passed():
+            self.spent = "time"
+        return self.spent is not None
 
     def check(self) -> None:
-        """Raise :class:`Stopped` once the deadline has passed."""
-        if self.end != math.inf and self.clock() >= self.end and self._passed():
+        """Raise :class:`Stopped` once the deadline has passed (a step of the step budget)."""
+        if self.expired():
             raise Stopped
 
     def remaining(self) -> float:
-        """Seconds left by ``clock`` (``inf`` without a budget, 0 once passed)."""
+        """Seconds left by ``clock`` (``inf`` without a time budget, 0 once passed)."""
+        if self.spent is not None:
+            return 0.0
         if self.end == math.inf:
             return math.inf
         return max(0.0, self.end - self.clock())

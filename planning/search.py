@@ -62,7 +62,7 @@ from planning.errors import BudgetExceeded, InvalidConfigError, InvalidProblemEr
 from planning.formulas import is_var
 from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.heuristics import Bounds
-from planning.options import check_search_options, check_semantics
+from planning.options import check_count, check_search_options, check_semantics
 from planning.plan import Branch, ConditionalPlan, PlanEvaluation, evaluate
 from planning.problem import Problem
 from planning.progression import progress, successors
@@ -279,6 +279,10 @@ class Planner:
         is part of the search) and is checked at every step that can take
         long (:mod:`planning.budgets`), so :meth:`run` returns within a few
         milliseconds of it, with the best plan found or :class:`BudgetExceeded`.
+    step_budget : int, optional
+        Anytime mode, deterministic: stop at the ``step_budget``-th of those
+        checked steps (bounds, grounding and expansions alike; 11,000 to
+        25,000 a CPU second), the same point on any machine.
     failure_cost : float, optional
         Minimize ``E[cost] + failure_cost * (1 - P(success))``, allowing
         ``:fail`` leaves (probabilistic semantics only; see the module text).
@@ -304,6 +308,7 @@ class Planner:
         use_bounds: bool = True,
         node_budget: int | None = None,
         time_budget: float | None = None,
+        step_budget: int | None = None,
         failure_cost: float | None = None,
         deadline: Deadline | None = None,
         clock: Callable[[], float] | None = None,
@@ -311,12 +316,17 @@ class Planner:
         max_depth, node_budget, time_budget = check_search_options(
             max_depth, node_budget, time_budget
         )
+        step_budget = check_count(step_budget, "step_budget", minimum=1)
         if deadline is not None and not isinstance(deadline, Deadline):
             raise InvalidConfigError(
                 f"deadline must be a planning.budgets.Deadline, got {deadline!r}"
             )
         self.failure_cost = check_failure_cost(failure_cost, compiled.semantics)
-        self.deadline = deadline if deadline is not None else Deadline(time_budget, clock)
+        if deadline is not None and step_budget is not None:
+            raise InvalidConfigError("give the step budget to the deadline, not beside it")
+        self.deadline = (
+            deadline if deadline is not None else Deadline(time_budget, clock, steps=step_budget)
+        )
         self.c = compiled
         self.sem = compiled.semantics
         self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
@@ -683,10 +693,10 @@ class Planner:
         )
 
     def _spent(self) -> str:
-        """Which budget ran out: ``node`` or ``time``."""
+        """Which budget ran out: ``node``, ``step`` or ``time``."""
         if self.node_budget is not None and self.nodes > self.node_budget:
             return "node"
-        return "time"
+        return self.deadline.spent or "time"
 
     def _why(self) -> tuple[str, bool]:
         """Why no plan was found, and whether that is proven for any depth."""
@@ -833,6 +843,7 @@ def plan(
     use_bounds: bool = True,
     node_budget: int | None = None,
     time_budget: float | None = None,
+    step_budget: int | None = None,
     failure_cost: float | None = None,
     noise: SensorModel | None = None,
     clock: Callable[[], float] | None = None,
@@ -858,6 +869,10 @@ def plan(
         checked at every step that can take long, from compiling the problem's
         known states to each candidate action's bounds, so the call returns
         within a few milliseconds of it (:mod:`planning.budgets`).
+    step_budget : int, optional
+        Anytime mode, deterministic: checked steps of that same kind (11,000 to
+        25,000 a CPU second), from compiling the problem on; the same problem
+        stops at the same point on any machine (:mod:`planning.budgets`).
     failure_cost : float, optional
         Minimize the penalized cost ``E[cost] + failure_cost * (1 - P(success))``,
         allowing ``:fail`` leaves (probabilistic semantics; see the module text).
@@ -886,14 +901,18 @@ def plan(
     """
     sem = check_semantics(semantics)
     _, _, seconds = check_search_options(max_depth, node_budget, time_budget)
-    deadline = Deadline(seconds, clock)
+    deadline = Deadline(seconds, clock, steps=check_count(step_budget, "step_budget", minimum=1))
     check_failure_cost(failure_cost, sem)
     try:
         compiled = CompiledProblem(domain, problem, sem, confidence, noise=noise, deadline=deadline)
     except Stopped:
+        spent = (
+            f"step budget ({deadline.steps} steps)"
+            if deadline.spent == "step"
+            else f"time budget ({deadline.budget:g} s)"
+        )
         raise BudgetExceeded(
-            f"the time budget ({deadline.budget:g} s) ran out while compiling the problem, "
-            "before any plan was found"
+            f"the {spent} ran out while compiling the problem, before any plan was found"
         ) from None
     compiled.deadline = NEVER  # lent again by the planner while it runs
     return Planner(

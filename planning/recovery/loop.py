@@ -92,10 +92,20 @@ from planning.recovery.formulation import (
 from planning.recovery.robot import Robot, RobotError
 from planning.search import PlanResult, solve
 
-__all__ = ["DEFAULT_TIME_BUDGET", "Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
+__all__ = [
+    "DEFAULT_STEP_BUDGET",
+    "DEFAULT_TIME_BUDGET",
+    "Mode",
+    "Recovery",
+    "RecoveryConfig",
+    "RecoveryReport",
+]
 
-DEFAULT_TIME_BUDGET = 5.0
-"""Seconds per planner call by default (:attr:`RecoveryConfig.time_budget`)."""
+DEFAULT_STEP_BUDGET = 60_000
+"""Checked planner steps per planner call by default (:attr:`RecoveryConfig.step_budget`)."""
+
+DEFAULT_TIME_BUDGET = 20.0
+"""CPU seconds per planner call by default (:attr:`RecoveryConfig.time_budget`): a safety net."""
 
 
 class _CannotGoOn(PlanningError):
@@ -133,21 +143,27 @@ class RecoveryConfig:
         when it is out of range (an unforeseen event: the loop replans).
     p_none : float
         Prior mass of "no perceived object is the symbol's".
+    step_budget : int, optional
+        Planner steps per call (:mod:`planning.budgets`: every checked step of
+        compiling, bounding and expanding; 11,000 to 25,000 a CPU second),
+        default 60,000: the budget that binds. It is deterministic, so a
+        trial's plans, and its results, are the same on any machine, under any
+        load, in any process or Dask worker; Table 1's largest plan takes
+        about 51,000 steps, and a recovery facing hundreds of candidates
+        (fresh ids piling up) ends in bounded time. A plan the budget stopped
+        is executed (the anytime best); when it stops the planner before any
+        plan was found, the anchoring is a clean failure whose reason says so.
+        ``None``: no step budget.
     node_budget : int, optional
-        Planner search nodes per call: the anytime planner returns its best
-        plan when it runs out. A node budget keeps results identical from run
-        to run (a time budget would make them depend on the machine's load).
+        Planner search nodes (expanded beliefs) per call, default ``None``;
+        deterministic too.
     time_budget : float, optional
         Planner time per call, in CPU seconds of the planning thread
         (:meth:`planning.budgets.Deadline.cpu`: the machine's load does not
-        change results), default 5: a backstop that the node budget
-        normally makes moot (the largest plan of a Table 1 run takes about
-        2.5 s), so that a recovery facing hundreds of candidates (fresh ids
-        piling up) ends in bounded time. A plan the time budget
-        stopped is executed (the anytime best); when it stops the planner
-        before any plan was found, the anchoring is a clean failure whose
-        reason says so. ``None``: no time budget (results then depend on the
-        node budget only). See ``docs/recovery.md``, "Budgets".
+        change results), default 20: a safety net far beyond the step budget
+        (60,000 steps take 2.4 to 5.5 s), which binds only if a step took far
+        longer than measured. ``None``: no time budget. See
+        ``docs/recovery.md``, "Budgets".
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
     trust_percept_ids : bool
@@ -191,7 +207,7 @@ class RecoveryConfig:
     Raises
     ------
     InvalidConfigError
-        A semantics that is not one; a node budget or ``max_replans`` that is
+        A semantics that is not one; a step or node budget or ``max_replans`` that is
         not a whole number (>= 1, >= 0); a time budget that is not a finite
         number of seconds > 0 (or ``None``); a confidence outside (0, 1]; a
         ``p_none`` outside [0, 1).
@@ -203,7 +219,8 @@ class RecoveryConfig:
     max_replans: int = 6
     smell_reach: float = 0.8
     p_none: float = 0.1
-    node_budget: int | None = 20_000
+    step_budget: int | None = DEFAULT_STEP_BUDGET
+    node_budget: int | None = None
     time_budget: float | None = DEFAULT_TIME_BUDGET
     cautious: bool = False
     view_radius: float = 3.0
@@ -217,6 +234,7 @@ class RecoveryConfig:
             raise InvalidConfigError(
                 f"RecoveryConfig.semantics = {self.semantics!r} is not one of {known}"
             )
+        check_count(self.step_budget, "RecoveryConfig.step_budget", minimum=1)
         check_count(self.node_budget, "RecoveryConfig.node_budget", minimum=1)
         check_count(self.max_replans, "RecoveryConfig.max_replans", none=False)
         object.__setattr__(
@@ -637,12 +655,9 @@ class Recovery:
             t0 = time.perf_counter()
             result = self._plans.get(key)
             if result is None:  # the planner is deterministic: the same problem, the same plan
+                deadline = Deadline.cpu(cfg.time_budget, steps=cfg.step_budget)
                 try:
-                    result = solve(
-                        plan_model,
-                        node_budget=cfg.node_budget,
-                        deadline=Deadline.cpu(cfg.time_budget),
-                    )
+                    result = solve(plan_model, node_budget=cfg.node_budget, deadline=deadline)
                 except BudgetExceeded as e:
                     # a decision: the robot cannot afford this recovery (hundreds of candidates)
                     n = len(key.hypotheses)
@@ -656,10 +671,7 @@ class Recovery:
                     # from the places it knows tells the candidates apart (say, a cup with no
                     # place within the e-nose's reach)
                     raise _CannotGoOn(f"no available observation resolves it: {e.reason}") from None
-                stopped_by_time = not result.optimal and not (
-                    cfg.node_budget is not None and result.stats.nodes > cfg.node_budget
-                )
-                if not stopped_by_time:  # the same problem gives the same plan: keep it
+                if deadline.spent != "time":  # the same problem gives the same plan: keep it
                     self._plans[key] = result
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))

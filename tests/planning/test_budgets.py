@@ -77,6 +77,30 @@ def test_deadline_reads_its_clock_and_raises_once_past() -> None:
     assert d.expired()
 
 
+def test_a_step_budget_stops_at_the_first_check_past_its_count() -> None:
+    clock = FakeClock()
+    d = Deadline(None, clock, steps=3)
+    assert d.limited and d.spent is None
+    for _ in range(3):
+        d.check()
+    assert d.remaining() == math.inf  # no time budget: seconds are not what it counts
+    with pytest.raises(Stopped):
+        d.check()
+    assert d.spent == "step" and d.expired() and d.remaining() == 0.0
+    assert clock.reads == 0  # a step budget alone never reads a clock
+    with pytest.raises(InvalidConfigError, match="steps"):
+        Deadline(None, steps=0)
+
+
+def test_with_both_budgets_the_first_to_run_out_is_the_one_spent() -> None:
+    d = Deadline(1.0, FakeClock(step=0.25), steps=100)
+    spent = [d.expired() for _ in range(10)]
+    assert spent.index(True) == 3 and d.spent == "time"
+    d = Deadline(100.0, FakeClock(step=0.25), steps=2)
+    spent = [d.expired() for _ in range(10)]
+    assert spent.index(True) == 2 and d.spent == "step"
+
+
 def test_no_budget_never_reads_the_clock() -> None:
     clock = FakeClock()
     d = Deadline(None, clock)
@@ -129,6 +153,35 @@ def test_planner_stops_at_the_first_reading_past_its_deadline(
     # anytime result reads no clock); it never did more than two long steps unchecked
     assert end <= clock.now < end + 2 * clock.step
     assert clock.most_work <= 2
+
+
+@pytest.mark.parametrize("steps", [5, 3000, 12000])
+def test_a_step_budget_stops_the_planner_at_the_same_point_whatever_the_clock(
+    steps: int,
+) -> None:
+    """The deterministic budget: two clocks of very different speeds, the same answer."""
+    d = inst.anchoring_domain()
+    p = inst.problem(inst.mark_search_text(8, 15, np.random.default_rng(1), prior="random"), d)
+    answers = []
+    for step in (1e-6, 1e-3):
+        try:
+            res = plan(d, p, step_budget=steps, time_budget=1e6, clock=FakeClock(step=step))
+        except BudgetExceeded as e:
+            assert "step budget" in str(e) and "before any plan was found" in str(e)
+            answers.append(("none", str(e).split(" (")[0]))
+        else:
+            assert not res.optimal and res.lower_bound <= res.objective + 1e-9
+            answers.append((res.plan.to_text(), res.stats.nodes, res.lower_bound))
+    assert answers[0] == answers[1]
+    if steps == 12000:
+        assert answers[0][0] != "none"  # a budget that lets the greedy plan through
+
+
+def test_a_step_budget_beside_a_deadline_is_a_typed_error() -> None:
+    d = inst.anchoring_domain()
+    p = inst.problem(inst.mark_search_text(1, 2, None), d)
+    with pytest.raises(InvalidConfigError, match="step budget"):
+        Planner(CompiledProblem(d, p), step_budget=10, deadline=Deadline(1.0))
 
 
 _CROWDS: dict[int, tuple[object, object]] = {}
@@ -271,7 +324,7 @@ def test_a_bad_time_budget_is_a_typed_error(value: object) -> None:
         RecoveryConfig(time_budget=value)  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize("name", ["max_depth", "node_budget"])
+@pytest.mark.parametrize("name", ["max_depth", "node_budget", "step_budget"])
 @pytest.mark.parametrize("value", BAD_COUNTS)
 def test_a_bad_depth_or_node_budget_is_a_typed_error(name: str, value: object) -> None:
     d = inst.anchoring_domain()
@@ -296,6 +349,8 @@ def test_good_values_pass_the_checks() -> None:
     [
         {"node_budget": 0},
         {"node_budget": 2.5},
+        {"step_budget": 0},
+        {"step_budget": 1e5},
         {"max_replans": -1},
         {"max_replans": 1.0},
         {"confidence": math.nan},
@@ -319,9 +374,18 @@ def test_a_bad_semantics_is_a_typed_error() -> None:
         plan(d, p, semantics=3)  # type: ignore[arg-type]
 
 
-def test_the_recovery_loop_has_a_default_time_budget_per_plan() -> None:
-    assert RecoveryConfig().time_budget == 5.0
-    assert RecoveryConfig(time_budget=None).time_budget is None
+def test_the_recovery_loop_has_a_deterministic_budget_and_a_time_safety_net_per_plan() -> None:
+    cfg = RecoveryConfig()
+    assert cfg.step_budget == 60_000 and cfg.node_budget is None and cfg.time_budget == 20.0
+    assert RecoveryConfig(time_budget=None, step_budget=None).time_budget is None
+
+
+def test_a_plan_out_of_steps_is_a_clean_failure_whatever_the_machine() -> None:
+    robot = CrowdRobot(12, marked=5)
+    cfg = RecoveryConfig(mode=Mode.PROBABILISTIC, step_budget=20, time_budget=None)
+    report = Recovery(robot, config=cfg).find("g1", DESCRIPTION)
+    assert report.status == "failed" and report.error is None
+    assert "the step budget ran out" in report.reason, report.reason
 
 
 # ---------------------------------------------------------------- the recovery loop
