@@ -7,11 +7,12 @@ outcome class (:func:`experiments.table1.classify`): correct, wrong, clean
 failures (the system decided it cannot anchor, with its reason), internal
 errors (an exception of the library, also one the recovery loop caught on a
 problem it generated) and hangs; and, in the probabilistic mode, every
-decision (an anchor, or "no object matches") by what the recovery's belief says
-of it: below the confidence threshold (``unconfident``: there must be none),
-or no belief at all (``unbelieved``: the anchoring module's unique match, made
-directly or on a later look at a percept the belief did not hold; counted, with
-the wrong ones among them, ``unbelieved_wrong``). Writes into ``--out``
+decision (an anchor, or "no object matches") by what its belief says of it (the
+recovery's, or for a look the anchoring module found unambiguous the look's own,
+:mod:`belief.first_look`): below the confidence threshold (``unconfident``:
+there must be none), or no belief at all (``unbelieved``, with the wrong ones
+among them, ``unbelieved_wrong``: there must be none either, since every
+probabilistic decision has a belief). Writes into ``--out``
 (default ``results/faults/``):
 
 * ``config.json``: arguments, seed, versions, git commit;
@@ -212,7 +213,7 @@ def run_fault_trial(spec: TrialSpec) -> Row:
         rep = next((r for r in played.reports if r.symbol == a.symbol), None)
         if p["mode"] != "probabilistic" or rep is None or a.status not in DECIDED:
             continue
-        if rep.probability is None:  # the recovery's belief has no say on this decision
+        if rep.probability is None:  # no belief gave this decision a probability
             out["unbelieved"] += 1
             out["unbelieved_wrong"] += a.outcome == WRONG
         elif rep.probability < confidence - CONFIDENCE_SLACK:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import time
 
 from belief.worlds import FloatArray, Semantics, belief_key
-from planning.errors import NoPlanError
+from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem
 from planning.plan import evaluate
 from planning.progression import successors
@@ -56,6 +56,9 @@ def reference_plan(
     ------
     NoPlanError
         No plan within the depth bound.
+    InvalidProblemError
+        A search deeper than Python's recursion limit allows (this exhaustive
+        search recurses; :mod:`planning.search` does not).
     """
     lam = check_failure_cost(failure_cost, compiled.semantics)
     t0 = time.perf_counter()
@@ -94,7 +97,14 @@ def reference_plan(
         memo[key] = best
         return best
 
-    _v, node = value(compiled.initial_known, compiled.prior, depth)
+    try:
+        _v, node = value(compiled.initial_known, compiled.prior, depth)
+    except RecursionError:  # exhaustive and recursive: meant for small problems
+        raise InvalidProblemError(
+            f"the problem is too deep for the exhaustive reference planner (depth bound "
+            f"{depth}, {compiled.n_hypotheses} hypotheses): lower max_depth, or use "
+            "planning.search.plan"
+        ) from None
     stats = SearchStats(counter[0], 0, 0, len(memo), time.perf_counter() - t0)
     if node is None:
         raise NoPlanError(f"no plan reaches the goal within {depth} actions per branch")

@@ -58,7 +58,7 @@ degrees stay numpy's: the record decides only the probabilistic semantics.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 import numpy as np
@@ -67,10 +67,11 @@ from anchoring.anchors import AnchorStore, Outcome, Status
 from anchoring.description import ObjectDescription
 from anchoring.matching import MatchKind, match
 from anchoring.percept import Percept
-from anchoring.relational import Situation
+from anchoring.relational import CandidateKind, Situation
 from anchoring.syntax import parse_description
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.errors import InconsistentEvidence
+from belief.first_look import look_belief
 from belief.hypotheses import formulate
 from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
@@ -282,6 +283,11 @@ class RecoveryReport:
     necessity: float | None = None
     """Possibilistic semantics: the anchor's necessity ``N(anchor s = x)`` in the
     executor's compiled belief (``None`` in the probabilistic semantics)."""
+    belief: str | None = None
+    """Which belief gave the decision's degree (:attr:`probability` or :attr:`necessity`):
+    ``"recovery"`` (the recovery's record of its observations, or its compiled belief),
+    ``"look"`` (the look's own reports, :func:`belief.first_look.look_belief`: an "ok" look
+    no recovery belief has a say on), ``None`` in the paper mode."""
     error: str | None = None
     """``"Type: message"`` of an exception the loop caught (status ``failed``): the failure
     is an internal error of the library (a planning error raised on a problem the loop itself
@@ -497,27 +503,16 @@ class Recovery:
         visited: set[str] = set()
         self._belief = None
         self._plans.clear()
+        looked = False  # whether the look's own belief sent this anchoring to a recovery
         for round_ in range(cfg.max_replans + 1):
+            cautious = cfg.cautious
             if outcome.ok:
-                assert outcome.anchor is not None
-                pid = outcome.anchor.percept.id
-                p = self._believed(symbol, pid)
-                if p is not None and p < cfg.confidence - 1e-12:
-                    # the anchoring module matched it on a later look, but the recovery's own
-                    # belief (all the observations so far) does not reach the confidence
-                    if functionality == "find" and symbol in self.store:
-                        self.store.remove(symbol)  # the Find's anchor is not confirmed
-                    report.status, report.percept = "failed", None
-                    self._degree(report, p)
-                    report.reason = (
-                        f"{pid} matches the description, but the recovery's belief gives "
-                        f"{self._measure}(anchor {symbol} = {pid}) = {p:.3f} < {cfg.confidence}"
-                    )
+                if self._decide_ok(symbol, desc, outcome, functionality, report, looked):
                     return
-                report.status, report.percept = "anchored", pid
-                self._degree(report, p)  # of this decision (None: the belief has no say on it)
-                report.reason = report.reason or str(outcome.reason)
-                return
+                # case 4 (one complete, some partial candidates) below the confidence by the
+                # look's belief: recover as the cautious mode does, observing the partial ones
+                looked = cautious = True
+                outcome = replace(outcome, status=Status.AMBIGUOUS)
             if outcome.status is Status.CONFLICT:
                 report.status, report.reason = "conflict", outcome.reason
                 return
@@ -553,7 +548,7 @@ class Recovery:
                     self.vocabulary,
                     viewpoints=views,
                     p_none=cfg.p_none,
-                    cautious=cfg.cautious,
+                    cautious=cautious,
                 )
             except InconsistentEvidence as e:
                 # what was observed rules out every hypothesis: for a definite description,
@@ -588,6 +583,93 @@ class Recovery:
         report.status = "failed"
         report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"
 
+    def _decide_ok(
+        self,
+        symbol: str,
+        desc: ObjectDescription,
+        outcome: Outcome,
+        functionality: str,
+        report: RecoveryReport,
+        looked: bool,
+    ) -> bool:
+        """A look the anchoring module classified "ok": anchor, fail, or (False) recover.
+
+        In the probabilistic mode the anchor is confirmed by a belief: the
+        recovery's, when it has a say on the percept, else the look's own
+        (:func:`belief.first_look.look_belief`). Below the confidence the
+        anchoring fails with that degree as its reason, except once per
+        anchoring when the look's belief is below it and the situation has
+        partial candidates (case 4): then it recovers (returns False).
+        """
+        cfg = self.config
+        assert outcome.anchor is not None
+        pid = outcome.anchor.percept.id
+        p = self._believed(symbol, pid)
+        source = "recovery"
+        if p is None and cfg.mode is Mode.PROBABILISTIC:
+            p, source = self._look_degree(desc, outcome, pid), "look"
+        if p is not None and p < cfg.confidence - 1e-12:
+            degree = f"{self._measure}(anchor {symbol} = {pid}) = {p:.3f}"
+            if functionality == "find" and symbol in self.store:
+                self.store.remove(symbol)  # the Find's anchor is not confirmed
+            situation = outcome.situation
+            if source == "look" and not looked and situation is not None and situation.partial:
+                self.ctx.log.append(
+                    f"{degree} < {cfg.confidence} by the look's belief: recover from case 4"
+                )
+                return False
+            # the anchoring module matched it, but the belief (all the observations so far,
+            # or the look's own reports) does not reach the confidence
+            report.status, report.percept = "failed", None
+            self._degree(report, p, source)
+            report.reason = (
+                f"{pid} matches the description, but the {source}'s belief gives "
+                f"{degree} < {cfg.confidence}"
+            )
+            return True
+        report.status, report.percept = "anchored", pid
+        self._degree(report, p, source if p is not None else None)  # None: the paper mode
+        report.reason = report.reason or str(outcome.reason)
+        return True
+
+    def _look_degree(self, desc: ObjectDescription, outcome: Outcome, pid: str) -> float:
+        """``P`` (or ``N``) of an "ok" decision by the look's own belief (its reports)."""
+        situation = outcome.situation
+        chosen = {desc.symbol: pid}
+        views: tuple[str, ...] = tuple(self.robot.places)
+        if situation is not None:
+            views = self._nearby(situation) or views
+            cand = next((c for c in situation.candidates if c.percept.id == pid), None)
+            todo = [] if cand is None else [cand]
+            while todo:  # each secondary's best complete candidate, down the tree
+                c = todo.pop()
+                for sec in c.secondaries:
+                    best = max(
+                        (x for x in sec.candidates if x.kind is CandidateKind.COMPLETE),
+                        key=lambda x: x.degree,
+                        default=None,
+                    )
+                    if best is not None:
+                        chosen[sec.symbol] = best.percept.id
+                        todo.append(best)
+        missing = [o.symbol for o in desc.iter_objects() if o.symbol not in chosen]
+        if missing:  # a secondary the module did not establish: judge the primary alone
+            desc = desc.own()
+            chosen = {desc.symbol: pid}
+        percepts = list(self.ctx.percepts.values())
+        look = look_belief(
+            desc,
+            percepts,
+            chosen,
+            self.config.noise,
+            self.vocabulary,
+            facing=1.0 / max(len(views), 1),
+            p_none=self.config.p_none,
+        )
+        if self.config.semantics is Semantics.PROBABILISTIC:
+            return look.probability()
+        return look.necessity()
+
     def _believed(self, symbol: str, pid: str) -> float | None:
         """Probabilistic mode: ``P`` (or ``N``) ``(anchor symbol = pid)`` in the latest belief.
 
@@ -607,8 +689,14 @@ class Recovery:
         """How the decision's degree is written: ``P`` or ``N`` (necessity)."""
         return "P" if self.config.semantics is Semantics.PROBABILISTIC else "N"
 
-    def _degree(self, report: RecoveryReport, value: float | None) -> None:
-        """Put a decision's degree in the report's field of the configured semantics."""
+    def _degree(
+        self, report: RecoveryReport, value: float | None, source: str | None = "recovery"
+    ) -> None:
+        """Put a decision's degree in the report's field of the configured semantics.
+
+        ``source`` is the belief it comes from (:attr:`RecoveryReport.belief`).
+        """
+        report.belief = source if value is not None else None
         if self.config.semantics is Semantics.PROBABILISTIC:
             report.probability = value
         else:

@@ -107,10 +107,11 @@ def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert "argument --hang-limit: a time limit must be a positive" in err
 
 
-def test_a_decision_without_the_recoverys_belief_is_counted_not_skipped() -> None:
+def test_a_decision_at_once_carries_the_looks_belief_and_is_counted() -> None:
     """c2 under reflections, repetition 0: the anchoring module's unique full match (case 3)
-    anchors at once, so no belief was formed and the report has no probability. It is one
-    of the decisions, counted as ``unbelieved`` (and correct here), not left out."""
+    anchors at once. No recovery belief was formed, so the look's own belief
+    (``belief.first_look``) gives the decision its probability: it is counted against the
+    confidence like every other decision, and no decision is left without a belief."""
     spec = next(
         s
         for s in trial_specs(2005, 1, [ROW_BY_KEY["c2"]], ["reflection"], [0.2])
@@ -118,7 +119,7 @@ def test_a_decision_without_the_recoverys_belief_is_counted_not_skipped() -> Non
     )
     row = run_fault_trial(spec)
     assert row["statuses"] == "anchored" and row["correct"] == 1
-    assert (row["unbelieved"], row["unbelieved_wrong"], row["unconfident"]) == (1, 0, 0)
+    assert (row["unbelieved"], row["unbelieved_wrong"], row["unconfident"]) == (0, 0, 0)
 
 
 def test_the_figure_has_a_line_per_kind_from_the_baseline(tmp_path: Path) -> None:

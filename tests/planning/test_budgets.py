@@ -481,3 +481,22 @@ def test_the_exhaustive_chance_planner_too_deep_is_a_typed_error() -> None:
             chance_constrained_plan(c, 0.9)
     finally:
         sys.setrecursionlimit(limit)
+
+
+def test_the_exhaustive_reference_planner_too_deep_is_a_typed_error() -> None:
+    """planning.reference stays recursive (the exhaustive check of the tests): a typed error."""
+    import inspect
+    import sys
+
+    from planning.errors import InvalidProblemError
+    from planning.reference import reference_plan
+
+    d = inst.anchoring_domain()
+    c = CompiledProblem(d, inst.problem(inst.mark_search_text(1, 20, None), d))
+    limit = sys.getrecursionlimit()
+    try:
+        sys.setrecursionlimit(len(inspect.stack(0)) + 40)
+        with pytest.raises(InvalidProblemError, match="too deep for the exhaustive reference"):
+            reference_plan(c)
+    finally:
+        sys.setrecursionlimit(limit)
