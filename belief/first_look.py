@@ -129,9 +129,9 @@ def _evidence(
     for c in desc.properties:
         obs = model.observables.get(c.name)
         reported: Mapping[str, float] | None = percept.properties.get(c.name)
-        if reported is None and c.name in percept.unobserved:
-            if obs is not None and obs.where is From.FACING:
-                reported = {"f": 1.0}  # looked at, and not seen (a mark facing away, or none)
+        facing_feature = obs is not None and obs.where is From.FACING
+        if reported is None and c.name in percept.unobserved and facing_feature:
+            reported = {"f": 1.0}  # looked at, and not seen (a mark facing away, or none)
         spec = vocabulary.property(c.name)
         m, p, s = _property_evidence(obs, c.values, reported, facing, spec.values)
         match, prior, share = match * m, prior * p, share * s

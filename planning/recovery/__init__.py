@@ -10,8 +10,18 @@
 * :mod:`planning.recovery.robot`: the :class:`Robot` protocol a robot implements.
 
 The general planner (the rest of :mod:`planning`) never imports this package.
+
+It is also the one import path for a robot's program (the README's "Your own
+robot"): besides its own names it gives the anchoring module's
+:class:`~anchoring.AnchorStore`, :class:`~anchoring.Percept` and
+:func:`~anchoring.parse_description`, the belief's :func:`~belief.formulate` and
+:class:`~belief.sensor_model.SensorModel`, and the planner's
+:func:`~planning.search.plan`.
 """
 
+from anchoring import AnchorStore, Percept, parse_description
+from belief import formulate
+from belief.sensor_model import SensorModel
 from planning.recovery.domain import anchoring_domain
 from planning.recovery.executor import (
     ExecutionContext,
@@ -21,12 +31,14 @@ from planning.recovery.executor import (
     Unforeseen,
     default_registry,
 )
-from planning.recovery.formulation import MapInfo, recovery_problem
+from planning.recovery.formulation import MapInfo, recovery_domain, recovery_problem
 from planning.recovery.loop import Mode, Recovery, RecoveryConfig, RecoveryReport
 from planning.recovery.robot import MalformedReportError, MoveReport, Robot, RobotError
 from planning.recovery.toplevel import TopLevelPlan, TopLevelReport, execute_top_level
+from planning.search import PlanResult, plan
 
 __all__ = [
+    "AnchorStore",
     "ExecutionContext",
     "ExecutionResult",
     "Executor",
@@ -34,11 +46,14 @@ __all__ = [
     "MapInfo",
     "Mode",
     "MoveReport",
+    "Percept",
+    "PlanResult",
     "Recovery",
     "RecoveryConfig",
     "RecoveryReport",
     "Robot",
     "RobotError",
+    "SensorModel",
     "TaskRegistry",
     "TopLevelPlan",
     "TopLevelReport",
@@ -46,5 +61,9 @@ __all__ = [
     "anchoring_domain",
     "default_registry",
     "execute_top_level",
+    "formulate",
+    "parse_description",
+    "plan",
+    "recovery_domain",
     "recovery_problem",
 ]
