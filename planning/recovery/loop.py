@@ -503,15 +503,14 @@ class Recovery:
         visited: set[str] = set()
         self._belief = None
         self._plans.clear()
-        looked = False  # whether the look's own belief sent this anchoring to a recovery
         for round_ in range(cfg.max_replans + 1):
             cautious = cfg.cautious
             if outcome.ok:
-                if self._decide_ok(symbol, desc, outcome, functionality, report, looked):
+                if self._decide_ok(symbol, desc, outcome, functionality, report):
                     return
-                # case 4 (one complete, some partial candidates) below the confidence by the
-                # look's belief: recover as the cautious mode does, observing the partial ones
-                looked = cautious = True
+                # case 4 (one complete, some partial candidates) below the confidence: recover
+                # as the cautious mode does, observing the partial candidates
+                cautious = True
                 outcome = replace(outcome, status=Status.AMBIGUOUS)
             if outcome.status is Status.CONFLICT:
                 report.status, report.reason = "conflict", outcome.reason
@@ -590,16 +589,15 @@ class Recovery:
         outcome: Outcome,
         functionality: str,
         report: RecoveryReport,
-        looked: bool,
     ) -> bool:
         """A look the anchoring module classified "ok": anchor, fail, or (False) recover.
 
         In the probabilistic mode the anchor is confirmed by a belief: the
         recovery's, when it has a say on the percept, else the look's own
-        (:func:`belief.first_look.look_belief`). Below the confidence the
-        anchoring fails with that degree as its reason, except once per
-        anchoring when the look's belief is below it and the situation has
-        partial candidates (case 4): then it recovers (returns False).
+        (:func:`belief.first_look.look_belief`). Below the confidence, a
+        situation with partial candidates (case 4) is recovered from as the
+        cautious mode does (returns False; the rounds bound how often), any
+        other fails with that degree as its reason.
         """
         cfg = self.config
         assert outcome.anchor is not None
@@ -613,9 +611,9 @@ class Recovery:
             if functionality == "find" and symbol in self.store:
                 self.store.remove(symbol)  # the Find's anchor is not confirmed
             situation = outcome.situation
-            if source == "look" and not looked and situation is not None and situation.partial:
+            if situation is not None and situation.partial:
                 self.ctx.log.append(
-                    f"{degree} < {cfg.confidence} by the look's belief: recover from case 4"
+                    f"{degree} < {cfg.confidence} by the {source}'s belief: recover from case 4"
                 )
                 return False
             # the anchoring module matched it, but the belief (all the observations so far,
