@@ -10,7 +10,7 @@ import pytest
 
 from experiments.__main__ import COMMANDS
 from experiments.faults import KINDS, main, run_fault_trial, trial_specs
-from experiments.runner import CLEAN_FAILURE, INTERNAL_ERROR, exit_code
+from experiments.runner import CLEAN_FAILURE, INTERNAL_ERROR, WRONG, exit_code
 from experiments.table1 import ROW_BY_KEY
 from sensors.faults import FAULT_KINDS
 
@@ -74,27 +74,35 @@ def test_quick_fault_run_has_no_internal_error(quick: tuple[int, str, Path]) -> 
     assert code == 0
 
 
-def test_a_belief_below_the_threshold_is_a_clean_failure_not_a_wrong_anchor() -> None:
+def test_a_belief_below_the_threshold_is_never_anchored_wrong() -> None:
     """Regression (found by this experiment): in b2 an object was moved during the plan, the
     belief rejected the anchor (P < 0.95), and a later look's match was anchored anyway --
-    the wrong bottle. The recovery now ends with the belief's probability as its reason.
-    (Which repetitions take that path depends on the association of fresh percept ids, so
-    every one of the first 12 that does is checked, and at least one must: with point-cloud
-    percepts, repetition 9.)"""
-    below = re.compile(
-        r"matches the description, but the recovery's belief gives "
-        r"P\(anchor gb-b = pi\d+\) = 0\.\d+ < 0\.95"
+    the wrong bottle. Such a look is now recovered from (case 4: the partial candidates are
+    observed, as the cautious mode does) or, with nothing left to observe, a clean failure
+    with the belief's probability as its reason. Every one of the first 12 repetitions that
+    takes that path is checked, and at least one must (with point-cloud percepts,
+    repetition 9: recovered from, and anchored right)."""
+    from experiments.faults import _wrapper
+    from experiments.table1 import classify, play_reports
+
+    rejected = re.compile(
+        r"P\(anchor gb-b = pi\d+\) = 0\.\d+ < 0\.95 by the recovery's belief"
+        r"|matches the description, but the recovery's belief gives"
     )
     specs = [
         s
         for s in trial_specs(2005, 12, [ROW_BY_KEY["b2"]], ["moved-object"], [0.2])
         if s.params["mode"] == "probabilistic"
     ]
-    rows = [run_fault_trial(s) for s in specs]
-    hits = [r for r in rows if below.search(r["reason"])]
-    assert hits, [r["reason"] for r in rows]
-    for row in hits:
-        assert row["outcome"] == CLEAN_FAILURE and row["wrong"] == 0 and row["clean"] == 1
+    hits = 0
+    for spec in specs:
+        played = play_reports(spec, _wrapper(spec))
+        if not any(rejected.search(x) for r in played.reports for x in [r.reason, *r.log]):
+            continue
+        hits += 1
+        classes = classify(played.scenario, played.reports, played.halted)
+        assert all(a.outcome != WRONG for a in classes), (spec.trial_id, classes)
+    assert hits
 
 
 def test_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
