@@ -265,6 +265,11 @@ def _layout(boxes: list[_Box], fontsize: float) -> tuple[float, float, float, fl
     below it. The contours of the children of a box are merged left to right;
     the box sits above its one child that branches on when all its other
     branches end (leaves, or dashed branches), else centred over its children.
+
+    Written here: no installed library lays out trees (networkx and graphviz
+    are not dependencies, and graphviz needs a system package); igraph's
+    Reingold-Tilford layout (``layout_as_tree``) places points one unit apart,
+    not boxes of measured sizes, and knows nothing of the branch labels.
     """
     gap_x, gap_label = _GAP_X * fontsize, _GAP_LABEL * fontsize
     offset: dict[int, float] = {}  # tree child box -> its x relative to its parent's
