@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.runner import CORRECT
 from experiments.table1 import (
     ALL_MODES,
     ID_PERCEPTS,
@@ -95,10 +96,22 @@ def success_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def map_name(spec: Any) -> str:
+    """The file of one trial's map, named by its row, repetition, mode and seed.
+
+    ``map_d_0000_probabilistic_seed2005.png`` for the trial ``d/0000/probabilistic``.
+    """
+    return f"map_{spec.trial_id.replace('/', '_')}_seed{spec.seed}.png"
+
+
 def map_figures(
     seed: int, row_keys: Sequence[str], out: Path, mode: str = "probabilistic"
 ) -> list[Path]:
-    """Replay the first trial of one row per setup and save its map with the robot's path."""
+    """Replay the first trial of one row per setup and save its map with the robot's path.
+
+    Each file is named by its trial (:func:`map_name`); the title names the row,
+    the trial and the seed, and what each anchoring did against the truth.
+    """
     import matplotlib.pyplot as plt
 
     from sensors.plotting import plot_map
@@ -108,22 +121,37 @@ def map_figures(
         if r.key in row_keys and r.family not in seen:
             seen[r.family] = r
     paths = []
-    for family, row in seen.items():
+    for row in seen.values():
         spec = next(s for s in trial_specs(seed, 1, [row], [mode]))
         result, scenario = play(spec)
-        fig, ax = plt.subplots(figsize=(6.5, 5.5))
-        title = (
-            f"{row.label} ({mode}): {result['statuses']}, anchored {result['anchored']} "
-            f"(truth {result['truth']}), {result['actions']} actions"
+        fig, ax = plt.subplots(figsize=(6.5, 6.2), layout="constrained")
+        fig.suptitle(
+            f"Table 1, {row.key}: {row.label}\ntrial {spec.trial_id}, seed {seed}", fontsize=10
         )
-        plot_map(scenario.world, scenario.robot, ax, title=title)
-        ax.title.set_fontsize(8)
-        fig.tight_layout()
-        path = out / f"map_{family}.png"
+        plot_map(scenario.world, scenario.robot, ax, title=_outcome(result))
+        path = out / map_name(spec)
         fig.savefig(path, dpi=100)
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def _outcome(result: Mapping[str, Any]) -> str:
+    """Each anchoring of a trial (:func:`experiments.table1.anchoring_records`) and its outcome.
+
+    ``g1: anchored can_1, correct``, or with the right object when it was not:
+    ``g1: not-found, wrong (truth can_2)``; then the actions taken.
+    """
+    parts = []
+    for a in result["anchorings"]:
+        did = f"anchored {a['anchored']}" if a["status"] == "anchored" else a["status"]
+        truth = "" if a["outcome"] == CORRECT else f" (truth {_none(a['truth'])})"
+        parts.append(f"{a['symbol']}: {did}, {a['outcome']}{truth}")
+    return f"{'; '.join(parts)}; {result['actions']} actions"
+
+
+def _none(obj: str) -> str:
+    return "no object" if obj == "f" else obj
 
 
 _MARKERS = "osD^v<>pPXh*"

@@ -14,8 +14,9 @@ repetition). Writes into ``--out`` (default ``results/table1/``):
 * ``timings.csv`` and ``timing.md``: planning and wall times (machine-dependent);
 * ``table1.md``: the README's table, one line per row and a column per mode
   (with planning times, so machine-dependent);
-* ``success.png``: success per row, paper vs every mode; ``map_<setup>.png``:
-  one trial per setup with the robot's path.
+* ``success.png``: success per row, paper vs every mode; one map per setup of
+  its first row's first trial with the robot's path, named by the trial
+  (``map_d_0000_probabilistic_seed2005.png``).
 
 Every finished trial is persisted as it completes (``trials.jsonl``); run the
 same command again after an interruption and it resumes where it stopped.

@@ -1,9 +1,10 @@
 """Pictures of the simulated setups: the paper's four, and the Track setups' tracks.
 
-For each setup (a, b, c1, c2, d) writes ``<family>_start.png`` (the first look
-from ``r1_1``) and ``<family>_moved.png`` (after moving to a second place and
-looking again; for (b) after the bottles were rearranged), each a map beside
-the camera view. With ``--tracks`` it also writes ``tracks.png``
+For each setup (a, b, c1, c2, d) writes ``<family>_seed<seed>_start.png`` (the
+first look from ``r1_1``) and ``<family>_seed<seed>_moved.png`` (after moving to
+a second place and looking again; for (b) after the bottles were rearranged),
+each a map beside the camera view, titled by setup, seed and stage, with the
+setup's descriptions below. With ``--tracks`` it also writes ``tracks.png``
 (:func:`tracks_figure`): the two Track setups from above, with the percepts of
 every look and the Kalman tracks' predictions and gates, static model beside
 constant velocity (``docs/figures/tracks.png`` is this picture).
@@ -14,6 +15,7 @@ Run: ``python -m experiments.sensors_figures [--out DIR] [--seed N] [--families 
 from __future__ import annotations
 
 import argparse
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,30 +45,42 @@ def _time_colors() -> Any:
 SECOND_PLACE = {"a": "r1_2", "b": "r1_3", "c1": "r1_4", "c2": "r1_3", "d": "r1_3"}
 
 
+def figure_name(family: str, seed: int, stage: str) -> str:
+    """The file of one picture, named by its setup, seed and stage: ``c2_seed3_start.png``."""
+    return f"{family}_seed{seed}_{stage}.png"
+
+
 def save_figures(family: str, out: Path, seed: int, noise: SensorNoise | None = None) -> list[Path]:
-    """Write the two pictures of one setup; returns their paths."""
+    """Write the two pictures of one setup; returns their paths (:func:`figure_name`)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
 
     s = make_scenario(family, None, np.random.default_rng(seed), noise)
     paths = []
     out.mkdir(parents=True, exist_ok=True)
+    what = "; ".join(f"{t.symbol}: {t.description}" for t in s.targets)
     for stage in ("start", "moved"):
+        doing = "first look"
         if stage == "moved":
             if family == "b":
                 s.rearrange(np.random.default_rng(seed + 1))
-            s.robot.move_to(SECOND_PLACE[family] if family != "d" else "r1_3")
+                doing = "bottles rearranged, "
+            place = SECOND_PLACE[family]
+            s.robot.move_to(place)
+            doing = ("" if family != "b" else doing) + f"moved to {place}"
         s.robot.look()
         assert s.robot.last_view is not None
-        fig, axs = plt.subplots(
-            1, 2, figsize=(13.0, 6.0), width_ratios=[1.0, 1.15], layout="constrained"
-        )
-        what = "; ".join(t.description for t in s.targets)
-        plot_map(s.world, s.robot, ax=axs[0], title=f"setup ({family}) {stage}: {what}")
+        below = ConstrainedLayoutEngine(rect=(0.0, 0.06, 1.0, 0.94))  # descriptions below
+        fig, axs = plt.subplots(1, 2, figsize=(13.0, 6.4), width_ratios=[1.0, 1.15], layout=below)
+        fig.suptitle(f"setup {family}, seed {seed}, {stage}: {doing}", fontsize=11)
+        fig.text(0.5, 0.005, textwrap.fill(what, 180), ha="center", va="bottom", fontsize=8,
+                 color="0.25")  # fmt: skip
         plot_view(s.robot.last_view, ax=axs[1], robot=s.robot)
-        path = out / f"{family}_{stage}.png"
+        plot_map(s.world, s.robot, ax=axs[0], title="map: the robot's path, its camera's view")
+        path = out / figure_name(family, seed, stage)
         fig.savefig(path, dpi=90)
         plt.close(fig)
         paths.append(path)
@@ -183,7 +197,7 @@ def plot_track_run(run: TrackRun, model: str, ax: Any, shown: Sequence[int]) -> 
     s = run.scenario
     looks = run.looks[model]
     target = s.target.answer
-    plot_map(s.world, ax=ax)
+    plot_map(s.world, ax=ax, declutter=False)  # zoomed in below, the names far apart
     for text in ax.texts:  # names of things outside the zoomed view stay outside
         text.set_clip_on(True)
         text.set_fontsize(7)

@@ -52,7 +52,7 @@ def _axes(ax: Any, figsize: tuple[float, float]) -> Any:
         return ax
     import matplotlib.pyplot as plt
 
-    _, ax = plt.subplots(figsize=figsize)
+    _, ax = plt.subplots(figsize=figsize, layout="constrained")  # room for legends outside
     return ax
 
 
@@ -65,6 +65,7 @@ def plot_map(
     fov_range: float | None = None,
     camera: CameraModel | None = None,
     title: str | None = None,
+    declutter: bool = True,
 ) -> Any:
     """Top-down map of the world (and of the robot, when given).
 
@@ -87,6 +88,12 @@ def plot_map(
         The camera (default: the robot's, or :class:`CameraModel()`).
     title : str, optional
         Axes title.
+    declutter : bool
+        Move the names of objects and places off each other and off the
+        objects (adjustText), with a thin line to what a moved name names.
+        This reads the figure's layout as it is when called: draw the map
+        last in a figure of several panels; ``False`` leaves every name beside
+        its thing.
 
     Returns
     -------
@@ -116,6 +123,8 @@ def plot_map(
             )
         )
     seen = {} if robot is None else {v: k for k, v in robot.percept_ids.items()}
+    labels: list[Any] = []  # the names of objects and places, moved apart at the end
+    anchors: list[tuple[float, float]] = []  # what each names
     for o in world.objects:
         k = o.kind
         face = _rgb(o.color)
@@ -144,26 +153,14 @@ def plot_map(
         label = o.name + (f" [{seen[o.name]}]" if o.name in seen else "")
         if o.odor:
             label += f"\n({o.odor})"
-        if k.footprint_radius < 0.15:  # small things: label to the right
-            ax.text(
-                o.x + k.footprint_radius + 0.05,
-                o.y,
-                label,
-                ha="left",
-                va="center",
-                fontsize=6.5,
-                zorder=6,
-            )
-        else:
-            ax.text(
-                o.x,
-                o.y - k.footprint_radius - 0.06,
-                label,
-                ha="center",
-                va="top",
-                fontsize=6.5,
-                zorder=6,
-            )
+        fr = k.footprint_radius
+        small = fr < 0.15  # small things: label to the right, others below
+        at = (o.x + fr + 0.05, o.y) if small else (o.x, o.y - fr - 0.06)
+        labels.append(
+            ax.text(*at, label, ha="left" if small else "center",
+                    va="center" if small else "top", fontsize=6.5, zorder=6)
+        )  # fmt: skip
+        anchors.append((o.x, o.y))
     for name in world.places:
         x, y, th = world.place_pose(name)
         ax.plot(x, y, marker="s", ms=5, color="tab:blue", zorder=5)
@@ -174,7 +171,8 @@ def plot_map(
             arrowprops={"arrowstyle": "->", "color": "tab:blue", "lw": 1},
             zorder=5,
         )
-        ax.text(x + 0.06, y + 0.06, name, color="tab:blue", fontsize=7, zorder=6)
+        labels.append(ax.text(x + 0.06, y + 0.06, name, color="tab:blue", fontsize=7, zorder=6))
+        anchors.append((x, y))
     if robot is not None:
         cam = camera or robot.config.camera
         pts = np.array([p[:2] for p in robot.path])
@@ -247,7 +245,9 @@ def plot_map(
             lw=1.5,
             zorder=6,
         )
-        ax.legend(loc="lower right", fontsize=7, framealpha=0.8)
+        ax.legend(  # below the axes: never over the map
+            loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=3, fontsize=7, frameon=False
+        )
     xs = [r.xmin for r in world.rooms] + [r.xmax for r in world.rooms]
     ys = [r.ymin for r in world.rooms] + [r.ymax for r in world.rooms]
     ax.set_xlim(min(xs) - 0.3, max(xs) + 0.3)
@@ -257,7 +257,37 @@ def plot_map(
     ax.set_ylabel("y (m)")
     if title:
         ax.set_title(textwrap.fill(title, 70), fontsize=9)
+    if declutter:
+        _declutter(ax, labels, anchors)
     return ax
+
+
+def _declutter(ax: Any, labels: list[Any], anchors: list[tuple[float, float]]) -> None:
+    """Move labels off each other and off the things drawn (adjustText), a line to what each names.
+
+    Deterministic (adjustText seeds its own shifts; a fixed number of rounds,
+    not a time limit). Run once the figure's size is known: the layout is in
+    display coordinates.
+    """
+    from adjustText import adjust_text
+
+    if not labels:
+        return
+    # objects and the robot (not rooms and furniture), and the places' heading arrows, as
+    # boxes in data coordinates (adjustText reads an artist without get_bbox, a Circle or
+    # a Text, in display coordinates and then transforms it again)
+    ax.figure.draw_without_rendering()  # the final layout (a constrained one included)
+    renderer = ax.figure.canvas.get_renderer()
+    to_data = ax.transData.inverted()
+    things = [p for p in ax.patches if p.get_zorder() >= 3]
+    things += [t for t in ax.texts if not t.get_text()]
+    boxes = [a.get_window_extent(renderer).transformed(to_data) for a in things]
+    xs, ys = zip(*anchors, strict=True)
+    adjust_text(
+        labels, x=list(xs), y=list(ys), objects=boxes or None, ax=ax, iter_lim=250,
+        expand=(1.15, 1.3), force_static=(0.3, 0.5), ensure_inside_axes=True, min_arrow_len=8,
+        arrowprops={"arrowstyle": "-", "color": "0.45", "lw": 0.5},
+    )  # fmt: skip
 
 
 def _rect_patch(
@@ -360,6 +390,8 @@ def plot_view(
     ax.imshow(view_image(view, color_by), interpolation="nearest")
     dets = list(detections) if detections else (list(robot.last_detections) if robot else [])
     index = {n: i for i, n in enumerate(view.names)}
+    h, w = view.objects.shape
+    labels = []
     for d in dets:
         i = index.get(d.name)
         if i is None:
@@ -371,15 +403,18 @@ def plot_view(
         ax.add_patch(Rectangle((u0, v0), u1 - u0, v1 - v0, fill=False, edgecolor="black", lw=1.0))
         pid = robot.percept_id(d.name) if robot is not None else None
         label = f"{pid + ': ' if pid else ''}{d.color} {d.shape}{' +mark' if d.mark_seen else ''}"
-        ax.text(
-            u0,
-            v0 - 1,
-            label,
-            fontsize=6.5,
-            va="bottom",
-            ha="left",
-            bbox={"facecolor": "white", "alpha": 0.75, "pad": 1, "lw": 0},
-        )
+        # above the box, or below it at the image's top; from the box's edge nearer the middle
+        left = (u0 + u1) / 2 < w / 2
+        top = v0 > 0.08 * h
+        labels.append(
+            ax.text(u0 if left else u1, v0 - 1 if top else v1 + 1, label, fontsize=6.5,
+                    va="bottom" if top else "top", ha="left" if left else "right",
+                    bbox={"facecolor": "white", "alpha": 0.75, "pad": 1, "lw": 0})
+        )  # fmt: skip
+    if len(labels) > 1:  # side by side boxes: their labels apart, inside the image
+        from adjustText import adjust_text
+
+        adjust_text(labels, ax=ax, avoid_self=False, iter_lim=200, ensure_inside_axes=True)
     x, y, th = view.pose
     ax.set_title(
         title or f"camera view from ({x:.2f}, {y:.2f}, {math.degrees(th):.0f}°)", fontsize=9

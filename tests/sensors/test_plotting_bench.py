@@ -122,7 +122,66 @@ def test_figures_script(tmp_path: Path) -> None:
 
     assert main(["--out", str(tmp_path), "--families", "c2", "b", "--seed", "0"]) == 0
     names = sorted(p.name for p in tmp_path.glob("*.png"))
-    assert names == ["b_moved.png", "b_start.png", "c2_moved.png", "c2_start.png"]
+    assert names == [
+        "b_seed0_moved.png",
+        "b_seed0_start.png",
+        "c2_seed0_moved.png",
+        "c2_seed0_start.png",
+    ]
+
+
+def _extents(ax, texts) -> list:
+    r = ax.figure.canvas.get_renderer()
+    return [t.get_window_extent(r) for t in texts]
+
+
+@pytest.mark.parametrize("family", ["d", "b"])
+def test_map_names_do_not_overlap_each_other_or_the_objects(family: str) -> None:
+    """Setup d puts two cans side by side and a ball against a can; b has four bottles."""
+    s = make_scenario(family, None, np.random.default_rng(3))
+    s.robot.look()
+    fig, ax = plt.subplots(figsize=(6.5, 6.0), layout="constrained")
+    plot_map(s.world, s.robot, ax, title="a title")
+    fig.draw_without_rendering()
+    names = [t for t in ax.texts if t.get_text() and t.get_text() != "r1"]  # not the room's
+    assert len(names) == len(s.world.objects) + len(s.world.places)
+    boxes = _extents(ax, names)
+    things = [p.get_window_extent() for p in ax.patches if p.get_zorder() >= 3]  # objects, robot
+    clashes = [
+        (names[i].get_text(), names[j].get_text())
+        for i in range(len(boxes))
+        for j in range(i + 1, len(boxes))
+        if boxes[i].overlaps(boxes[j])
+    ]
+    assert clashes == []
+    assert [
+        n.get_text()
+        for n, b in zip(names, boxes, strict=True)
+        if any(b.overlaps(t) for t in things)
+    ] == []
+    axes = ax.get_window_extent()
+    assert all(
+        axes.x0 <= b.x0 and b.x1 <= axes.x1 and axes.y0 <= b.y0 and b.y1 <= axes.y1 for b in boxes
+    )
+    legend = ax.get_legend().get_window_extent()
+    assert legend.y1 <= axes.y0  # below the map, over nothing
+    plt.close(fig)
+
+
+def test_camera_view_labels_apart_and_inside_the_image() -> None:
+    """Setup d's first look: two blue cans side by side near the image's top, one at its edge."""
+    s = make_scenario("d", None, np.random.default_rng(3))
+    s.robot.look()
+    fig, ax = plt.subplots(figsize=(7.0, 5.0), layout="constrained")
+    plot_view(s.robot.last_view, ax, robot=s.robot)
+    fig.draw_without_rendering()
+    boxes = _extents(ax, ax.texts)
+    assert len(boxes) == len(s.robot.last_detections) >= 3
+    assert not any(boxes[i].overlaps(boxes[j]) for i in range(len(boxes)) for j in range(i))
+    image = ax.get_window_extent()
+    assert all(image.x0 - 0.5 <= b.x0 and b.x1 <= image.x1 + 0.5 for b in boxes)
+    assert all(image.y0 - 0.5 <= b.y0 and b.y1 <= image.y1 + 0.5 for b in boxes)
+    plt.close(fig)
 
 
 def test_tracks_figure(tmp_path: Path) -> None:
