@@ -19,7 +19,9 @@ the wrong ones among them, ``unbelieved_wrong``). Writes into ``--out``
 * ``summary.csv`` and ``summary.md``: the table (deterministic);
 * ``timings.csv``: wall time per trial (machine-dependent);
 * ``faults_success.png``: success by fault kind and rate, one line per kind and a
-  panel per mode (not with ``--quick``).
+  panel per mode, and ``faults_outcomes.png``: the table as stacked bars, the
+  share of each outcome class per kind and rate, a panel per mode (neither with
+  ``--quick``).
 
 A robot that raises :class:`~anchoring.errors.RobotError` (the ``sensor-error``,
 ``sensor-block`` and ``nan-position`` faults; a report with two detections
@@ -116,6 +118,7 @@ DEFAULT_TRIALS = 5
 HANG_LIMIT = DEFAULT_HANG_LIMIT
 CONFIDENCE_SLACK = 1e-9
 FIGURE = "faults_success.png"
+OUTCOMES_FIGURE = "faults_outcomes.png"
 
 TRIAL_COLUMNS = [
     "trial_id", "kind", "rate", "row", "rep", "mode", "outcome", "anchors", "injected",
@@ -408,10 +411,11 @@ def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: T
     atomic_write_text(out / "summary.md", table)
     files = "trials.csv, summary.csv, summary.md, timings.csv, config.json"
     if not args.quick:
-        from experiments.figures import faults_figure
+        from experiments.figures import faults_figure, faults_outcomes_figure
 
         faults_figure(summary, out / FIGURE)
-        files += f", {FIGURE}"
+        faults_outcomes_figure(summary, out / OUTCOMES_FIGURE)
+        files += f", {FIGURE}, {OUTCOMES_FIGURE}"
     write_csv(
         out / "timings.csv",
         [{"trial_id": r["trial_id"], "wall_s": r["timing"]["wall_s"]} for r in results],

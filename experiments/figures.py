@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from experiments.runner import CORRECT
+from experiments.runner import CLEAN_FAILURE, CORRECT, HANG, INTERNAL_ERROR, WRONG
 from experiments.table1 import (
     ALL_MODES,
+    COUNT_COLUMNS,
     ID_PERCEPTS,
     ROWS,
     TableRow,
@@ -26,7 +27,17 @@ from experiments.table1 import (
     trial_specs,
 )
 
-__all__ = ["faults_figure", "map_figures", "plot_fault_success", "plot_success", "success_figure"]
+__all__ = [
+    "OUTCOME_COLORS",
+    "faults_figure",
+    "faults_outcomes_figure",
+    "map_figures",
+    "map_name",
+    "plot_fault_outcomes",
+    "plot_fault_success",
+    "plot_success",
+    "success_figure",
+]
 
 COLORS = {
     "paper (2005)": "0.6",
@@ -220,5 +231,97 @@ def faults_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     fig.tight_layout(rect=(0, 0, 1 - 1.8 / width, 1))
     fig.legend(handles, labels, loc="center left", bbox_to_anchor=(1 - 1.8 / width, 0.5),
                fontsize=8, frameon=False)  # fmt: skip
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+OUTCOME_COLORS = {
+    CORRECT: "#4daf4a",
+    WRONG: "#e41a1c",
+    CLEAN_FAILURE: "#a6bddb",
+    INTERNAL_ERROR: "#6a3d9a",
+    HANG: "#ff7f00",
+}
+"""The colour of each outcome class of an anchoring (:data:`experiments.runner.OUTCOMES`)."""
+
+
+def plot_fault_outcomes(
+    summary: Sequence[Mapping[str, Any]], mode: str = "probabilistic", ax: Any = None
+) -> Any:
+    """The faults table as stacked bars: what became of the anchorings, by fault kind and rate.
+
+    ``summary`` is :func:`experiments.faults.summarize`'s (or its ``summary.csv``
+    read back). One horizontal bar per kind and rate of ``mode``, the kinds in
+    the table's order from the top, the rates of a kind from lowest to highest;
+    each bar is the share of the anchorings that were correct, wrong, clean
+    failures, internal errors and hangs (:data:`OUTCOME_COLORS`), adding up to 1.
+    The title counts the internal errors and hangs, which must be none.
+    Returns ``ax``.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.transforms import blended_transform_factory
+
+    rows = [s for s in summary if s["mode"] == mode]
+    kinds = list(dict.fromkeys(str(s["kind"]) for s in rows))
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.5, 0.6 + 0.17 * len(rows)), layout="constrained")
+    y, ys, labels, centres = 0.0, [], [], []
+    for kind in kinds:
+        sel = sorted((s for s in rows if s["kind"] == kind), key=lambda s: float(s["rate"]))
+        first = y
+        for s in sel:
+            a = max(int(s["anchors"]), 1)
+            left = 0.0
+            for outcome, column in COUNT_COLUMNS.items():
+                share = int(s[column]) / a
+                ax.barh(-y, share, left=left, height=0.8, color=OUTCOME_COLORS[outcome], lw=0)
+                left += share
+            ys.append(-y)
+            labels.append(f"{float(s['rate']):g}")
+            y += 1.0
+        centres.append((kind, -(first + y - 1.0) / 2))
+        y += 0.6  # a gap between kinds
+    ax.set_yticks(ys, labels, fontsize=6.5)
+    to_axes = blended_transform_factory(ax.transAxes, ax.transData)
+    for kind, c in centres:  # the kinds left of their rates
+        ax.text(-0.07, c, kind, transform=to_axes, ha="right", va="center", fontsize=8)
+    ax.set_xlim(0.0, 1.0)
+    ax.set_ylim(-y + 0.4, 0.8)
+    ax.set_xlabel("share of the anchorings")
+    ax.grid(axis="x", alpha=0.3)
+    bad = {o: sum(int(s[COUNT_COLUMNS[o]]) for s in rows) for o in (INTERNAL_ERROR, HANG)}
+    anchors = sum(int(s["anchors"]) for s in rows)
+    ax.set_title(
+        f"{mode} mode: {anchors} anchorings, {bad[INTERNAL_ERROR]} internal errors, "
+        f"{bad[HANG]} hangs",
+        fontsize=9,
+    )
+    return ax
+
+
+def faults_outcomes_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
+    """Save :func:`plot_fault_outcomes` for each mode of ``summary``, side by side, to ``path``."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    modes = list(dict.fromkeys(str(s["mode"]) for s in summary))
+    bars = max(sum(s["mode"] == m for s in summary) for m in modes)
+    fig, axes = plt.subplots(
+        1, len(modes), figsize=(5.2 * len(modes) + 1.2, 1.4 + 0.17 * bars), sharey=True,
+        squeeze=False, layout="constrained",
+    )  # fmt: skip
+    for ax, mode in zip(axes[0], modes, strict=True):
+        plot_fault_outcomes(summary, mode, ax)
+    for ax in axes[0][1:]:
+        for text in list(ax.texts):  # the kinds once, left of the first panel
+            text.remove()
+    handles = [Patch(color=c, label=o.replace("-", " ")) for o, c in OUTCOME_COLORS.items()]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8,
+               frameon=False)  # fmt: skip
+    fig.suptitle(
+        "Recovery under faults: what became of the anchorings, by fault kind and rate "
+        "(rate 0: no fault)",
+        fontsize=11,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)

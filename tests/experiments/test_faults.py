@@ -41,7 +41,7 @@ def test_quick_fault_run_writes_the_table_with_every_outcome_class(
     ) in out
     for name in ("trials.csv", "summary.csv", "summary.md", "timings.csv", "config.json"):
         assert (folder / name).exists(), name
-    assert not (folder / "faults_success.png").exists()  # no figure with --quick
+    assert not list(folder.glob("*.png"))  # no figures with --quick
     summary = list(csv.DictReader((folder / "summary.csv").read_text().splitlines()))
     assert [(s["kind"], s["mode"]) for s in summary] == [
         (k, m) for k in KINDS for m in ("paper", "probabilistic")
@@ -133,6 +133,7 @@ def test_the_figure_has_a_line_per_kind_from_the_baseline(tmp_path: Path) -> Non
     args = ["--no-progress", "--workers", "1", "--rows", "a2", "--trials", "1", "--rates", "0.5"]
     assert main([*args, "--kinds", "none", "sensor-error", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "faults_success.png").stat().st_size > 10_000
+    assert (tmp_path / "faults_outcomes.png").stat().st_size > 10_000
     rows = list(csv.DictReader((tmp_path / "trials.csv").read_text().splitlines()))
     summary = summarize(rows)
     ax = plot_fault_success(summary, "paper")

@@ -41,3 +41,56 @@ def test_map_name() -> None:
     spec = trial_specs(7, 1, [next(r for r in ROWS if r.key == "d")], ["paper"])[0]
     assert map_name(spec) == "map_d_0000_paper_seed7.png"
     plt.close("all")
+
+
+def _cell(kind: str, rate: float, mode: str, **counts: int) -> dict[str, object]:
+    row: dict[str, object] = {"kind": kind, "rate": rate, "mode": mode, "trials": 2}
+    row |= {c: counts.get(c, 0) for c in ("correct", "wrong", "clean", "internal", "hang")}
+    row["anchors"] = sum(counts.values())
+    return row
+
+
+def test_faults_outcomes_bars_add_up_and_follow_the_table() -> None:
+    from experiments.figures import OUTCOME_COLORS, plot_fault_outcomes
+
+    summary = [
+        _cell("none", 0.0, "paper", correct=4),
+        _cell("dropout", 0.05, "paper", correct=3, wrong=1),
+        _cell("dropout", 0.5, "paper", correct=1, clean=2, hang=1),
+        _cell("sensor-error", 0.5, "paper", clean=3, internal=1),
+        _cell("none", 0.0, "probabilistic", correct=4),
+    ]
+    ax = plot_fault_outcomes(summary, "paper")
+    assert ax.get_title() == "paper mode: 16 anchorings, 1 internal errors, 1 hangs"
+    bars = ax.patches
+    assert len(bars) == 4 * 5  # a bar per cell of the mode, a segment per outcome class
+    ys = sorted({b.get_y() for b in bars}, reverse=True)
+    assert len(ys) == 4
+    for y, cell in zip(ys, summary[:4], strict=True):  # from the top, in the table's order
+        segments = sorted((b for b in bars if b.get_y() == y), key=lambda b: b.get_x())
+        assert sum(b.get_width() for b in segments) == pytest.approx(1.0)
+        colors = [matplotlib.colors.to_hex(b.get_facecolor()) for b in segments]
+        assert colors == list(OUTCOME_COLORS.values())
+        assert segments[0].get_width() == pytest.approx(cell["correct"] / cell["anchors"])
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["0", "0.05", "0.5", "0.5"]
+    assert [t.get_text() for t in ax.texts] == ["none", "dropout", "sensor-error"]
+    plt.close(ax.figure)
+
+
+def test_faults_outcomes_figure_reads_summary_csv(tmp_path: Path) -> None:
+    """The figure is drawn from the summary as the run writes it, or as ``summary.csv`` reads back."""
+    import csv
+
+    from experiments.figures import faults_outcomes_figure
+    from experiments.runner import write_csv
+
+    summary = [
+        _cell("none", 0.0, "paper", correct=4),
+        _cell("dropout", 0.2, "paper", correct=3, wrong=1),
+        _cell("none", 0.0, "probabilistic", correct=3, clean=1),
+        _cell("dropout", 0.2, "probabilistic", correct=2, clean=2),
+    ]
+    write_csv(tmp_path / "summary.csv", summary)
+    rows = list(csv.DictReader((tmp_path / "summary.csv").read_text().splitlines()))
+    faults_outcomes_figure(rows, tmp_path / "faults_outcomes.png")
+    assert (tmp_path / "faults_outcomes.png").stat().st_size > 10_000
