@@ -29,6 +29,7 @@ from experiments.table1 import (
 
 __all__ = [
     "OUTCOME_COLORS",
+    "PAPER_LABEL",
     "faults_figure",
     "faults_outcomes_figure",
     "map_figures",
@@ -47,6 +48,10 @@ COLORS = {
 }
 
 
+PAPER_LABEL = "paper (Broxvall et al., 2005)"
+"""The legend's words for the paper's own numbers (its Table 1; Pippi is the paper's robot)."""
+
+
 def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
     """Grouped bars: the paper's success, and ours per mode with 95% intervals. Returns ``ax``.
 
@@ -62,7 +67,7 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
     width = 0.8 / (len(modes) + 1)
     left = x - 0.4 + width / 2  # the bars of a row: the paper's, then one per mode
     paper = [next(s["paper_success"] for s in summary if s["row"] == k) for k in keys]
-    ax.bar(left, paper, width, color=COLORS["paper (2005)"], label="paper (Pippi, 2005)")
+    ax.bar(left, paper, width, color=COLORS["paper (2005)"], label=PAPER_LABEL)
     for j, mode in enumerate(modes, start=1):
         vals, lo, hi = [], [], []
         for k in keys:
@@ -80,7 +85,7 @@ def plot_success(summary: Sequence[Mapping[str, Any]], ax: Any = None) -> Any:
     labels = [textwrap.fill(next(r.label for r in ROWS if r.key == k), 13) for k in keys]
     ax.set_xticks(x, [f"{k}\n{lab}" for k, lab in zip(keys, labels, strict=True)], fontsize=7)
     ax.set_ylim(0, 1.05)
-    ax.set_ylabel("correct anchorings")
+    ax.set_ylabel("share of the anchorings that were correct")
     rows_of_legend = -(-(len(modes) + 1) // 4)  # the legend's rows above the axes
     ax.set_title(
         "Table 1: success per experiment, paper vs simulation", pad=12 + 12 * rows_of_legend

@@ -94,3 +94,18 @@ def test_faults_outcomes_figure_reads_summary_csv(tmp_path: Path) -> None:
     rows = list(csv.DictReader((tmp_path / "summary.csv").read_text().splitlines()))
     faults_outcomes_figure(rows, tmp_path / "faults_outcomes.png")
     assert (tmp_path / "faults_outcomes.png").stat().st_size > 10_000
+
+
+def test_table1_legend_names_the_papers_authors() -> None:
+    """The paper's bars are Broxvall et al.'s numbers (Pippi is their robot, not an author)."""
+    from experiments.figures import PAPER_LABEL, plot_success
+    from experiments.table1 import summarize
+
+    rows = [{"row": "a2", "mode": m, "anchors": 2, "correct": 1, "actions": 3, "recoveries": 1}
+            for m in ("paper", "probabilistic", "paper+id-percepts")]  # fmt: skip
+    ax = plot_success(summarize(rows))
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[0] == PAPER_LABEL == "paper (Broxvall et al., 2005)"
+    assert not any("Pippi" in lab for lab in labels)
+    assert ax.get_ylabel() == "share of the anchorings that were correct"
+    plt.close(ax.figure)
