@@ -372,6 +372,54 @@ def _family_table(rows: list[Row]) -> list[str]:
     )
 
 
+def cost_gap_figure(rows: list[Row], path: Path) -> None:
+    """Save the objective gap of the greedy index and the anytime plan, in two panels.
+
+    Left, the instances with a known optimum (the reference's, or ours proved):
+    how far above it each plan is. Right, the others (noisy instances the
+    reference did not finish, large ones): how far above our best lower bound,
+    which is at most the gap to the optimum and can be far more (on noisy
+    instances the bound is little more than one look). The objective is the
+    expected cost, plus the failure cost times the chance of being wrong on
+    noisy instances; ``docs/benchmark.md`` discusses the points.
+    """
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), layout="constrained")
+    panels = (
+        ("optimum", "instances with a known optimum", "above the optimum (%)"),
+        ("lower-bound", "no optimum known: against the best lower bound",
+         "above the best lower bound (%, log scale)"),
+    )  # fmt: skip
+    for ax, (kind, title, ylabel) in zip(axes, panels, strict=True):
+        for planner, mk, label in (
+            ("greedy-index", "^", "greedy index (Blackwell)"),
+            ("ours-anytime", "o", "ours, anytime (10 s)"),
+        ):
+            g = [
+                r
+                for r in rows
+                if r["planner"] == planner and r.get("gap_kind") == kind and _num(r.get("gap"))
+            ]
+            ax.scatter([r["hypotheses"] for r in g], [100 * r["gap"] for r in g], marker=mk,
+                       label=f"{label}: {len(g)} instances", alpha=0.6, s=18)  # fmt: skip
+        if kind == "lower-bound":
+            ax.set_yscale("symlog", linthresh=1.0)
+        ax.axhline(0.0, color="0.4", lw=0.8)
+        ax.set_xlabel("hypotheses of the instance")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.suptitle(
+        "Objective of the plan against the optimum (left) or a lower bound (right); below 0: "
+        "cheaper than the optimum within the depth bound",
+        fontsize=10,
+    )
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _figures(rows: list[Row], out: Path) -> list[str]:
     import matplotlib
 
@@ -410,24 +458,7 @@ def _figures(rows: list[Row], out: Path) -> list[str]:
     fig.savefig(out / "time_vs_hypotheses.png", dpi=110)
     plt.close(fig)
     names.append("time_vs_hypotheses.png")
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for planner, mk in (("greedy-index", "^"), ("ours-anytime", "o")):
-        g = [r for r in rows if r["planner"] == planner and _num(r.get("gap"))]
-        ax.scatter(
-            [r["hypotheses"] for r in g],
-            [100 * r["gap"] for r in g],
-            marker=mk,
-            label=planner,
-            alpha=0.6,
-            s=18,
-        )
-    ax.set_xlabel("hypotheses")
-    ax.set_ylabel("cost gap to optimum / best lower bound (%)")
-    ax.legend(fontsize=7)
-    ax.set_title("expected-cost gap")
-    fig.tight_layout()
-    fig.savefig(out / "cost_gap.png", dpi=110)
-    plt.close(fig)
+    cost_gap_figure(rows, out / "cost_gap.png")
     names.append("cost_gap.png")
     return names
 

@@ -109,3 +109,32 @@ def test_table1_legend_names_the_papers_authors() -> None:
     assert not any("Pippi" in lab for lab in labels)
     assert ax.get_ylabel() == "share of the anchorings that were correct"
     plt.close(ax.figure)
+
+
+def test_cost_gap_splits_gaps_to_the_optimum_from_gaps_to_a_bound(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from experiments.bench_planner import cost_gap_figure
+
+    rows = [
+        {"planner": "greedy-index", "hypotheses": 4, "gap_kind": "optimum", "gap": 0.2},
+        {"planner": "ours-anytime", "hypotheses": 4, "gap_kind": "optimum", "gap": 0.0},
+        {"planner": "ours-anytime", "hypotheses": 9, "gap_kind": "lower-bound", "gap": 15.0},
+        {"planner": "ours-exact", "hypotheses": 9, "gap_kind": "optimum", "gap": 0.0},
+    ]
+    kept: list[object] = []
+    monkeypatch.setattr(plt, "close", kept.append)  # keep the figure to read it
+    cost_gap_figure(rows, tmp_path / "cost_gap.png")
+    assert (tmp_path / "cost_gap.png").stat().st_size > 10_000
+    left, right = kept[0].axes  # type: ignore[attr-defined]
+    assert left.get_ylabel() == "above the optimum (%)"
+    assert right.get_ylabel() == "above the best lower bound (%, log scale)"
+    assert right.get_yscale() == "symlog"
+    legend = [t.get_text() for t in left.get_legend().get_texts()]
+    assert legend == ["greedy index (Blackwell): 1 instances", "ours, anytime (10 s): 1 instances"]
+    assert [t.get_text() for t in right.get_legend().get_texts()][
+        1
+    ] == "ours, anytime (10 s): 1 instances"
+    assert [c.get_offsets()[:, 1].tolist() for c in right.collections] == [[], [1500.0]]
+    monkeypatch.undo()
+    plt.close("all")
