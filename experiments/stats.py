@@ -1,35 +1,36 @@
-"""Small statistics for experiment reports: success rates with 95% intervals, medians.
+"""Success rates of experiment reports with their 95% intervals.
 
 Success rates are binomial proportions over few trials (the paper's rows have 10-25
 anchoring operations), where the normal approximation is poor; the Wilson score
-interval keeps its coverage there and never leaves [0, 1].
+interval keeps its coverage there and never leaves [0, 1]. scipy computes it
+(:meth:`scipy.stats.BinomTestResult.proportion_ci`); this module adds the argument
+checks and the interval of no trials.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
-
-__all__ = ["Z95", "median", "wilson_interval"]
-
-Z95 = 1.959963984540054
-"""The standard normal 97.5% quantile."""
+__all__ = ["wilson_interval"]
 
 
-def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
+def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion.
 
     Parameters
     ----------
     successes, trials : int
         Counts, ``0 <= successes <= trials``.
-    z : float
-        Normal quantile (default: 95% two-sided).
+    confidence : float
+        Confidence level of the two-sided interval, in (0, 1) (default 95%).
 
     Returns
     -------
     (low, high) : tuple of float
-        ``(0, 1)`` when there are no trials.
+        ``(0, 1)`` when there are no trials; exactly 0 (1) at no (all) successes.
+
+    Raises
+    ------
+    ValueError
+        Counts out of order or a confidence outside (0, 1).
 
     Examples
     --------
@@ -38,21 +39,11 @@ def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float,
     """
     if not 0 <= successes <= trials:
         raise ValueError(f"need 0 <= successes <= trials, got {successes} of {trials}")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"need a confidence in (0, 1), got {confidence!r}")
     if trials == 0:
         return 0.0, 1.0
-    p = successes / trials
-    denom = 1.0 + z * z / trials
-    centre = (p + z * z / (2 * trials)) / denom
-    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    low = 0.0 if successes == 0 else max(0.0, centre - half)
-    high = 1.0 if successes == trials else min(1.0, centre + half)  # exact ends, no 0.9999...
-    return low, high
+    from scipy.stats import binomtest  # about 0.3 s to import: only where intervals are made
 
-
-def median(values: Sequence[float]) -> float:
-    """The median, or NaN for no values."""
-    if not values:
-        return math.nan
-    s = sorted(values)
-    n = len(s)
-    return s[n // 2] if n % 2 else 0.5 * (s[n // 2 - 1] + s[n // 2])
+    ci = binomtest(successes, trials).proportion_ci(confidence_level=confidence, method="wilson")
+    return float(ci.low), float(ci.high)

@@ -27,6 +27,7 @@ a reason) or ``hang``; a trial's outcome is the worst of its anchorings'.
 from __future__ import annotations
 
 import json
+import statistics
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -45,7 +46,7 @@ from experiments.runner import (
     TrialFailure,
     TrialSpec,
 )
-from experiments.stats import median, wilson_interval
+from experiments.stats import wilson_interval
 
 __all__ = [
     "ABLATIONS",
@@ -607,7 +608,8 @@ def timing_summary(
     by: dict[tuple[str, str], list[float]] = {}
     for t in timings:
         by.setdefault((t["row"], t["mode"]), []).extend(t["planning_s"])
-    return {k: (median(v), max(v) if v else float("nan")) for k, v in by.items()}
+    nan = float("nan")
+    return {k: (statistics.median(v), max(v)) if v else (nan, nan) for k, v in by.items()}
 
 
 def markdown(
