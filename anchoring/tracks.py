@@ -12,7 +12,8 @@ with filterpy Kalman filters (static and constant-velocity models).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import functools
+from collections.abc import Callable, Mapping
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -21,18 +22,65 @@ from anchoring._typing import FloatArray
 from anchoring.errors import InvalidParameterError, InvalidPerceptError, InvalidTrackError
 from anchoring.percept import Percept
 
-__all__ = ["GATE_99", "PositionTrack", "StaticTrack", "TrackFactory", "gate_threshold"]
+__all__ = [
+    "GATE_PROBABILITY",
+    "PositionTrack",
+    "StaticTrack",
+    "TrackFactory",
+    "chi2_gate",
+    "gate_threshold",
+]
 
-GATE_99 = {1: 6.634897, 2: 9.210340, 3: 11.344867}
-"""Chi-square 99% quantiles by dimension: the default Mahalanobis gate."""
+GATE_PROBABILITY = 0.99
+"""The default Mahalanobis gate keeps this share of a track's true measurements."""
 
 
-def gate_threshold(dim: int, table: dict[int, float] | None = None) -> float:
-    """The squared-Mahalanobis gate for a ``dim``-dimensional position."""
-    t = GATE_99 if table is None else table
-    if dim not in t:
-        raise InvalidParameterError(f"no gate for {dim}-dimensional positions (have {sorted(t)})")
-    return t[dim]
+def gate_threshold(dim: int, table: Mapping[int, float] | None = None) -> float:
+    """The squared-Mahalanobis gate for a ``dim``-dimensional position.
+
+    By default :func:`chi2_gate` of :data:`GATE_PROBABILITY`; ``table`` gives the
+    gates by dimension instead.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``dim`` is not a positive integer, or ``table`` has no gate for it.
+    """
+    if table is None:
+        return chi2_gate(dim)
+    if dim not in table:
+        raise InvalidParameterError(
+            f"no gate for {dim}-dimensional positions (have {sorted(table)})"
+        )
+    return table[dim]
+
+
+def chi2_gate(dim: int, probability: float = GATE_PROBABILITY) -> float:
+    """The squared-Mahalanobis distance that ``probability`` of true measurements stay within.
+
+    The chi-square quantile with ``dim`` degrees of freedom (``scipy.stats.chi2.ppf``):
+    a ``dim``-dimensional Gaussian measurement's squared Mahalanobis distance from its
+    mean is chi-square distributed.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``dim`` is not a positive integer or ``probability`` is not in (0, 1).
+    """
+    if isinstance(dim, bool) or not isinstance(dim, int | np.integer) or dim < 1:
+        raise InvalidParameterError(f"a gate needs a dimension >= 1, got {dim!r}")
+    if isinstance(probability, bool) or not 0.0 < probability < 1.0:
+        raise InvalidParameterError(f"a gate needs a probability in (0, 1), got {probability!r}")
+    return _chi2_ppf(int(dim), float(probability))
+
+
+@functools.lru_cache(maxsize=32)
+def _chi2_ppf(dim: int, probability: float) -> float:
+    # scipy is imported here, not at the top: ``import anchoring`` stays numpy-only and fast;
+    # the cache keeps the gates a dictionary look-up on the association's hot path
+    from scipy.stats import chi2
+
+    return float(chi2.ppf(probability, dim))
 
 
 @runtime_checkable

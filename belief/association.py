@@ -62,11 +62,18 @@ from anchoring.measurement import FieldOfView
 from anchoring.memory import PerceptMemory
 from anchoring.percept import Percept
 from anchoring.relational import merge_percepts
+from anchoring.tracks import chi2_gate
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.errors import BeliefError
 from belief.tracking import KalmanTrack
 
-__all__ = ["Association", "TrackedMemory"]
+__all__ = ["GATE_PROBABILITY", "Association", "TrackedMemory"]
+
+GATE_PROBABILITY = 0.999
+"""The association's position gate keeps this share of an object's true measurements.
+
+The gate is :func:`anchoring.tracks.chi2_gate` of it in 2-D (13.8).
+"""
 
 _IMPOSSIBLE = 1e9
 """An assignment cost ``linear_sum_assignment`` never picks over a new object."""
@@ -188,7 +195,7 @@ class TrackedMemory(Mapping[str, Percept]):
         self.vocabulary = vocabulary
         self.trust_ids = trust_ids
         self.process_noise = float(process_noise)
-        self.gate = float(gate) if gate is not None else 13.815511
+        self.gate = float(gate) if gate is not None else chi2_gate(2, GATE_PROBABILITY)
         self.property_floor = float(property_floor)
         if not localization_sd > 0:
             raise BeliefError(f"TrackedMemory: localization_sd must be > 0, got {localization_sd}")

@@ -49,14 +49,13 @@ import numpy as np
 from anchoring._typing import FloatArray
 from anchoring.measurement import Odometry, PoseFix
 from anchoring.percept import Percept
+from anchoring.tracks import chi2_gate
 from anchoring.vocabulary import RelationMeasure, RelationSpec
+from belief.association import GATE_PROBABILITY
 from belief.errors import BeliefError, PoseStampError
 from belief.localization import PoseGraph
 
 __all__ = ["ObjectMap"]
-
-GATE = 13.815511
-"""Chi-square 99.9 % in 2-D: the association's gate (:class:`~belief.association.TrackedMemory`)."""
 
 
 class ObjectMap:
@@ -66,9 +65,10 @@ class ObjectMap:
     ----------
     start : PoseFix
         The robot's first pose (``robot.start_fix``).
-    gate : float
+    gate : float, optional
         Squared-Mahalanobis distance above which a measurement of an object
-        says it was moved (its landmark restarts).
+        says it was moved (its landmark restarts); default the association's
+        (:data:`belief.association.GATE_PROBABILITY` in 2-D, 13.8).
 
     Attributes
     ----------
@@ -80,7 +80,9 @@ class ObjectMap:
         The fixes not entered (contradicted by the association's offset).
     """
 
-    def __init__(self, start: PoseFix, *, gate: float = GATE) -> None:
+    def __init__(self, start: PoseFix, *, gate: float | None = None) -> None:
+        if gate is None:
+            gate = chi2_gate(2, GATE_PROBABILITY)
         if not (isinstance(gate, int | float) and np.isfinite(gate) and gate > 0):
             raise BeliefError(f"ObjectMap: gate must be finite and > 0, got {gate!r}")
         self.graph = PoseGraph(start)
@@ -91,7 +93,7 @@ class ObjectMap:
         self.rejected: list[PoseFix] = []
 
     @classmethod
-    def of(cls, robot: object, *, gate: float = GATE) -> ObjectMap | None:
+    def of(cls, robot: object, *, gate: float | None = None) -> ObjectMap | None:
         """The map of a robot that reports its start pose and odometry, else ``None``.
 
         A robot without ``start_fix`` (a :class:`PoseFix`) and ``odometry``

@@ -19,6 +19,8 @@ from anchoring import (
     UnknownSymbolError,
     parse_description,
 )
+from anchoring.errors import InvalidParameterError
+from anchoring.tracks import GATE_PROBABILITY, chi2_gate, gate_threshold
 
 CUP = "(and (shape c1 = cup) (color c1 = green) (odor c1 = ethanol))"
 
@@ -159,6 +161,22 @@ def test_static_track_satisfies_the_protocol_and_grows_uncertain() -> None:
     assert 0.9 < x[0] < 1.0 and np.all(np.linalg.eigvalsh(p) > 0)
     with pytest.raises(ValueError, match="disagree"):
         StaticTrack(np.zeros(2), np.eye(3))
+
+
+def test_default_gate_is_the_chi_square_99_percent_quantile() -> None:
+    # closed forms: 1 degree of freedom is a squared normal, 2 an exponential of mean 2
+    z = 2.5758293035489004  # the standard normal's 99.5% quantile
+    assert gate_threshold(1) == pytest.approx(z * z, rel=1e-12)
+    assert gate_threshold(2) == pytest.approx(-2.0 * np.log(1.0 - GATE_PROBABILITY), rel=1e-12)
+    assert gate_threshold(3) == pytest.approx(11.344866730144373, rel=1e-12)
+    assert gate_threshold(2, {2: 4.0}) == 4.0
+    with pytest.raises(InvalidParameterError, match="no gate for 3-dimensional"):
+        gate_threshold(3, {2: 4.0})
+    with pytest.raises(InvalidParameterError, match="dimension >= 1"):
+        gate_threshold(0)
+    assert chi2_gate(2, 0.999) == pytest.approx(-2.0 * np.log(0.001), rel=1e-12)
+    with pytest.raises(InvalidParameterError, match=r"probability in \(0, 1\)"):
+        chi2_gate(2, 1.0)
 
 
 def test_reacquire_of_a_displaced_object_falls_back_to_its_properties() -> None:
