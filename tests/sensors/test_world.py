@@ -130,3 +130,21 @@ def test_paths_go_around_objects() -> None:
     assert min(w.clearance(p) for p in path) >= w.robot_radius - 1e-6
     free = World([ROOM], [Place("r1_1", 0.5, 2.5), Place("r1_2", 5.5, 2.5)])
     assert len(free.path((0.5, 2.5), (5.5, 2.5)) or []) == 2
+
+
+def test_grid_path_takes_the_same_one_of_equally_short_routes() -> None:
+    from sensors.scenarios import make_scenario
+
+    # the grid route between two places of this layout has a twin of the same grid length;
+    # the 8-neighbour walk back from the goal (sensors.paths) keeps the heapq Dijkstra's
+    # choice of before, 4.326 m with the exact end points, where scipy's own predecessors
+    # give the twin, 4.301 m: move costs and trials do not depend on scipy's heap
+    w = make_scenario("c1", None, np.random.default_rng(2)).robot.world
+    path = w.path(w.place("r1_2").xy, w.place("r1_3").xy, radius=0.0)
+    assert path is not None and len(path) == 42
+    length = sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(path))
+    assert length == pytest.approx(4.326011922547846, abs=1e-12)
+    steps = {round(float(np.linalg.norm(b - a)), 6) for a, b in itertools.pairwise(path[1:-1])}
+    assert steps <= {0.1, round(0.1 * np.sqrt(2), 6)}  # 8-connected cells of 0.1 m
+    walled = World([ROOM], [], [WorldObject("can", "garbage-can", 3.0, 2.5)])
+    assert walled.path((0.5, 2.5), (9.0, 2.5)) is None  # a goal outside the rooms
