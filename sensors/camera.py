@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -132,11 +132,15 @@ class CameraModel:
         return ext, eye
 
     def rays(self, pose: Pose) -> np.ndarray:
-        """One ray per pixel, shape (height, width, 6): origin then direction (z_cam = 1)."""
-        ext, eye = self.extrinsic(pose)
-        d_world = camera_directions(self) @ ext[:3, :3]  # R_wc @ d == d @ R_wc.T
-        o = np.broadcast_to(eye, d_world.shape)
-        return np.concatenate([o, d_world], axis=-1)
+        """One ray per pixel, shape (height, width, 6), float32: origin then direction (z_cam = 1).
+
+        open3d's ``RaycastingScene.create_rays_pinhole`` from :meth:`intrinsic` and
+        :meth:`extrinsic`, through pixel centres.
+        """
+        import open3d as o3d
+
+        ext, _ = self.extrinsic(pose)
+        return _pinhole(o3d, self.intrinsic(), ext, self.width, self.height)
 
     def project(self, pose: Pose, point: np.ndarray) -> tuple[float, float, float]:
         """Pixel coordinates (u, v) and depth of a world point."""
@@ -150,12 +154,21 @@ class CameraModel:
 
 @functools.lru_cache(maxsize=16)
 def camera_directions(cam: CameraModel) -> np.ndarray:
-    """Per-pixel ray directions in the camera frame (x right, y down, z = 1), cached."""
-    u, v = np.meshgrid(np.arange(cam.width) + 0.5, np.arange(cam.height) + 0.5)
-    f = cam.focal
-    d = np.stack([(u - cam.width / 2) / f, (v - cam.height / 2) / f, np.ones_like(u)], axis=-1)
+    """Per-pixel ray directions in the camera frame (x right, y down, z = 1), float32, cached."""
+    import open3d as o3d
+
+    d = np.ascontiguousarray(
+        _pinhole(o3d, cam.intrinsic(), np.eye(4), cam.width, cam.height)[..., 3:]
+    )
     d.flags.writeable = False
     return d
+
+
+def _pinhole(o3d: Any, k: np.ndarray, ext: np.ndarray, width: int, height: int) -> np.ndarray:
+    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+        o3d.core.Tensor(k), o3d.core.Tensor(ext), width, height
+    )
+    return np.asarray(rays.numpy())
 
 
 @dataclass(frozen=True, eq=False)
