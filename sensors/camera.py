@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -132,15 +132,20 @@ class CameraModel:
         return ext, eye
 
     def rays(self, pose: Pose) -> np.ndarray:
-        """One ray per pixel, shape (height, width, 6), float32: origin then direction (z_cam = 1).
+        """One ray per pixel, shape (height, width, 6): origin then direction (z_cam = 1).
 
-        open3d's ``RaycastingScene.create_rays_pinhole`` from :meth:`intrinsic` and
-        :meth:`extrinsic`, through pixel centres.
+        The rays of open3d's ``RaycastingScene.create_rays_pinhole(intrinsic(),
+        extrinsic(pose)[0], width, height)``, computed in float64 (a test checks the two).
         """
-        import open3d as o3d
-
-        ext, _ = self.extrinsic(pose)
-        return _pinhole(o3d, self.intrinsic(), ext, self.width, self.height)
+        # Not that call itself: it rounds to float32 on its own (up to 1.9e-7 relative,
+        # 87% of the rays differ in their last bits from these cast to float32), which moved
+        # percepts by up to 40 um and changed 1 trial of 300 in `reproduce --trials 5
+        # --perception both` (b3/0003/probabilistic: 12 actions instead of 9, still
+        # correct), so Table 1 would no longer be the committed one; to save 0.12 ms a frame.
+        ext, eye = self.extrinsic(pose)
+        d_world = camera_directions(self) @ ext[:3, :3]  # R_wc @ d == d @ R_wc.T
+        o = np.broadcast_to(eye, d_world.shape)
+        return np.concatenate([o, d_world], axis=-1)
 
     def project(self, pose: Pose, point: np.ndarray) -> tuple[float, float, float]:
         """Pixel coordinates (u, v) and depth of a world point."""
@@ -154,21 +159,12 @@ class CameraModel:
 
 @functools.lru_cache(maxsize=16)
 def camera_directions(cam: CameraModel) -> np.ndarray:
-    """Per-pixel ray directions in the camera frame (x right, y down, z = 1), float32, cached."""
-    import open3d as o3d
-
-    d = np.ascontiguousarray(
-        _pinhole(o3d, cam.intrinsic(), np.eye(4), cam.width, cam.height)[..., 3:]
-    )
+    """Per-pixel ray directions in the camera frame (x right, y down, z = 1), cached."""
+    u, v = np.meshgrid(np.arange(cam.width) + 0.5, np.arange(cam.height) + 0.5)
+    f = cam.focal
+    d = np.stack([(u - cam.width / 2) / f, (v - cam.height / 2) / f, np.ones_like(u)], axis=-1)
     d.flags.writeable = False
     return d
-
-
-def _pinhole(o3d: Any, k: np.ndarray, ext: np.ndarray, width: int, height: int) -> np.ndarray:
-    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
-        o3d.core.Tensor(k), o3d.core.Tensor(ext), width, height
-    )
-    return np.asarray(rays.numpy())
 
 
 @dataclass(frozen=True, eq=False)

@@ -182,3 +182,28 @@ def test_planner_tables(small_world: World) -> None:
     vis = small_world.visibility_table()
     assert not vis[("ball", "r1_1")]
     assert vis[("ball", "r1_3")]
+
+
+def test_rays_are_open3d_pinhole_rays() -> None:
+    import open3d as o3d
+
+    from sensors.camera import camera_directions
+
+    rng = np.random.default_rng(5)
+    for cam in (CameraModel(), CameraModel(width=64, height=48, hfov_deg=90.0, tilt=0.0)):
+        for _ in range(5):
+            pose = (rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-math.pi, math.pi))
+            ext, _ = cam.extrinsic(pose)
+            theirs = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+                o3d.core.Tensor(cam.intrinsic()), o3d.core.Tensor(ext), cam.width, cam.height
+            ).numpy()
+            ours = cam.rays(pose)
+            assert ours.shape == theirs.shape == (cam.height, cam.width, 6)
+            np.testing.assert_allclose(ours[..., :3], theirs[..., :3], rtol=0, atol=1e-6)
+            np.testing.assert_allclose(ours[..., 3:], theirs[..., 3:], rtol=0, atol=1e-6)
+        in_camera = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+            o3d.core.Tensor(cam.intrinsic()), o3d.core.Tensor(np.eye(4)), cam.width, cam.height
+        ).numpy()[..., 3:]
+        d = camera_directions(cam)
+        np.testing.assert_allclose(d, in_camera, rtol=0, atol=1e-6)
+        assert np.all(d[..., 2] == 1.0)  # z_cam = 1: a ray's t_hit is the pixel's depth
