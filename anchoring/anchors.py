@@ -23,6 +23,7 @@ from enum import Enum
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from anchoring._typing import FloatArray
 from anchoring.cases import RecoveryAction, Result
 from anchoring.description import Definiteness, ObjectDescription
@@ -497,10 +498,10 @@ class AnchorStore:
         return Outcome(Functionality.REACQUIRE, symbol, Status.ANCHORED, situation, updated, reason)
 
     def _repr_markdown_(self) -> str:
-        rows = ["| symbol | percept | position | remembered |", "|---|---|---|---|"]
+        rows = []
         for a in self._anchors.values():
             pos = a.position()
             at = "-" if pos is None else str(np.round(pos[0], 3).tolist())
             props = ", ".join(f"{k}={'|'.join(v)}" for k, v in a.properties.items())
-            rows.append(f"| {a.symbol} | {a.percept.id} | {at} | {props} |")
-        return "\n".join(rows)
+            rows.append([a.symbol, a.percept.id, at, props])
+        return markdown_table(["symbol", "percept", "position", "remembered"], rows)

@@ -34,6 +34,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from enum import Enum
 
+from anchoring._markdown import markdown_table
 from anchoring.errors import ContradictoryDescriptionError, DescriptionError
 from anchoring.sexpr import is_atom
 from anchoring.vocabulary import BOOLEAN, DEFAULT_VOCABULARY, Vocabulary
@@ -336,21 +337,19 @@ class ObjectDescription:
         return self
 
     def _repr_markdown_(self) -> str:
-        lines = [f"`{self.to_text()}`", "", "| symbol | role | article | constraints |"]
-        lines.append("|---|---|---|---|")
+        rows: list[list[str]] = []
 
         def walk(o: ObjectDescription, role: str) -> None:
             cons = [p.literal(o.symbol) for p in o.properties]
             for link in o.secondaries:
                 cons += [r.literal(o.symbol, link.description.symbol) for r in link.relations]
-            lines.append(
-                f"| {o.symbol} | {role} | {o.definiteness.value} | {' '.join(cons) or '-'} |"
-            )
+            rows.append([o.symbol, role, o.definiteness.value, " ".join(cons) or "-"])
             for link in o.secondaries:
                 walk(link.description, f"secondary of {o.symbol}")
 
         walk(self, "primary")
-        return "\n".join(lines)
+        table = markdown_table(["symbol", "role", "article", "constraints"], rows)
+        return f"`{self.to_text()}`\n\n{table}"
 
 
 Description = ObjectDescription

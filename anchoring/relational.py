@@ -31,6 +31,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
+from anchoring._markdown import markdown_table
 from anchoring.cases import CaseOutcome, Result, case_of, classify
 from anchoring.description import ObjectDescription, RelationConstraint
 from anchoring.errors import DuplicatePerceptError, InvalidPerceptError
@@ -404,15 +405,11 @@ class Situation:
 
     def _repr_markdown_(self) -> str:
         rows = [
-            f"**{self.symbol}**: {self.outcome} (primary: {self.primary})",
-            "",
-            "| candidate | kind | degree | failing parts |",
-            "|---|---|---|---|",
+            [f"`{c.to_text()}`", c.kind.value, f"{c.degree:.3g}", "; ".join(_explain(c)) or "-"]
+            for c in self.candidates
         ]
-        for c in self.candidates:
-            fails = "; ".join(_explain(c))
-            rows.append(f"| `{c.to_text()}` | {c.kind.value} | {c.degree:.3g} | {fails or '-'} |")
-        return "\n".join(rows)
+        table = markdown_table(["candidate", "kind", "degree", "failing parts"], rows)
+        return f"**{self.symbol}**: {self.outcome} (primary: {self.primary})\n\n{table}"
 
 
 def find_situation(

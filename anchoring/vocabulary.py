@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
 
+from anchoring._markdown import markdown_table
 from anchoring.errors import InvalidParameterError, InvalidValueError, UnknownPropertyError
 from anchoring.sexpr import is_atom
 
@@ -279,19 +280,19 @@ class Vocabulary:
         yield from self.relations
 
     def _repr_markdown_(self) -> str:
-        rows = ["| name | kind | values | modality | note |", "|---|---|---|---|---|"]
+        rows = []
         for p in self.properties.values():
             vals = " ".join(p.values) if p.values else "(open)"
             note = "viewpoint-dependent" if p.viewpoint_dependent else ""
-            rows.append(f"| {p.name} | property | {vals} | {p.modality} | {note} |")
+            rows.append([p.name, "property", vals, p.modality, note])
         for r in self.relations.values():
             note = (
                 f"membership 1 up to {r.full} m, 0 from {r.zero} m"
                 if r.measure is RelationMeasure.DISTANCE
                 else "reported by a sensor"
             )
-            rows.append(f"| {r.name} | relation | t f | {r.measure.value} | {note} |")
-        return "\n".join(rows)
+            rows.append([r.name, "relation", "t f", r.measure.value, note])
+        return markdown_table(["name", "kind", "values", "modality", "note"], rows)
 
 
 DEFAULT_VOCABULARY = Vocabulary.of(

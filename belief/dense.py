@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from belief.errors import BeliefTooLarge, InconsistentEvidence, UnknownFluentError
 from belief.formula import And, Const, Fact, Formula, Not, Or
 from belief.keys import Atom, atom_text
@@ -248,12 +249,13 @@ class DenseBelief:
 
     # ----------------------------------------------------------- printing
     def _repr_markdown_(self) -> str:
-        rows = ["| fluent | distribution |", "|---|---|"]
+        rows = []
         for a, vals in zip(self.layout.atoms, self.layout.values, strict=True):
             m = self.marginal(a)
             dist = ", ".join(f"{v}: {q:.3f}" for v, q in zip(vals, m, strict=True))
-            rows.append(f"| ({atom_text(a)}) | {dist} |")
-        return f"DenseBelief over {self.p.size} worlds\n\n" + "\n".join(rows)
+            rows.append([f"({atom_text(a)})", dist])
+        table = markdown_table(["fluent", "distribution"], rows)
+        return f"DenseBelief over {self.p.size} worlds\n\n{table}"
 
     def __repr__(self) -> str:
         return f"DenseBelief({len(self.layout.atoms)} fluents, {self.p.size} worlds)"

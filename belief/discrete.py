@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from belief.errors import BeliefError, InconsistentEvidence
 from belief.keys import Atom, KeyRegistry, Variable, atom_text
 from belief.sensor_models import ObservationModel
@@ -471,14 +472,14 @@ class AnchorBelief:
     # ----------------------------------------------------------- printing
     def table(self) -> str:
         """A markdown table of every fluent's marginal."""
-        rows = ["| fluent | distribution |", "|---|---|"]
         if not self.consistent:
             return "**no hypothesis is consistent** with the evidence"
+        rows = []
         for v in self.registry:
             p = self.marginal(v.atom)
             dist = ", ".join(f"{x}: {q:.3f}" for x, q in zip(v.values, p, strict=True))
-            rows.append(f"| ({atom_text(v.atom)}) | {dist} |")
-        return "\n".join(rows)
+            rows.append([f"({atom_text(v.atom)})", dist])
+        return markdown_table(["fluent", "distribution"], rows)
 
     def _repr_markdown_(self) -> str:
         n = len(self._evidence)

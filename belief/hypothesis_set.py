@@ -16,6 +16,7 @@ from enum import Enum
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from anchoring.description import ObjectDescription
 from anchoring.relational import RelationalCandidate
 from belief.errors import BeliefError
@@ -278,9 +279,10 @@ class HypothesisSet:
         return self.text()
 
     def _repr_markdown_(self) -> str:
-        rows = [f"**{self.symbol}**: `{self.description.to_text()}`", ""]
-        rows += ["| hypothesis | kind | prior | formula |", "|---|---|---|---|"]
-        for h in self.hypotheses:
-            rows.append(f"| {h.name} | {h.kind.value} | {h.weight:.4g} | `{h.formula}` |")
-        rows += ["", worlds_table(self.worlds())]
-        return "\n".join(rows)
+        table = markdown_table(
+            ["hypothesis", "kind", "prior", "formula"],
+            [[h.name, h.kind.value, f"{h.weight:.4g}", f"`{h.formula}`"] for h in self.hypotheses],
+        )
+        return f"**{self.symbol}**: `{self.description.to_text()}`\n\n{table}\n\n" + worlds_table(
+            self.worlds()
+        )

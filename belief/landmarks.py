@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from anchoring._checks import checked_covariance
+from anchoring._markdown import markdown_table
 from anchoring._typing import FloatArray
 from anchoring.percept import Percept
 from anchoring.vocabulary import DEFAULT_VOCABULARY, RelationSpec
@@ -434,9 +435,8 @@ class LandmarkMap:
         return tuple(self._landmarks)
 
     def _repr_markdown_(self) -> str:
-        rows = ["| object | position | sd (m) |", "|---|---|---|"]
+        rows = []
         for n in self._landmarks:
             m, c = self.landmark(n)
-            rows.append(f"| {n} | {np.round(m, 3).tolist()} | "
-                        f"{np.round(np.sqrt(np.diag(c)), 3).tolist()} |")  # fmt: skip
-        return "\n".join(rows)
+            rows.append([n, np.round(m, 3).tolist(), np.round(np.sqrt(np.diag(c)), 3).tolist()])
+        return markdown_table(["object", "position", "sd (m)"], rows)

@@ -29,6 +29,7 @@ from typing import Literal
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from belief.dense import DenseBelief, Layout
 from belief.errors import BeliefError, InconsistentEvidence
 from belief.formula import Formula, neg
@@ -183,12 +184,13 @@ class PossibilisticBelief:
         return PossibilisticBelief(self.layout, self.pi.copy(), self.conditioning)
 
     def _repr_markdown_(self) -> str:
-        rows = ["| fluent | possibility |", "|---|---|"]
+        rows = []
         for a, vals in zip(self.layout.atoms, self.layout.values, strict=True):
             m = self.marginal(a)
-            rows.append(f"| ({atom_text(a)}) | " + ", ".join(
-                f"{v}: {q:.3f}" for v, q in zip(vals, m, strict=True)) + " |")  # fmt: skip
-        return f"PossibilisticBelief ({self.conditioning} conditioning)\n\n" + "\n".join(rows)
+            dist = ", ".join(f"{v}: {q:.3f}" for v, q in zip(vals, m, strict=True))
+            rows.append([f"({atom_text(a)})", dist])
+        table = markdown_table(["fluent", "possibility"], rows)
+        return f"PossibilisticBelief ({self.conditioning} conditioning)\n\n{table}"
 
     def __repr__(self) -> str:
         n = int((self.pi > 0).sum())

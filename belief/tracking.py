@@ -30,6 +30,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from anchoring._typing import FloatArray
 from anchoring.errors import InvalidPerceptError
 from anchoring.percept import Percept
@@ -239,10 +240,17 @@ class KalmanTrack:
     def _repr_markdown_(self) -> str:
         mean, cov = self.predict(self._t)
         sd = np.sqrt(np.diag(cov))
-        return (
-            f"| track | model | t | position | sd |\n|---|---|---|---|---|\n"
-            f"| Kalman | {self.model} | {self._t:g} | {np.round(mean, 3).tolist()} | "
-            f"{np.round(sd, 3).tolist()} |"
+        return markdown_table(
+            ["track", "model", "t", "position", "sd"],
+            [
+                [
+                    "Kalman",
+                    self.model,
+                    f"{self._t:g}",
+                    np.round(mean, 3).tolist(),
+                    np.round(sd, 3).tolist(),
+                ]
+            ],
         )
 
     def __repr__(self) -> str:

@@ -16,6 +16,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
+from anchoring._markdown import markdown_table
 from belief.keys import Atom
 
 __all__ = ["WeightedWorld", "fact_text", "merge_worlds", "render_hypotheses", "worlds_table"]
@@ -86,12 +87,11 @@ def worlds_table(worlds: Iterable[WeightedWorld]) -> str:
         for a in w.facts:
             atoms.setdefault(a, None)
     head = ["hypothesis", "weight", *(" ".join(a) for a in atoms)]
-    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for w in ws:
-        cells = [w.hypothesis or "-", _weight_text(w.weight)]
-        cells += [w.facts.get(a, "") for a in atoms]
-        rows.append("| " + " | ".join(cells) + " |")
-    return "\n".join(rows)
+    rows = [
+        [w.hypothesis or "-", _weight_text(w.weight), *(w.facts.get(a, "") for a in atoms)]
+        for w in ws
+    ]
+    return markdown_table(head, rows)
 
 
 def merge_worlds(worlds: Iterable[WeightedWorld]) -> list[WeightedWorld]:

@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from anchoring import Percept, find_situation, parse_description
+from anchoring._markdown import markdown_table
 from belief.construct import belief_from_hypotheses
 from belief.dense import DenseBelief
 from belief.discrete import AnchorBelief
@@ -278,10 +279,7 @@ def _fmt(col: str, v: object) -> str:
 
 def markdown(rows: Sequence[dict[str, object]]) -> str:
     """The table in markdown."""
-    head = "| " + " | ".join(COLUMNS) + " |"
-    sep = "|" + "---|" * len(COLUMNS)
-    body = ["| " + " | ".join(_fmt(c, r[c]) for c in COLUMNS) + " |" for r in rows]
-    return "\n".join([head, sep, *body])
+    return markdown_table(COLUMNS, [[_fmt(c, r[c]) for c in COLUMNS] for r in rows])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

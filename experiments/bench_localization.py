@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from anchoring import DEFAULT_VOCABULARY, Odometry, PoseFix, RelativeMeasurement
+from anchoring._markdown import markdown_table
 from belief.landmarks import near_degree
 from belief.localization import PoseGraph
 from experiments.runner import atomic_write_text
@@ -198,10 +199,7 @@ def _fmt(col: str, v: object) -> str:
 
 def markdown(rows: Sequence[dict[str, object]]) -> str:
     """The table in markdown."""
-    head = "| " + " | ".join(COLUMNS) + " |"
-    sep = "|" + "---|" * len(COLUMNS)
-    body = ["| " + " | ".join(_fmt(c, r[c]) for c in COLUMNS) + " |" for r in rows]
-    return "\n".join([head, sep, *body])
+    return markdown_table(COLUMNS, [[_fmt(c, r[c]) for c in COLUMNS] for r in rows])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

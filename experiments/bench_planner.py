@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from experiments.bench import pouct
 from experiments.bench.episodes import (
     WRONG_ANCHOR_PENALTY,
@@ -324,9 +325,7 @@ def _fmt(x: Any, nd: int = 3) -> str:
 
 
 def _table(header: Sequence[str], body: Sequence[Sequence[Any]]) -> list[str]:
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(_fmt(x) for x in row) + " |" for row in body]
-    return out
+    return markdown_table(header, [[_fmt(x) for x in row] for row in body]).split("\n")
 
 
 def _family_table(rows: list[Row]) -> list[str]:

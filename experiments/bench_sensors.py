@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from experiments.runner import atomic_write_text
 from sensors import (
     CameraModel,
@@ -236,9 +237,7 @@ def _cores() -> int | str:
 
 def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
     """The table as markdown, with the machine and the number of repeats."""
-    head = "| " + " | ".join(COLUMNS) + " |"
-    sep = "|" + "---|" * len(COLUMNS)
-    body = ["| " + " | ".join(str(r[c]) for c in COLUMNS) + " |" for r in rows]
+    table = markdown_table(COLUMNS, [[r[c] for c in COLUMNS] for r in rows])
     note = (
         f"\nMedians of {repeats} repeats (ms) after one warm-up, all timed round-robin; "
         f"Python {platform.python_version()}, "
@@ -251,7 +250,7 @@ def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
         "`cloud_over_ids` is `cloud_ms / extract_ms`. `detected` / `cloud_detected`: "
         "objects found by the id path without noise / by the pipeline.\n"
     )
-    return "\n".join(["# bench_sensors", "", head, sep, *body, note])
+    return "\n".join(["# bench_sensors", "", table, note])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

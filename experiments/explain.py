@@ -44,6 +44,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from anchoring._markdown import markdown_table
 from experiments import cli
 from experiments.runner import (
     CORRECT,
@@ -393,26 +394,21 @@ def _counts(c: Mapping[Any, int], order: Sequence[Any] | None = None) -> str:
 
 def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     """The explanation as a Markdown table, one line per row and mode."""
-    head = (
-        "| row | mode | anchorings | layouts drawn | no recovery | not reached "
-        "| recovered (right) | cases (first look) "
-        "| success | paper [95% CI] | failures by cause | wrong readings that matter (all) "
-        "| right despite one | hypotheses, failures / successes (max) |"
-    )
-    lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
+    head = ["row", "mode", "anchorings", "layouts drawn", "no recovery", "not reached"]
+    head += ["recovered (right)", "cases (first look)", "success", "paper [95% CI]"]
+    head += ["failures by cause", "wrong readings that matter (all)", "right despite one"]
+    head += ["hypotheses, failures / successes (max)"]
+    rows = []
     for s in summary:
         cases = ", ".join(f"{k}: {v}" for k, v in sorted(s["cases"].items()))
-        lines.append(
-            f"| {s['row']} | {s['mode']} | {s['anchors']} | {_counts(s['drawn'])} "
-            f"| {s['plain']} | {s['not_reached']} "
-            f"| {s['recovered']} ({s['recovered_correct']}) "
-            f"| {cases} | {s['correct']} ({s['correct'] / max(s['anchors'], 1):.0%}) "
-            f"| {s['paper_success'] * 100:g}% [{s['paper_low']:.0%}, {s['paper_high']:.0%}] "
-            f"| {_counts(s['failures'], CAUSES)} "
-            f"| {_counts(s['slips'], list(SLIP_CAUSES))} | {s['absorbed']} "
-            f"| {s['failure_hypotheses']} / {s['success_hypotheses']} |"
-        )
-    return "\n".join(lines) + "\n"
+        cells = [s["row"], s["mode"], s["anchors"], _counts(s["drawn"]), s["plain"]]
+        cells += [s["not_reached"], f"{s['recovered']} ({s['recovered_correct']})", cases]
+        cells.append(f"{s['correct']} ({s['correct'] / max(s['anchors'], 1):.0%})")
+        cells.append(f"{s['paper_success'] * 100:g}% [{s['paper_low']:.0%}, {s['paper_high']:.0%}]")
+        cells += [_counts(s["failures"], CAUSES), _counts(s["slips"], list(SLIP_CAUSES))]
+        cells += [s["absorbed"], f"{s['failure_hypotheses']} / {s['success_hypotheses']}"]
+        rows.append(cells)
+    return markdown_table(head, rows) + "\n"
 
 
 def _failure_lines(items: Sequence[Mapping[str, Any]]) -> str:

@@ -58,6 +58,7 @@ from typing import Any
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from experiments import cli
 from experiments.provenance import write_config
 from experiments.runner import (
@@ -287,22 +288,18 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 
 def markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     """The faults table in Markdown: a column per outcome class of the anchorings."""
-    lines = [
-        "| fault | rate | mode | trials | injected | anchorings | correct | wrong "
-        "| clean failures | internal errors | hangs | below threshold | no belief (wrong) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    head = ["fault", "rate", "mode", "trials", "injected", "anchorings", "correct", "wrong"]
+    head += ["clean failures", "internal errors", "hangs", "below threshold", "no belief (wrong)"]
+    rows = []
     for s in summary:
         a = max(int(s["anchors"]), 1)
-        cells = " | ".join(
+        cells = [s["kind"], f"{s['rate']:g}", s["mode"], s["trials"], s["injected"], s["anchors"]]
+        cells += [
             f"{s[c]} ({s[c] / a:.0%})" for c in ("correct", "wrong", "clean", "internal", "hang")
-        )
-        lines.append(
-            f"| {s['kind']} | {s['rate']:g} | {s['mode']} | {s['trials']} | {s['injected']} "
-            f"| {s['anchors']} | {cells} | {s['unconfident']} "
-            f"| {s['unbelieved']} ({s['unbelieved_wrong']}) |"
-        )
-    return "\n".join(lines) + "\n"
+        ]
+        cells += [s["unconfident"], f"{s['unbelieved']} ({s['unbelieved_wrong']})"]
+        rows.append(cells)
+    return markdown_table(head, rows) + "\n"
 
 
 PROG = "python -m experiments faults"

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from anchoring._markdown import markdown_table
 from experiments.runner import (
     CLEAN_FAILURE,
     CORRECT,
@@ -621,27 +622,22 @@ def markdown(
     Beside the success (correct anchorings), the anchorings of the other outcome
     classes: wrong, clean failures, internal errors and hangs.
     """
-    head = (
-        "| row | experiment | paper #anchors | paper success | mode | trials | #anchors "
-        "| success [95% CI] | wrong | clean failures | internal errors | hangs | mean actions |"
-    )
-    sep = "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    head = ["row", "experiment", "paper #anchors", "paper success", "mode", "trials", "#anchors"]
+    head += ["success [95% CI]", "wrong", "clean failures", "internal errors", "hangs"]
+    head += ["mean actions"]
     if timing is not None:
-        head += " planning median / max (ms) |"
-        sep += "---|"
-    lines = [head, sep]
+        head.append("planning median / max (ms)")
+    rows = []
     for s in summary:
-        line = (
-            f"| {s['row']} | {s['experiment']} | {s['paper_anchors']} | {s['paper_success']:.1%} | "
-            f"{s['mode']} | {s['trials']} | {s['anchors']} | {s['success']:.1%} "
-            f"[{s['ci_low']:.0%}, {s['ci_high']:.0%}] | {s['wrong']} | {s['clean']} "
-            f"| {s['internal']} | {s['hang']} | {s['mean_actions']:.1f} |"
-        )
+        cells = [s["row"], s["experiment"], s["paper_anchors"], f"{s['paper_success']:.1%}"]
+        cells += [s["mode"], s["trials"], s["anchors"]]
+        cells.append(f"{s['success']:.1%} [{s['ci_low']:.0%}, {s['ci_high']:.0%}]")
+        cells += [s["wrong"], s["clean"], s["internal"], s["hang"], f"{s['mean_actions']:.1f}"]
         if timing is not None:
             med, mx = timing.get((s["row"], s["mode"]), (float("nan"), float("nan")))
-            line += " - |" if np.isnan(med) else f" {med * 1e3:.0f} / {mx * 1e3:.0f} |"
-        lines.append(line)
-    return "\n".join(lines) + "\n"
+            cells.append("-" if np.isnan(med) else f"{med * 1e3:.0f} / {mx * 1e3:.0f}")
+        rows.append(cells)
+    return markdown_table(head, rows) + "\n"
 
 
 MODE_ABBREVIATIONS = {"paper": "paper", "probabilistic": "prob.", "possibilistic": "poss."}
@@ -677,7 +673,7 @@ def table_markdown(
     head += [f"ours, {mode_label(m)} [95% CI]" for m in modes]
     head += [f"mean actions ({abbr})"]
     head += [f"planning median / max, ms ({MODE_ABBREVIATIONS[m]})" for m in timed]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    body = []
     for row in ROWS:
         by = {s["mode"]: s for s in summary if s["row"] == row.key}
         if not by:
@@ -697,5 +693,5 @@ def table_markdown(
             assert timing is not None
             med, mx = timing.get((row.key, m), (float("nan"), float("nan")))
             cells.append("-" if np.isnan(med) else f"{med * 1e3:.0f} / {mx * 1e3:.0f}")
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+        body.append(cells)
+    return markdown_table(head, body) + "\n"
