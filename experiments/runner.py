@@ -42,7 +42,7 @@ import hashlib
 import io
 import json
 import os
-import tempfile
+import secrets
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -192,9 +192,17 @@ OnFailure = Callable[[TrialSpec, TrialFailure], Row]
 
 
 def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace``.
+
+    The file gets the mode ``open(path, "w")`` would give it (0666 less the umask:
+    0644 under the usual 022), so results are readable by others.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # Not tempfile.mkstemp: it makes the file 0600 whatever the umask. O_EXCL refuses an
+    # existing name (64 random bits make a clash practically impossible) as mkstemp does.
+    tmp = path.parent / f".{path.name}.{secrets.token_hex(8)}.tmp"
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    fd = os.open(tmp, flags, 0o666)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
             f.write(text)

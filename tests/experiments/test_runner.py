@@ -2,12 +2,15 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
+import stat
 import sys
 import textwrap
 from pathlib import Path
 
 import pytest
 
+from experiments.provenance import write_config
 from experiments.runner import (
     ResumeMismatch,
     TrialSpec,
@@ -117,6 +120,24 @@ def test_duplicate_ids_and_rows_are_refused(tmp_path: Path) -> None:
     store.add({"trial_id": "y"})
     with pytest.raises(ValueError, match="twice"):
         store.add({"trial_id": "y"})
+
+
+@pytest.mark.parametrize(("umask", "mode"), [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
+def test_results_files_get_the_mode_of_a_plain_open(  # type: ignore[no-untyped-def]
+    trial_fn, tmp_path: Path, umask: int, mode: int
+) -> None:
+    old = os.umask(umask)
+    try:
+        out = tmp_path / "out"
+        run(trial_fn, out)  # trials.jsonl, run.json, trials.csv
+        write_config(out / "config.json", {"seed": 7})
+        atomic_write_text(out / "summary.md", "| a |\n|---|\n")
+        atomic_write_text(out / "summary.md", "| b |\n|---|\n")  # replacing keeps the mode
+    finally:
+        os.umask(old)
+    files = {p.name: stat.S_IMODE(p.stat().st_mode) for p in out.iterdir() if p.name != ".lock"}
+    assert {"trials.jsonl", "run.json", "trials.csv", "config.json", "summary.md"} <= set(files)
+    assert files == dict.fromkeys(files, mode)
 
 
 def test_atomic_write_leaves_no_temporary_files(tmp_path: Path) -> None:
