@@ -132,7 +132,16 @@ class CameraModel:
         return ext, eye
 
     def rays(self, pose: Pose) -> np.ndarray:
-        """One ray per pixel, shape (height, width, 6): origin then direction (z_cam = 1)."""
+        """One ray per pixel, shape (height, width, 6): origin then direction (z_cam = 1).
+
+        The rays of open3d's ``RaycastingScene.create_rays_pinhole(intrinsic(),
+        extrinsic(pose)[0], width, height)``, computed in float64 (a test checks the two).
+        """
+        # Not that call itself: it rounds to float32 on its own (up to 1.9e-7 relative,
+        # 87% of the rays differ in their last bits from these cast to float32), which moved
+        # percepts by up to 40 um and changed 1 trial of 300 in `reproduce --trials 5
+        # --perception both` (b3/0003/probabilistic: 12 actions instead of 9, still
+        # correct), so Table 1 would no longer be the committed one; to save 0.12 ms a frame.
         ext, eye = self.extrinsic(pose)
         d_world = camera_directions(self) @ ext[:3, :3]  # R_wc @ d == d @ R_wc.T
         o = np.broadcast_to(eye, d_world.shape)
