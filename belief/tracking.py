@@ -97,8 +97,6 @@ class KalmanTrack:
         density m^2/s^3 (cv). Default 1e-3 (static), 0.05 (cv).
     velocity_sd : float
         Initial velocity standard deviation (cv only), m/s.
-    gate_probability : str
-        Only ``"99"``: the chi-square 99 % gate of :mod:`anchoring.tracks`.
     """
 
     def __init__(

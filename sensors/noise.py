@@ -59,7 +59,10 @@ _PROBABILITIES = (
 class SensorNoise:
     """Every noise parameter of the simulation (SI units: metres, radians, seconds).
 
-    Vision (the camera, :mod:`sensors.camera`)
+    Three groups: vision (the camera, :mod:`sensors.camera`) from ``shape_confusion`` to
+    ``max_range``; olfaction (the electronic nose, :mod:`sensors.enose`), ``enose_accuracy``
+    and ``enose_range``; motion and self-localization (the robot, :mod:`sensors.robot`) from
+    ``localization_sd`` on.
 
     Parameters
     ----------
@@ -108,9 +111,6 @@ class SensorNoise:
         Default 0.01.
     max_range : float
         Objects farther than this are not detected (m). Default 8.
-
-    Olfaction (the electronic nose, :mod:`sensors.enose`)
-
     enose_accuracy : float
         Diagonal of the e-nose confusion matrix: probability of reporting the
         true odour class; the rest is spread evenly over the other classes.
@@ -119,9 +119,6 @@ class SensorNoise:
     enose_range : float
         Largest distance from the robot's centre to the object's surface at
         which a sample can be taken (m). Default 0.4.
-
-    Motion and self-localization (the robot, :mod:`sensors.robot`)
-
     localization_sd : float
         Standard deviation of the believed-minus-true position after each
         move (m, per axis). Default 0.04.

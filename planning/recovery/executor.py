@@ -621,10 +621,6 @@ class Executor:
         The gtsam record that each real observation is entered into, built
         from the hypotheses of ``compiled``'s problem; in the probabilistic
         semantics it decides the belief while it is not ``stale``.
-    observation_map : callable, optional
-        Maps a raw observation value to the problem's value set (an e-nose
-        class the hypotheses lump into ``other``); default: identity, with
-        values unknown to the outcome tables mapped to ``other`` when that exists.
     """
 
     def __init__(
