@@ -25,8 +25,13 @@ a documented parameter (:class:`SensorNoise`) and an explicit
   :func:`~sensors.plotting.plot_view` and :func:`~sensors.plotting.plot_cloud`.
 
 Importing :mod:`sensors` does not import open3d (about 1.4 s) or matplotlib:
-they are imported where rays are cast and pictures drawn.
+they are imported where rays are cast and pictures drawn. It sets
+``OPEN3D_DISABLE_WEB_VISUALIZER=true`` unless it is set already: open3d starts its
+WebRTC visualizer, and prints that it does, when it is imported in a Jupyter kernel,
+and the pictures here are drawn with matplotlib.
 """
+
+import os
 
 from sensors.camera import CameraModel, Detection, View
 from sensors.enose import ElectronicNose, Sniff
@@ -56,6 +61,8 @@ from sensors.plotting import plot_cloud, plot_map, plot_view
 from sensors.robot import MoveReport, RobotConfig, SimulatedRobot
 from sensors.scenarios import FAMILIES, TRACKING, Scenario, Target, make_scenario
 from sensors.world import World
+
+os.environ.setdefault("OPEN3D_DISABLE_WEB_VISUALIZER", "true")  # read when open3d is imported
 
 __all__ = [
     "FAMILIES",
