@@ -12,7 +12,7 @@ export MPLBACKEND := Agg
 export MPLCONFIGDIR := $(CURDIR)/.cache/matplotlib
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: reproduce test test-all lint typecheck pytest install clean
+.PHONY: reproduce test test-all lint typecheck pytest install docs clean
 
 # The main job: the paper's Table 1 in simulation (every run mode, every row, point-cloud percepts).
 reproduce: $(STAMP)
@@ -24,6 +24,12 @@ test-all: $(STAMP)
 	$(PY) -m pytest -m "" -q
 
 install: $(STAMP)
+
+# An extra, not a set-up command: the API reference site, with the design notes and the
+# notebooks as committed, built by mkdocs in strict mode (a warning fails) into site/. The two
+# variables silence banners about a future MkDocs 2.0; pyproject.toml pins mkdocs 1.6.
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 DISABLE_MKDOCS_2_WARNING=true $(VENV)/bin/mkdocs build --strict
 
 $(SYSLIB_STAMP):
 	@if ! ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0'; then \
@@ -50,4 +56,4 @@ pytest: $(STAMP)
 	$(PY) -m pytest -q
 
 clean:
-	rm -rf $(VENV) .cache .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) .cache .pytest_cache .mypy_cache .ruff_cache site
