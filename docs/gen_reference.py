@@ -5,9 +5,9 @@ in the build. :func:`reference_pages` is the whole content, so that a test can c
 with the packages' public names without building the site.
 
 A page renders what its module defines and lists the names the module re-exports with a link to
-the page that renders them, so that every object is rendered once. The modules come from the
-files on disk and the names from griffe (the loader mkdocstrings itself uses), read statically:
-nothing is imported.
+the page that renders them, so that every object is rendered once. The modules and their names
+come from griffe (the loader mkdocstrings itself uses), which reads the source: nothing is
+imported.
 """
 
 from __future__ import annotations
