@@ -53,15 +53,28 @@ def clean(nb: Any) -> Any:
 
 
 def execute(path: Path) -> Any:
-    """The notebook at ``path`` run top to bottom in a fresh kernel, :func:`clean`."""
+    """The notebook at ``path`` run top to bottom in a fresh kernel, :func:`clean`.
+
+    The kernel talks to this process over local sockets in the temporary folder (over TCP it
+    warns that the traffic is not encrypted). open3d imports dash, whose import in a kernel
+    opens a comm to the frontend; this client, the frontend here, accepts it and ignores it
+    rather than log a warning for it.
+    """
     import nbformat
     from nbclient import NotebookClient
+    from traitlets.config import Config
 
     nb = nbformat.read(path, as_version=4)  # type: ignore[no-untyped-call]
     with tempfile.TemporaryDirectory(prefix="notebook-") as cwd:
+        config = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(cwd, "kernel"))}})
         client = NotebookClient(
-            nb, timeout=TIMEOUT, kernel_name="python3", resources={"metadata": {"path": cwd}}
+            nb,
+            config=config,
+            kernel_name="python3",
+            timeout=TIMEOUT,
+            resources={"metadata": {"path": cwd}},
         )
+        client.comm_open_handlers["dash"] = lambda msg: None
         client.execute()
     return clean(nb)
 
