@@ -504,14 +504,16 @@ class Recovery:
         self._belief = None
         self._plans.clear()
         for round_ in range(cfg.max_replans + 1):
-            cautious = cfg.cautious
             if outcome.ok:
                 if self._decide_ok(symbol, desc, outcome, functionality, report):
                     return
-                # case 4 (one complete, some partial candidates) below the confidence: recover
-                # as the cautious mode does, observing the partial candidates
-                cautious = True
-                outcome = replace(outcome, status=Status.AMBIGUOUS)
+                # below the confidence: the look's reports of viewpoint-dependent properties (a
+                # mark) are set aside, and the recovery observes them again
+                outcome = self._unconfirmed(symbol, desc, functionality)
+                if outcome.ok or outcome.status is Status.CONFLICT:  # nothing to observe again
+                    return  # failed, with the degree as its reason
+                report.reason = ""
+                report.probability = report.necessity = report.belief = None
             if outcome.status is Status.CONFLICT:
                 report.status, report.reason = "conflict", outcome.reason
                 return
@@ -547,7 +549,7 @@ class Recovery:
                     self.vocabulary,
                     viewpoints=views,
                     p_none=cfg.p_none,
-                    cautious=cautious,
+                    cautious=cfg.cautious,
                 )
             except InconsistentEvidence as e:
                 # what was observed rules out every hypothesis: for a definite description,
@@ -594,10 +596,11 @@ class Recovery:
 
         In the probabilistic mode the anchor is confirmed by a belief: the
         recovery's, when it has a say on the percept, else the look's own
-        (:func:`belief.first_look.look_belief`). Below the confidence, a
-        situation with partial candidates (case 4) is recovered from as the
-        cautious mode does (returns False; the rounds bound how often), any
-        other fails with that degree as its reason.
+        (:func:`belief.first_look.look_belief`). Below the confidence the
+        anchoring fails with that degree as its reason; when the look's own
+        belief is below it and the description names a viewpoint-dependent
+        property (a mark), the loop recovers instead (returns False; the report
+        keeps the reason in case nothing can be observed again).
         """
         cfg = self.config
         assert outcome.anchor is not None
@@ -610,12 +613,6 @@ class Recovery:
             degree = f"{self._measure}(anchor {symbol} = {pid}) = {p:.3f}"
             if functionality == "find" and symbol in self.store:
                 self.store.remove(symbol)  # the Find's anchor is not confirmed
-            situation = outcome.situation
-            if situation is not None and situation.partial:
-                self.ctx.log.append(
-                    f"{degree} < {cfg.confidence} by the {source}'s belief: recover from case 4"
-                )
-                return False
             # the anchoring module matched it, but the belief (all the observations so far,
             # or the look's own reports) does not reach the confidence
             report.status, report.percept = "failed", None
@@ -624,11 +621,46 @@ class Recovery:
                 f"{pid} matches the description, but the {source}'s belief gives "
                 f"{degree} < {cfg.confidence}"
             )
+            if source == "look" and self._viewpoint_dependent(desc):
+                self.ctx.log.append(f"{report.reason}: observe again")
+                return False
             return True
         report.status, report.percept = "anchored", pid
         self._degree(report, p, source if p is not None else None)  # None: the paper mode
         report.reason = report.reason or str(outcome.reason)
         return True
+
+    def _viewpoint_dependent(self, desc: ObjectDescription) -> frozenset[str]:
+        """The description's properties that a look sees only from some places (the mark)."""
+        return frozenset(
+            c.name
+            for o in desc.iter_objects()
+            for c in o.properties
+            if self.vocabulary.property(c.name).viewpoint_dependent
+        )
+
+    def _unconfirmed(self, symbol: str, desc: ObjectDescription, functionality: str) -> Outcome:
+        """The situation with the looks' reports of viewpoint-dependent properties set aside.
+
+        A look's belief below the confidence means that a mark it reported (or
+        did not) is not to be trusted alone: the percepts are classified again
+        as if those properties had not been observed (partial candidates, case
+        2), and the recovery observes them again, from here and elsewhere, with
+        every report entered in its record.
+        """
+        names = self._viewpoint_dependent(desc)
+        seen = [
+            replace(
+                p,
+                properties={k: v for k, v in p.properties.items() if k not in names},
+                unobserved=p.unobserved | (names & set(p.properties)),
+            )
+            for p in self.ctx.percepts.values()
+        ]
+        relate = self.ctx.relation_degree
+        if functionality == "reacquire":
+            return self.store.reacquire(symbol, seen, relate=relate)
+        return self.store.find(symbol, desc, seen, relate=relate)
 
     def _look_degree(self, desc: ObjectDescription, outcome: Outcome, pid: str) -> float:
         """``P`` (or ``N``) of an "ok" decision by the look's own belief (its reports)."""

@@ -1,4 +1,5 @@
 """Every probabilistic anchor has a belief: an "ok" look is confirmed by its own reports."""
+# the scripted robot's reports are untyped: its test bodies read the report's attributes
 
 from __future__ import annotations
 
@@ -28,10 +29,11 @@ def test_the_paper_mode_trusts_the_look_and_carries_no_degree() -> None:
 
 
 def test_a_seen_mark_among_unlooked_bottles_is_checked_before_anchoring() -> None:
-    """Case 4 below the confidence by the look's belief: the loop recovers, then decides."""
+    """Below the confidence by the look's belief: the marks are observed again, then decided."""
     report = _find(6, Mode.PROBABILISTIC)
     assert report.plans, report.log  # type: ignore[attr-defined]
-    assert any("by the look's belief: recover from case 4" in x for x in report.log)  # type: ignore[attr-defined]
+    again = "matches the description, but the look's belief gives"
+    assert any(again in x and x.endswith("observe again") for x in report.log)  # type: ignore[attr-defined]
     assert report.status == "anchored" and report.percept == "pi1"  # type: ignore[attr-defined]
     assert report.belief == "recovery"  # type: ignore[attr-defined]
     assert report.probability >= 0.95  # type: ignore[attr-defined]
