@@ -139,8 +139,8 @@ def test_compiled_problem_checks_its_semantics(domain, mark_problem):
 def test_cli_bad_numbers_are_one_line_errors(capsys, args):
     assert main(["plan", str(DOMAIN), str(MARK), *args]) == 2
     err = capsys.readouterr().err
-    # one line: the CLI's own ("error: ...") or argparse's ("python -m planning plan: error: ...")
-    assert err.count("\n") == 1 and "error: " in err, err
+    # one line, the command's name first (planning.cli)
+    assert err.count("\n") == 1 and err.startswith(f"python -m planning plan: argument {args[0]}: ")
     assert "Traceback" not in err
 
 
@@ -154,4 +154,4 @@ def test_cli_huge_numbers_never_trace_back(tmp_path, capsys, which):
     if which == "weights":
         assert code == 0 and "expected-cost: 4.5" in out.out
     else:
-        assert code == 2 and out.err.count("\n") == 1 and "larger than" in out.err
+        assert code == 5 and out.err.count("\n") == 1 and "larger than" in out.err

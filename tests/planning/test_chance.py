@@ -173,4 +173,4 @@ def test_cli_failure_cost(capsys):
                  "--success-threshold", "0.5"]) == 2  # fmt: skip
     assert "two objectives" in capsys.readouterr().err
     assert main(["plan", str(DOMAIN), str(MARK), "--failure-cost", "-2"]) == 2
-    assert "failure_cost" in capsys.readouterr().err
+    assert "argument --failure-cost" in capsys.readouterr().err

@@ -2,7 +2,7 @@
 
 The planner's printed plan for 170 candidates nests 342 lists deep; it must parse back into an
 equal plan (a slow test plans it; a fast one builds the same shape). Special files and huge
-files given to the CLI are one-line errors with exit code 2, never a hang or a traceback.
+files given to the CLI are one-line errors with exit code 5, never a hang or a traceback.
 """
 
 from __future__ import annotations
@@ -151,7 +151,7 @@ def test_cli_refuses_a_fifo_without_blocking(tmp_path):
     fifo = tmp_path / "problem.ptl"
     os.mkfifo(fifo)
     r = run_cli(str(DOMAIN), str(fifo), timeout=30)
-    assert r.returncode == 2
+    assert r.returncode == 5
     assert r.stderr.count("\n") == 1 and "FIFO" in r.stderr, r.stderr
 
 
@@ -159,9 +159,10 @@ def test_cli_refuses_a_fifo_without_blocking(tmp_path):
 def test_cli_refuses_dev_zero_and_directories(tmp_path, capsys, which):
     for bad in ("/dev/zero", str(tmp_path)):
         args = [bad, str(MARK)] if which == "domain" else [str(DOMAIN), bad]
-        assert main(["plan", *args]) == 2
+        assert main(["plan", *args]) == 5
         err = capsys.readouterr().err
-        assert err.count("\n") == 1 and err.startswith(f"error: {bad}:0:0: cannot read"), err
+        assert err.count("\n") == 1, err
+        assert err.startswith(f"python -m planning plan: {bad}:0:0: cannot read"), err
 
 
 @pytest.mark.parametrize(
@@ -177,7 +178,7 @@ def test_cli_refuses_dev_zero_and_directories(tmp_path, capsys, which):
 def test_cli_bad_problem_texts_are_one_line_errors(tmp_path, capsys, content):
     p = tmp_path / "p.ptl"
     p.write_text(content)
-    assert main(["plan", str(DOMAIN), str(p)]) == 2
+    assert main(["plan", str(DOMAIN), str(p)]) == 5
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith(f"error: {p}:"), err[:300]
+    assert err.count("\n") == 1 and err.startswith(f"python -m planning plan: {p}:"), err[:300]
     assert len(err) < 300

@@ -186,15 +186,15 @@ def test_cli_exit_codes(tmp_path, capsys):
     bad = _write(
         tmp_path, "bad.ptl", "(ptl-problem p :domain anchoring\n  :goal (nec (anchor g1 = ))"
     )
-    assert main(["plan", str(DOMAIN), bad]) == 2
+    assert main(["plan", str(DOMAIN), bad]) == 5
     err = capsys.readouterr().err
     assert f"{bad}:" in err
     assert "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
-    assert main(["plan", str(DOMAIN), str(tmp_path / "missing.ptl")]) == 2
+    assert main(["plan", str(DOMAIN), str(tmp_path / "missing.ptl")]) == 5
     assert "cannot read" in capsys.readouterr().err
     weight = _write(tmp_path, "w.ptl", MARK.read_text().replace("(h3 1 (mark", "(h3 0 (mark"))
-    assert main(["plan", str(DOMAIN), weight]) == 2
+    assert main(["plan", str(DOMAIN), weight]) == 5
     assert "weight 0" in capsys.readouterr().err
     text = MARK.read_text().replace(
         "(mark-visible-from pi2 = r1_4)", "(mark-visible-from pi2 = r9)"
@@ -202,7 +202,7 @@ def test_cli_exit_codes(tmp_path, capsys):
     unreachable = _write(tmp_path, "u.ptl", text.replace(":objects (", ":objects (r9 "))
     assert main(["plan", str(DOMAIN), unreachable]) == 1
     err = capsys.readouterr().err
-    assert err.startswith("no plan:")
+    assert err.startswith("python -m planning plan: no plan:")
     assert "Traceback" not in err
     assert main(["plan", str(DOMAIN), str(MARK), "--confidence", "2"]) == 2
     assert main(["plan", str(DOMAIN)]) == 2
