@@ -1,6 +1,6 @@
 """Calibrate the camera's sensor model on seeded scenes: ``python -m experiments calibrate``.
 
-Issue 17, "Calibration": the belief's camera numbers (``belief/models/default.sensors``)
+The belief's camera numbers (``belief/models/default.sensors``)
 are set by hand; this command measures them. It generates ``--scenes`` seeded
 scenes of Table 1's setups (``a b c1 c2 d`` in turn, the number of cups or
 bottles drawn by the generator), drives the robot to every place of each and
@@ -35,10 +35,11 @@ library ships one (``belief/models/calibrated.sensors``, read by
 :meth:`belief.sensor_model.SensorModel.calibrated`), which ``reproduce`` and
 ``faults`` use by default (``--sensor-model``, see ``docs/sensors.md``).
 
-Exit codes: 0 written; 1 the measurements make no sensor model (an observable
-without a sample, or a mark reported as often where none is visible as where
-one is: the tables are still written to ``--position-out``, the model is not);
-2 usage error. A scene takes about 0.1 s with ``--perception ids``.
+Exit codes (those of every command, :mod:`planning.cli`): 0 written; 1 the
+measurements make no sensor model (an observable without a sample, or a mark
+reported as often where none is visible as where one is: the tables are still
+written to ``--position-out``, the model is not); 2 usage error. A scene takes
+about 0.1 s with ``--perception ids``.
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ import numpy as np
 
 from experiments import cli
 from experiments.runner import atomic_write_text
+from planning.cli import ExitCode, FailuresFound, exit_codes_help
 
 if TYPE_CHECKING:
     from belief.sensor_model import Likelihood, SensorModel
@@ -92,7 +94,7 @@ DECIMALS = 4
 MEASURED = ("mark", "presence", "shape", "color")
 """The observables the calibration measures; the others are the hand-set model's."""
 
-EXIT_NO_MODEL = 1
+EXIT_NO_MODEL = ExitCode.FAILURES
 """The measurements make no sensor model (see the module docstring)."""
 
 
@@ -452,7 +454,17 @@ def _scenes(text: str) -> int:
 def _parser() -> argparse.ArgumentParser:
     from sensors.robot import PERCEPTIONS
 
-    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0])
+    p = cli.Parser(
+        prog=PROG,
+        description="Measure the camera's sensor model: drive the simulated robot through "
+        "seeded scenes of Table 1's setups, look from every place, compare what perception "
+        "reported with the ground truth, and write the sensor model with the measured mark, "
+        "presence, shape and colour rates (the other sensors' are the hand-set model's). About "
+        "0.1 s a scene with --perception ids, more with the point cloud.",
+        epilog=exit_codes_help(failures="the measurements make no sensor model (an observable "
+        "without a sample, or a mark reported as often where none is visible as where one is); "
+        "--position-out is still written, --out is not"),
+    )  # fmt: skip
     p.add_argument(
         "--seed",
         type=cli.seed,
@@ -478,19 +490,24 @@ def _parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="KIND:RATE",
-        help="wrap the robot in this fault (repeatable; e.g. reflection:0.2)",
+        help="wrap the robot in this fault (repeatable; e.g. reflection:0.2; default: none)",
     )
     p.add_argument(
-        "--out", type=Path, required=True, help="the .sensors file to write (atomically)"
+        "--out",
+        type=Path,
+        required=True,
+        metavar="FILE",
+        help="the .sensors file to write (atomically; required)",
     )
     p.add_argument(
         "--position-out",
         type=Path,
         default=None,
-        metavar="PATH",
-        help="also write every table (counts, confusions, position error by range) as JSON",
+        metavar="FILE",
+        help="also write every table (counts, confusions, position error by range) as JSON "
+        "(default: not written)",
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    cli.add_progress_option(p)
     return p
 
 
@@ -533,13 +550,13 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     try:
         calibrated = model(tally)
     except CalibrationError as e:
-        print(f"{PROG}: {e}; {out} not written", file=sys.stderr)
-        return EXIT_NO_MODEL
+        kept = f" ({cli.wrote(tables_out)})" if tables_out else ""
+        raise FailuresFound(f"{e}; {out} not written{kept}") from None
     atomic_write_text(
         out, header(tally, _command(argv), args.perception, faults) + calibrated.text()
     )
-    print(f"sensor model in {out}" + (f", tables in {tables_out}" if tables_out else ""))
-    return 0
+    print(cli.wrote(out) + (f" and {tables_out}" if tables_out else ""))
+    return ExitCode.OK
 
 
 def _summary(t: Mapping[str, Any], seconds: float) -> str:

@@ -1,33 +1,38 @@
 """What the experiment commands share on their command line: checked values, one-line errors.
 
 A value a user can get wrong is checked where it is parsed (the ``type=`` of
-its argument) or before anything is allocated or written, and a wrong one is a
-*usage error*: one line on stderr, ``python -m experiments COMMAND: what is
-wrong``, and exit code 2 (:data:`experiments.runner.EXIT_USAGE`), never a
-traceback. The results store's refusals (:class:`experiments.runner.StoreError`)
-are one line too, with exit code 4 (:data:`experiments.runner.EXIT_STORE`).
+its argument) or before anything is allocated or written. The errors, exit
+codes and Ctrl-C handling are those of every command of the library
+(:mod:`planning.cli`): a wrong value is a usage error, one line on stderr,
+``python -m experiments COMMAND: what is wrong``, and exit code 2; a file that
+cannot be used (``--sensor-model FILE``, ``--true-sensors FILE``) exit code 5;
+the results store's refusals (:class:`experiments.runner.StoreError`) exit code
+4; never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
-from experiments.runner import EXIT_STORE, EXIT_USAGE, StoreError
+from experiments.runner import StoreError
 from experiments.watchdog import check_limit
+from planning import cli as _cli
+from planning.cli import BadInputError, ExitCode, Parser, UsageError
 
 __all__ = [
     "MAX_RUN_TRIALS",
     "MAX_TRIALS",
     "MAX_WORKERS",
     "SENSOR_MODELS",
+    "BadInputError",
     "Parser",
     "UsageError",
+    "add_progress_option",
     "bounded_count",
     "check_run_size",
     "count",
@@ -36,10 +41,12 @@ __all__ = [
     "seconds",
     "seed",
     "sensor_model_choice",
+    "sensor_model_file",
     "sensor_model_params",
     "sensor_model_text",
     "workers",
     "writable_dir",
+    "wrote",
 ]
 
 MAX_TRIALS = 10_000
@@ -48,18 +55,6 @@ MAX_RUN_TRIALS = 200_000
 """The most trials in one run (cells x ``--trials``), checked before any is allocated."""
 MAX_WORKERS = 256
 """The most worker processes (``--workers``)."""
-
-
-class UsageError(Exception):
-    """A value on the command line that cannot be used (a one-line message)."""
-
-
-class Parser(argparse.ArgumentParser):
-    """An ``ArgumentParser`` whose errors raise :class:`UsageError` instead of exiting."""
-
-    def error(self, message: str) -> NoReturn:
-        """Raise the parse error as a :class:`UsageError`."""
-        raise UsageError(message)
 
 
 def _int(text: str) -> int:
@@ -114,18 +109,27 @@ def seconds(text: str) -> float:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
-def sensor_model_text(text: str) -> str:
-    """A sensor-model file's text, checked (``--true-sensors``): a one-line error otherwise."""
+def sensor_model_file(flag: str) -> Callable[[str], str]:
+    """The ``type=`` of an option naming a sensor-model file: its text (``--true-sensors``)."""
+
+    def text(path: str) -> str:
+        return sensor_model_text(path, flag)
+
+    return text
+
+
+def sensor_model_text(path: str, flag: str = "--sensor-model") -> str:
+    """The text of the sensor-model file ``path``, checked; :class:`BadInputError` otherwise."""
     from anchoring.errors import ParseError
     from anchoring.sexpr import read_file
     from belief.errors import BeliefError
     from belief.sensor_model import SensorModel
 
     try:
-        SensorModel.load(text)
-        return read_file(text)  # a regular file of at most 4 MiB (a FIFO is refused, not read)
+        SensorModel.load(path)
+        return read_file(path)  # a regular file of at most 4 MiB (a FIFO is refused, not read)
     except (BeliefError, ParseError) as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
+        raise BadInputError(f"argument {flag}: {e}") from None
 
 
 SENSOR_MODELS = ("calibrated", "hand")
@@ -145,14 +149,12 @@ def sensor_model_params(choice: str) -> dict[str, str]:
     ``{"sensor_model": "calibrated"}``, ``{"sensor_model": "hand"}``, or
     ``{"sensor_model": "file", "sensor_model_text": TEXT}``: workers and resumed
     runs read the model the run started with (see
-    :func:`experiments.table1.belief_model`).
+    :func:`experiments.table1.belief_model`). A file that changed since it was
+    parsed is checked again (:class:`BadInputError`).
     """
     if choice in SENSOR_MODELS:
         return {"sensor_model": choice}
-    try:
-        return {"sensor_model": "file", "sensor_model_text": sensor_model_text(choice)}
-    except argparse.ArgumentTypeError as e:  # the file changed since it was parsed
-        raise UsageError(f"--sensor-model {choice}: {e}") from None
+    return {"sensor_model": "file", "sensor_model_text": sensor_model_text(choice)}
 
 
 def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:
@@ -171,7 +173,12 @@ def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:
         "--seed", type=seed, default=2005, help="root seed, a non-negative integer (default 2005)"
     )
     p.add_argument(
-        "--out", type=Path, default=out, help="output directory (locked while the run uses it)"
+        "--out",
+        type=Path,
+        default=out,
+        metavar="DIR",
+        help=f"output directory (default {out}; locked while the run uses it, and a second run "
+        "into it resumes this one)",
     )
     p.add_argument(
         "--workers",
@@ -180,13 +187,19 @@ def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:
         help=f"local worker processes (default 2; at most {MAX_WORKERS}; 1 runs the trials "
         "in this process)",
     )
-    p.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask cluster")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS|local",
+        help="run on the Dask cluster at ADDRESS, or on a local one of --workers processes "
+        "(default: no Dask)",
+    )
+    add_progress_option(p)
     p.add_argument(
         "--restart",
         action="store_true",
-        help="discard the trials recorded in --out and start over (a resume refuses trials "
-        "of another seed, configuration or code version)",
+        help="discard the trials recorded in --out and start over (default: resume them; a "
+        "resume refuses trials of another seed, configuration or code version)",
     )
 
 
@@ -214,19 +227,35 @@ def writable_dir(path: Path, flag: str = "--out") -> Path:
     return path
 
 
+def add_progress_option(p: argparse.ArgumentParser) -> None:
+    """``--no-progress``: every long run shows a tqdm progress bar on stderr unless told not to."""
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (default: a bar on stderr)"
+    )
+
+
+def wrote(out: Path, names: Iterable[str] | None = None) -> str:
+    """The last line of a long run: where its files went.
+
+    ``wrote DIR/ (a.csv, b.md)`` for the files ``names`` in the directory ``out``,
+    ``wrote FILE`` for the one file ``out``.
+    """
+    return f"wrote {out}" if names is None else f"wrote {out}/ ({', '.join(names)})"
+
+
 def run_command(
     prog: str,
     parser: argparse.ArgumentParser,
     argv: Sequence[str] | None,
-    body: Callable[[argparse.Namespace], int],
+    body: Callable[[Any], int],
+    errors: Mapping[type[Exception], ExitCode] | None = None,
 ) -> int:
-    """Parse ``argv`` and run ``body(args)``; usage errors and store refusals become one line."""
-    try:
-        args: Any = parser.parse_args(argv)
-        return body(args)
-    except UsageError as e:
-        print(f"{prog}: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    except StoreError as e:
-        print(f"{prog}: {e}", file=sys.stderr)
-        return EXIT_STORE
+    """Parse ``argv`` and run ``body(args)`` (:func:`planning.cli.run_command`).
+
+    Beside the user's mistakes of every command, the results store's refusals
+    (:class:`~experiments.runner.StoreError`) are one line and exit code 4, unless
+    ``errors`` (the command's own, looked up first) says otherwise.
+    """
+    known = dict(errors or {})
+    known.setdefault(StoreError, ExitCode.STORE)
+    return _cli.run_command(prog, parser, argv, body, known)

@@ -1,12 +1,12 @@
-"""A walk through the paper's anchoring situations, printed as a user would read them.
+"""The paper's anchoring situations, printed step by step: ``python -m experiments demo``.
 
-This is what ``make reproduce`` runs until the reproduction of Table 1 exists
-(issue 6): each of the paper's experimental situations (§5, setups a-d) and
-its worked example (§3) is built from percepts, classified by the table of
-cases, and resolved the way a recovery would resolve it, with every step
-printed.
-
-Run it with ``python -m experiments demo``.
+Prints the paper's table of anchoring cases (§3), then builds each of its
+situations from percepts: the worked example (§3, a garbage can near a ball
+whose mark faces away) and setups a to c and case 5 (§5); it classifies each by
+the table of cases and shows what the anchoring module decides, before and
+after the observation that resolves it. It runs no simulation and no planner,
+and takes about a second; ``python -m experiments reproduce`` runs the
+recoveries themselves.
 """
 
 from __future__ import annotations
@@ -16,6 +16,10 @@ from collections.abc import Sequence
 
 from anchoring import AnchorStore, Percept, find_situation, parse_description
 from anchoring.cases import table
+from experiments import cli
+from planning.cli import exit_codes_help
+
+PROG = "python -m experiments demo"
 
 
 def _rule(title: str) -> None:
@@ -113,8 +117,22 @@ def conflict() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the demo; returns the process exit code."""
-    parser = argparse.ArgumentParser(prog="python -m experiments demo", description=__doc__)
-    parser.parse_args(argv)
+    return cli.run_command(PROG, _parser(), argv, _demo)
+
+
+def _parser() -> argparse.ArgumentParser:
+    return cli.Parser(
+        prog=PROG,
+        description="Print the paper's table of anchoring cases, then build each of its "
+        "anchoring situations from percepts (the worked example of section 3, setups a to c, "
+        "case 5) and show what the anchoring module decides, before and after the observation "
+        "that resolves it. No simulation and no planner: it takes about a second (python -m "
+        "experiments reproduce runs the recoveries).",
+        epilog=exit_codes_help(),
+    )
+
+
+def _demo(args: argparse.Namespace) -> int:
     case_table()
     worked_example()
     complementary_sensors()

@@ -70,6 +70,7 @@ from experiments.witness import (
     SHAPE,
     SPLIT,
 )
+from planning.cli import ExitCode, exit_codes_help
 
 __all__ = [
     "CAUSES",
@@ -161,7 +162,7 @@ def load_trials(path: Path) -> list[Row]:
     except FileNotFoundError:
         raise MissingTrials(
             f"{file}: no such trials file (give the --out directory of "
-            "`python -m experiments reproduce`, or its trials.jsonl)"
+            "python -m experiments reproduce, or its trials.jsonl)"
         ) from None
     except OSError as e:
         raise MissingTrials(f"{file}: cannot read it ({e.strerror or e})") from None
@@ -175,7 +176,7 @@ def load_trials(path: Path) -> list[Row]:
         if missing:
             raise CorruptStore(
                 file, n, f"no {', '.join(missing)}: written before the trials kept their "
-                "anchorings' records; run `python -m experiments reproduce` again"
+                "anchorings' records; run python -m experiments reproduce again"
             )  # fmt: skip
         _check_records(file, n, row)
         rows.append({k: v for k, v in row.items() if k not in ("run", "check")})
@@ -427,7 +428,14 @@ def _failure_lines(items: Sequence[Mapping[str, Any]]) -> str:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0])
+    p = cli.Parser(
+        prog=PROG,
+        description="Why the Table 1 rows come out as they do: read the trials a reproduce run "
+        "stored and print, per row and mode, the anchorings, the recoveries, the cases of the "
+        "first look, the successes and the cause of every failure (a wrong sensor reading, "
+        "what the recovery reported, or none).",
+        epilog=exit_codes_help(ExitCode.BAD_INPUT),
+    )
     p.add_argument(
         "--results",
         type=Path,
@@ -436,21 +444,39 @@ def _parser() -> argparse.ArgumentParser:
         help="the --out directory of a reproduce run, or its trials.jsonl (default results/table1)",
     )
     p.add_argument(
-        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--rows",
+        nargs="+",
+        default=None,
+        choices=[r.key for r in ROWS],
+        metavar="ROW",
+        help=f"only these rows, of {' '.join(r.key for r in ROWS)} (default: all)",
     )
-    p.add_argument("--modes", nargs="+", default=None, choices=list(MODES), help="only these modes")
-    p.add_argument("--failures", action="store_true", help="list every failed anchoring too")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON lines instead")
+    p.add_argument(
+        "--modes",
+        nargs="+",
+        default=None,
+        choices=list(MODES),
+        metavar="MODE",
+        help=f"only these modes, of {' '.join(MODES)} (default: all)",
+    )
+    p.add_argument(
+        "--failures", action="store_true", help="list every failed anchoring too (default: not)"
+    )
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the summary as JSON lines instead (default: a Markdown table)",
+    )
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Explain a reproduce run's trials; returns the exit code (2 usage, 4 a bad trials file)."""
-    return cli.run_command(PROG, _parser(), argv, _main)
+    """Explain a reproduce run's trials; returns the exit code (2 usage, 5 a bad trials file)."""
+    return cli.run_command(PROG, _parser(), argv, _main, {StoreError: ExitCode.BAD_INPUT})
 
 
 def _main(args: argparse.Namespace) -> int:
-    rows = load_trials(args.results)  # a StoreError: one line on stderr, exit code 4
+    rows = load_trials(args.results)  # a StoreError: one line on stderr, exit code 5
     rows = [
         r
         for r in rows

@@ -30,14 +30,12 @@ fault. Any other exception is an internal error.
 A trial that raises is an *internal error*; one that runs longer than
 ``--hang-limit`` seconds (wall clock) is stopped and recorded as a *hang*
 (:mod:`experiments.watchdog`: the parent kills the worker of a pool, an alarm
-stops a serial trial). Exit codes: 0 every trial ran without an internal error
-or a hang; 1 at least one trial ended in an internal error; 2 usage error; 3 at
-least one trial hung (and none ended in an internal error); 4 the results store
-refused (``--out`` in use by another run, trials of another run, or a corrupt
-row). Every finished trial is persisted as it completes (``trials.jsonl``), with
-the run's identity (seed, configuration hash, code version): run the same
-command again after an interruption and it resumes (``--restart`` discards
-the trials of another run instead of refusing them).
+stops a serial trial). The exit codes are those of ``reproduce``
+(:mod:`planning.cli`; ``--help`` lists them). Every finished trial is persisted
+as it completes (``trials.jsonl``), with the run's identity (seed,
+configuration hash, code version): run the same command again after an
+interruption and it resumes (``--restart`` discards the trials of another run
+instead of refusing them).
 
 The layouts and robot noise are those of Table 1 (the seed's spawn key is
 ``(row, repetition)``, shared by every kind, rate and mode: common random
@@ -308,7 +306,16 @@ PROG = "python -m experiments faults"
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
+    p = cli.Parser(
+        prog=PROG,
+        description="Recovery under injected faults: every fault kind (lost images, "
+        "misclassifications, reflections, moved objects, failed moves, sensors that raise or "
+        "block, ...) at several rates over the Table 1 setups, in the paper and probabilistic "
+        "modes, with every anchoring's outcome class (correct, wrong, clean failure, internal "
+        "error, hang). Every finished trial is kept in --out as it completes: run the same "
+        "command again after an interruption and it resumes.",
+        epilog=EXIT_CODES_HELP,
+    )
     p.add_argument(
         "--trials", type=cli.count, default=None, help=f"trials per setup, kind, rate and mode "
         f"(default {DEFAULT_TRIALS}; 1 with --quick; at most {cli.MAX_TRIALS}, and at most "
@@ -319,20 +326,32 @@ def _parser() -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help=f"rows {' '.join(QUICK_ROWS)}, rate {QUICK_RATES[0]:g}, 1 trial, no figure "
-        "(for the tests)",
+        "(for the tests; default: not quick)",
     )
     p.add_argument(
-        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--rows",
+        nargs="+",
+        default=None,
+        choices=[r.key for r in ROWS],
+        metavar="ROW",
+        help=f"only these rows, of {' '.join(r.key for r in ROWS)} (default: all; "
+        f"{' '.join(QUICK_ROWS)} with --quick)",
     )
     p.add_argument(
-        "--kinds", nargs="+", default=None, choices=list(KINDS), help="only these fault kinds"
+        "--kinds",
+        nargs="+",
+        default=None,
+        choices=list(KINDS),
+        metavar="KIND",
+        help=f"only these fault kinds, of {' '.join(KINDS)} (default: all)",
     )
     p.add_argument(
         "--rates",
         nargs="+",
         type=cli.probability,
         default=None,
-        help=f"fault rates, probabilities (default {' '.join(f'{r:g}' for r in RATES)})",
+        help=f"fault rates, probabilities (default {' '.join(f'{r:g}' for r in RATES)}; "
+        f"{QUICK_RATES[0]:g} with --quick)",
     )
     p.add_argument(
         "--hang-limit",
@@ -406,19 +425,25 @@ def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: T
     write_csv(out / "summary.csv", summary)
     table = markdown(summary)
     atomic_write_text(out / "summary.md", table)
-    files = "trials.csv, summary.csv, summary.md, timings.csv, config.json"
+    files = [
+        "trials.csv",
+        "summary.csv",
+        "summary.md",
+        "timings.csv",
+        "config.json",
+        "trials.jsonl",
+    ]
     if not args.quick:
         from experiments.figures import faults_figure
 
         faults_figure(summary, out / FIGURE)
-        files += f", {FIGURE}"
+        files.append(FIGURE)
     write_csv(
         out / "timings.csv",
         [{"trial_id": r["trial_id"], "wall_s": r["timing"]["wall_s"]} for r in results],
     )
     print(f"\nRecovery under faults ({trials} trials per setup, kind, rate and mode):\n")
     print(table)
-    print(f"results in {out}/ ({files})")
     totals: dict[str, int] = {"trials": len(results)}
     totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
     for c in ("unconfident", "unbelieved", "unbelieved_wrong"):
@@ -427,6 +452,7 @@ def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: T
     for r in results:
         if r["outcome"] in (INTERNAL_ERROR, HANG):
             print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    print(cli.wrote(out, files))
     return exit_code(r["outcome"] for r in results)
 
 

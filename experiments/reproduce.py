@@ -36,10 +36,13 @@ hash, code version); a resume refuses trials of another run unless told
 ``--restart``, and ``--out`` is locked while a run uses it
 (:class:`experiments.runner.TrialStore`).
 
-Exit codes: 0 every trial ran without an internal error or a hang; 1 at least
-one trial ended in an internal error; 2 usage error; 3 at least one trial hung
-(and none ended in an internal error); 4 the results store refused (``--out``
-in use by another run, trials of another run, or a corrupt row).
+Exit codes (those of every command, :mod:`planning.cli`; ``--help`` lists them):
+0 every trial ran without an internal error or a hang; 1 at least one trial
+ended in an internal error; 2 usage error; 3 at least one trial hung (and none
+ended in an internal error); 4 the results store refused (``--out`` in use by
+another run, trials of another run, or a corrupt row); 5 a sensor-model file
+that cannot be used; 130 interrupted (Ctrl-C: the finished trials are kept, and
+the same command resumes). The last line printed names where the files went.
 """
 
 from __future__ import annotations
@@ -89,6 +92,12 @@ PROG = "python -m experiments reproduce"
 DEFAULT_TRIALS = 50
 QUICK_TRIALS = 1
 
+RESULT_FILES = (
+    "trials.csv", "summary.csv", "summary.md", "timings.csv", "timing.md", "table1.md",
+    "config.json", "trials.jsonl",
+)  # fmt: skip
+"""The files every run writes into ``--out`` (with the figures unless ``--quick``)."""
+
 TRIAL_COLUMNS = [
     "trial_id", "row", "rep", "mode", "n", "setup", "anchors", "outcome", "correct", "wrong",
     "clean", "internal", "hang", "truth", "anchored", "statuses", "cases", "recoveries",
@@ -97,17 +106,27 @@ TRIAL_COLUMNS = [
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(prog=PROG, description=__doc__.split("\n")[0], epilog=EXIT_CODES_HELP)
+    p = cli.Parser(
+        prog=PROG,
+        description="Reproduce the paper's Table 1 in simulation: its ten rows on randomized "
+        "layouts of a ray-cast world, in the paper's recovery mode and the noisy-sensor modes, "
+        "beside the paper's numbers. Every finished trial is kept in --out as it completes: "
+        "run the same command again after an interruption and it resumes.",
+        epilog=EXIT_CODES_HELP,
+    )
     p.add_argument(
         "--trials",
         type=cli.count,
         default=None,
-        help=f"trials per row and mode (default {DEFAULT_TRIALS}; at most {cli.MAX_TRIALS}, "
+        help=f"trials per row and mode (default {DEFAULT_TRIALS}, {QUICK_TRIALS} with --quick; "
+        f"at most {cli.MAX_TRIALS}, "
         f"and at most {cli.MAX_RUN_TRIALS} trials in a run)",
     )
     cli.add_run_options(p, Path("results/table1"))
     p.add_argument(
-        "--quick", action="store_true", help=f"{QUICK_TRIALS} trial per row and mode, no figures"
+        "--quick",
+        action="store_true",
+        help=f"{QUICK_TRIALS} trial per row and mode, no figures (default: not quick)",
     )
     p.add_argument(
         "--hang-limit",
@@ -117,11 +136,16 @@ def _parser() -> argparse.ArgumentParser:
         f"(positive, at most {MAX_HANG_LIMIT:g}; default {DEFAULT_HANG_LIMIT:g})",
     )
     p.add_argument(
-        "--rows", nargs="+", default=None, choices=[r.key for r in ROWS], help="only these rows"
+        "--rows",
+        nargs="+",
+        default=None,
+        choices=[r.key for r in ROWS],
+        metavar="ROW",
+        help=f"only these rows, of {' '.join(r.key for r in ROWS)} (default: all)",
     )
     p.add_argument(
         "--true-sensors",
-        type=cli.sensor_model_text,
+        type=cli.sensor_model_file("--true-sensors"),
         default=None,
         metavar="FILE",
         help="a sensor-model file for the simulator's true noise (mark, presence, shape, colour "
@@ -243,22 +267,21 @@ def _run(
     atomic_write_text(out / "timing.md", table)
     wide = table_markdown(summary, timing)
     atomic_write_text(out / "table1.md", wide)
+    files = [*RESULT_FILES]
     if not args.quick:
         from experiments.figures import map_figures, success_figure
 
         success_figure(summary, out / "success.png")
-        map_figures(args.seed, [r.key for r in rows], out)
+        maps = map_figures(args.seed, [r.key for r in rows], out)
+        files += ["success.png", *(p.name for p in maps)]
     print(f"\nTable 1 in simulation ({trials} trials per row and mode, seed {args.seed}):\n")
     print(table)
     print(wide)
-    print(
-        f"results in {out}/ (trials.csv, summary.csv, summary.md, timing.md, table1.md, "
-        "config.json)"
-    )
     totals = {"trials": len(results)}
     totals.update({o: sum(r["outcome"] == o for r in results) for o in OUTCOMES})
     print(json.dumps(totals))
     for r in results:
         if r["outcome"] in (INTERNAL_ERROR, HANG):
             print(f"{r['outcome'].upper()} {r['trial_id']}: {r['reason']}", file=sys.stderr)
+    print(cli.wrote(out, files))
     return exit_code(r["outcome"] for r in results)

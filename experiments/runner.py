@@ -61,6 +61,7 @@ from experiments.watchdog import (
     check_limit,
 )
 from experiments.watchdog import time_limit as watchdog_limit
+from planning.cli import ExitCode, exit_codes_help
 
 __all__ = [
     "CLEAN_FAILURE",
@@ -77,6 +78,7 @@ __all__ = [
     "WRONG",
     "CorruptStore",
     "ResumeMismatch",
+    "RunInterrupted",
     "StoreError",
     "StoreLocked",
     "TrialFailure",
@@ -89,6 +91,7 @@ __all__ = [
     "make_executor",
     "parse_row",
     "run_trials",
+    "save_figure",
     "write_csv",
 ]
 
@@ -109,27 +112,26 @@ OUTCOMES = (CORRECT, WRONG, CLEAN_FAILURE, INTERNAL_ERROR, HANG)
 """The outcome classes of an anchoring and of a trial, from best to worst: a trial's outcome
 is the worst of its anchorings'."""
 
-EXIT_OK = 0
+EXIT_OK = ExitCode.OK
 """Every trial ran, none ended in an internal error or a hang."""
-EXIT_INTERNAL_ERROR = 1
+EXIT_INTERNAL_ERROR = ExitCode.FAILURES
 """At least one trial ended in an internal error (whether or not others hung)."""
-EXIT_USAGE = 2
+EXIT_USAGE = ExitCode.USAGE
 """A usage error: the run did not start."""
-EXIT_HANG = 3
+EXIT_HANG = ExitCode.HANG
 """At least one trial hung, none ended in an internal error."""
-
-EXIT_STORE = 4
+EXIT_STORE = ExitCode.STORE
 """The results store refused: ``--out`` is in use by another run, holds trials of another run
 (seed, configuration, code version) without ``--restart``, or a corrupt row."""
 
-EXIT_CODES_HELP = (
-    "exit codes: 0 every trial ran without an internal error or a hang; "
-    "1 at least one trial ended in an internal error; 2 usage error; "
-    "3 at least one trial hung (and none ended in an internal error); "
-    "4 the results store in --out refused (in use by another run, trials of another run, "
-    "or a corrupt row)"
+EXIT_CODES_HELP = exit_codes_help(
+    ExitCode.HANG,
+    ExitCode.STORE,
+    ExitCode.BAD_INPUT,
+    failures="at least one trial ended in an internal error (whether or not others hung)",
 )
-"""The exit codes, as the commands' ``--help`` prints them."""
+"""The exit codes of the trial-running commands, as their ``--help`` prints them (the codes
+are :class:`planning.cli.ExitCode`, the same for every command)."""
 
 
 def exit_code(outcomes: Iterable[str]) -> int:
@@ -207,6 +209,25 @@ def atomic_write_text(path: Path, text: str) -> None:
         raise
 
 
+def save_figure(fig: Any, path: Path, **kwargs: Any) -> None:
+    """``fig.savefig(path, **kwargs)`` atomically: an interrupted save leaves no half a picture.
+
+    The figure goes to a temporary file beside ``path`` (created as ``savefig`` creates
+    files), which then replaces ``path`` (``os.replace``).
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        fig.savefig(
+            tmp, format=kwargs.pop("format", None) or path.suffix.lstrip(".") or None, **kwargs
+        )
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
 def write_csv(
     path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | None = None
 ) -> None:
@@ -229,6 +250,10 @@ def _cell(v: Any) -> Any:
     if isinstance(v, (list, tuple, dict)):
         return json.dumps(v, sort_keys=True)
     return v
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped :func:`run_trials`; the message says what is kept and how to resume."""
 
 
 class StoreError(RuntimeError):
@@ -495,6 +520,16 @@ class TrialStore:
         self._rows[row["trial_id"]] = _strip(json.loads(line))
         self._lines[row["trial_id"]] = len(self._lines) + 1
 
+    def kept(self) -> int:
+        """How many rows the file holds (complete lines: what a resume reads back).
+
+        Counted on disk, so that a row written when Ctrl-C stopped :meth:`add` counts.
+        """
+        try:
+            return self.path.read_bytes().count(b"\n")
+        except FileNotFoundError:
+            return 0
+
     def rows(self, order: Iterable[str]) -> list[Row]:
         """The recorded rows in the given trial order (missing ones are skipped)."""
         return [self._rows[t] for t in order if t in self._rows]
@@ -595,6 +630,12 @@ def run_trials(
         Seconds of wall clock a trial may run (positive, finite). Serially an
         alarm stops it; on a pool the parent kills its worker and starts
         another (:mod:`experiments.watchdog`).
+
+    Raises
+    ------
+    RunInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``), once the workers are stopped: the
+        trials recorded so far are kept, and the same call resumes after them.
     """
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
@@ -627,6 +668,11 @@ def run_trials(
                 record(_serial(fn, s, on_failure, time_limit))
         else:
             _supervised(executor, _Task(fn, on_failure), todo, record, on_failure, time_limit)
+    except KeyboardInterrupt:
+        raise RunInterrupted(
+            f"interrupted: {store.kept()} of {len(ids)} trials are kept in {store.directory}/; "
+            "run the same command again to resume"
+        ) from None
     finally:
         if bar is not None:
             bar.close()

@@ -206,8 +206,8 @@ def test_the_sensor_model_flag_travels_with_the_trials_and_a_resume_checks_it(
     assert reproduce.main([*argv, "--sensor-model", "hand"]) == 4  # another run's trials
     bad = tmp_path / "bad.sensors"
     bad.write_text("(sensor-model x (observe mark :from nowhere))")
-    assert reproduce.main([*argv, "--sensor-model", str(bad)]) == 2
-    assert faults.main(["--quick", "--out", str(tmp_path / "f"), "--sensor-model", "nope"]) == 2
+    assert reproduce.main([*argv, "--sensor-model", str(bad)]) == 5  # a bad input file
+    assert faults.main(["--quick", "--out", str(tmp_path / "f"), "--sensor-model", "nope"]) == 5
 
 
 def test_the_shipped_reflective_calibration_knows_the_room_has_reflections() -> None:

@@ -24,7 +24,8 @@ from experiments.explain import (
     load_trials,
 )
 from experiments.reproduce import TRIAL_COLUMNS
-from experiments.runner import EXIT_OK, EXIT_STORE, CorruptStore, TrialStore
+from experiments.runner import EXIT_OK, CorruptStore, TrialStore
+from planning.cli import ExitCode
 
 
 def rec(**kw: Any) -> dict[str, Any]:
@@ -289,7 +290,7 @@ def test_a_record_of_the_wrong_shape_is_refused(tmp_path: Path) -> None:
         load_trials(tmp_path / "b")
 
 
-def test_the_command_prints_the_table_and_exits_4_on_a_bad_file(
+def test_the_command_prints_the_table_and_exits_5_on_a_missing_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     stored(tmp_path, [trial(rec(**WRONG, anchored="bottle_2", slips=[["false-mark", "bottle_2"]]))])
@@ -303,7 +304,7 @@ def test_the_command_prints_the_table_and_exits_4_on_a_bad_file(
         "b4/0000/paper g1: anchored bottle_2 (right: can_1; case 2, 6 hypotheses) -> false mark"
         in out
     )
-    assert explain.main(["--results", str(tmp_path / "none")]) == EXIT_STORE
+    assert explain.main(["--results", str(tmp_path / "none")]) == ExitCode.BAD_INPUT
     assert "no such trials file" in capsys.readouterr().err
     assert explain.main(["--results", str(tmp_path), "--json"]) == EXIT_OK
     line = json.loads(capsys.readouterr().out.splitlines()[0])

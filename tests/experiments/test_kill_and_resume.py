@@ -68,3 +68,43 @@ def test_sigkill_at_random_moments_then_resume_gives_identical_files(tmp_path: P
     ]
     assert len(ids) == len(set(ids)) == n_trials  # none lost, none counted twice
     assert not list(killed.glob(".*.tmp"))  # atomic writes leave no temporary files
+
+
+def test_ctrl_c_is_one_line_130_and_the_same_command_resumes(tmp_path: Path) -> None:
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it, on a pool of two
+    workers): one line saying what is kept, exit code 130, nothing half-written; the same
+    command then finishes the run with the files of an uninterrupted one."""
+    full, stopped = tmp_path / "full", tmp_path / "stopped"
+    code = main([*ARGS, "--out", str(full)])
+    n_trials = _lines(full / "trials.jsonl")
+    args = ["--quick", "--workers", "2", "--no-progress", "--out", str(stopped)]
+    cmd = [sys.executable, "-m", "experiments", "faults", *args]
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        start_new_session=True,  # its own process group, which the "terminal" signals
+    )  # fmt: skip
+    deadline = time.monotonic() + 60.0
+    while _lines(stopped / "trials.jsonl") == 0 and proc.poll() is None:
+        assert time.monotonic() < deadline, "the run recorded nothing within 60 s"
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run ended before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    kept = _lines(stopped / "trials.jsonl")
+    assert 0 < kept < n_trials
+    assert err == (
+        f"python -m experiments faults: interrupted: {kept} of {n_trials} trials are kept in "
+        f"{stopped}/; run the same command again to resume\n"
+    )
+    assert "wrote" not in out
+    assert not list(stopped.glob(".*.tmp")) and not (stopped / "trials.csv").exists()
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=180)
+    assert done.returncode == code, done.stderr
+    for name in DETERMINISTIC:
+        assert (stopped / name).read_bytes() == (full / name).read_bytes(), name
+    assert done.stdout.splitlines()[-1] == (
+        f"wrote {stopped}/ (trials.csv, summary.csv, summary.md, timings.csv, config.json, "
+        "trials.jsonl)"
+    )

@@ -63,7 +63,7 @@ def test_an_injected_bug_is_an_internal_error_in_reproduce_and_faults(
     code = reproduce.main(["--quick", *common, "--ids", "fresh", "--out", str(tmp_path / "t1")])
     out, err = capsys.readouterr()
     assert code == EXIT_INTERNAL_ERROR
-    totals = json.loads(out.strip().splitlines()[-1])
+    totals = json.loads(out.strip().splitlines()[-2])  # the last line: "wrote DIR/ (...)"
     assert totals["internal-error"] == 3 and totals["clean-failure"] == 0
     assert "INTERNAL-ERROR a2/0000/paper:" in err and message in err
     trials = _rows(tmp_path / "t1/trials.csv")
@@ -77,7 +77,7 @@ def test_an_injected_bug_is_an_internal_error_in_reproduce_and_faults(
     )
     out, err = capsys.readouterr()
     assert code == EXIT_INTERNAL_ERROR
-    totals = json.loads(out.strip().splitlines()[-1])
+    totals = json.loads(out.strip().splitlines()[-2])  # the last line: "wrote DIR/ (...)"
     assert totals["internal-error"] == totals["trials"] == 4 and totals["clean-failure"] == 0
     assert message in err
     for s in _rows(tmp_path / "f/summary.csv"):
@@ -140,7 +140,7 @@ def test_a_robot_error_is_a_clean_failure_and_any_other_exception_an_internal_er
     args = ["--quick", "--no-progress", "--workers", "1", "--rows", "a2", "--kinds", "none"]
     assert faults.main([*args, "--out", str(tmp_path)]) == code
     out, err = capsys.readouterr()
-    totals = json.loads(out.strip().splitlines()[-1])
+    totals = json.loads(out.strip().splitlines()[-2])  # the last line: "wrote DIR/ (...)"
     assert totals[outcome] == totals["trials"] == 2
     assert ("INTERNAL-ERROR none/0/a2/0000/paper: " in err) == (outcome == INTERNAL_ERROR)
     for t in _rows(tmp_path / "trials.csv"):

@@ -230,4 +230,4 @@ def test_true_sensors_flag_gives_the_simulator_another_sensor_model(tmp_path: Pa
     assert "detection 0.5" in (out / "config.json").read_text()
     bad = tmp_path / "bad.sensors"
     bad.write_text("(sensor-model x (observe mark :from nowhere))")
-    assert main(["--quick", "--out", str(tmp_path / "r2"), "--true-sensors", str(bad)]) == 2
+    assert main(["--quick", "--out", str(tmp_path / "r2"), "--true-sensors", str(bad)]) == 5

@@ -222,12 +222,12 @@ def test_faults_and_reproduce_record_hangs_on_a_process_pool(
     code = faults.main(["--quick", *args, "--kinds", "none", "--out", str(tmp_path / "f")])
     out = capsys.readouterr().out
     assert code == EXIT_HANG
-    assert json.loads(out.strip().splitlines()[-1])["hang"] == 2
+    assert json.loads(out.strip().splitlines()[-2])["hang"] == 2
     summary = list(csv.DictReader((tmp_path / "f/summary.csv").read_text().splitlines()))
     assert [int(s["hang"]) for s in summary] == [1, 1]
     code = reproduce.main(["--quick", *args, "--ids", "fresh", "--out", str(tmp_path / "r")])
     out = capsys.readouterr().out
-    assert code == EXIT_HANG and json.loads(out.strip().splitlines()[-1])["hang"] == 3
+    assert code == EXIT_HANG and json.loads(out.strip().splitlines()[-2])["hang"] == 3
     assert "| 0 | 0 | 0 | 1 |" in (tmp_path / "r/summary.md").read_text()
 
 
@@ -244,7 +244,7 @@ def test_faults_records_hangs_under_dask(
     code = faults.main([*args, "--kinds", "none", "--hang-limit", "0.05", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == EXIT_HANG
-    assert json.loads(out.strip().splitlines()[-1])["hang"] == 2
+    assert json.loads(out.strip().splitlines()[-2])["hang"] == 2
 
 
 def _blocking_sensor_trials(kind: str) -> list[TrialSpec]:
