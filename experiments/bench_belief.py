@@ -48,7 +48,9 @@ from belief.errors import BeliefTooLarge
 from belief.hypotheses import formulate
 from belief.hypothesis_set import HypothesisSet, Viewpoints
 from belief.sensor_models import ObservationModel, mark_detector
+from experiments import cli
 from experiments.runner import atomic_write_text
+from planning.cli import ExitCode, exit_codes_help
 
 __all__ = ["main", "run"]
 
@@ -251,11 +253,24 @@ def run(
     reps: int,
     seed: int = 2005,
     latent: Sequence[int] = (),
+    progress: bool = False,
 ) -> list[dict[str, object]]:
-    """Measure every (candidates, symbols) pair, then the latent-mark model; one row each."""
+    """Measure every (candidates, symbols) pair, then the latent-mark model; one row each.
+
+    ``progress`` shows a tqdm bar (one step a row) on stderr.
+    """
+    from tqdm.auto import tqdm
+
     rng = np.random.default_rng(seed)
-    rows: list[dict[str, object]] = [_row(n, s, reps, rng) for s in symbols for n in candidates]
-    rows += [_latent_row(n, reps) for n in latent]
+    rows: list[dict[str, object]] = []
+    sizes = [(n, s) for s in symbols for n in candidates]
+    with tqdm(total=len(sizes) + len(latent), unit="row", disable=not progress) as bar:
+        for n, s in sizes:
+            rows.append(_row(n, s, reps, rng))
+            bar.update()
+        for n in latent:
+            rows.append(_latent_row(n, reps))
+            bar.update()
     return rows
 
 
@@ -284,16 +299,46 @@ def markdown(rows: Sequence[dict[str, object]]) -> str:
     return "\n".join([head, sep, *body])
 
 
+PROG = "python -m experiments.bench_belief"
+FILES = ("bench_belief.md", "bench_belief.csv")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = cli.Parser(
+        prog=PROG,
+        description="Benchmark the gtsam belief record against its compiled dense numpy form: "
+        "build, update and the planner's hypothetical update for 2 to 50 candidates and 1 to 3 "
+        "symbols, and the paper's latent-mark model; prints the table and writes it to --out.",
+        epilog=exit_codes_help(),
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/bench_belief"),
+        metavar="DIR",
+        help="output directory (default results/bench_belief)",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="tiny sizes, for the tests (default: the full sizes)"
+    )
+    cli.add_progress_option(p)
+    return p
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark, print the table, write it to ``--out``; return 0."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path("results/bench_belief"))
-    ap.add_argument("--quick", action="store_true", help="tiny sizes (for the test suite)")
-    args = ap.parse_args(argv)
+    """Run the benchmark, print the table, write it to ``--out``; return the exit code."""
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    out = cli.writable_dir(args.out)
+    progress = not args.no_progress
     if args.quick:
-        rows = run([2, 5], [1, 2], reps=2, latent=[2, 3])
+        rows = run([2, 5], [1, 2], reps=2, latent=[2, 3], progress=progress)
     else:
-        rows = run([2, 5, 10, 20, 50], [1, 2, 3], reps=5, latent=[2, 5, 10, 20, 50])
+        rows = run(
+            [2, 5, 10, 20, 50], [1, 2, 3], reps=5, latent=[2, 5, 10, 20, 50], progress=progress
+        )
     md = markdown(rows)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
@@ -301,10 +346,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     for r in rows:
         w.writerow({c: r[c] for c in COLUMNS})
     title = "# Belief benchmark: gtsam record vs dense numpy (times: median)\n\n"
-    atomic_write_text(args.out / "bench_belief.md", title + md + "\n")
-    atomic_write_text(args.out / "bench_belief.csv", buf.getvalue())
+    atomic_write_text(out / FILES[0], title + md + "\n")
+    atomic_write_text(out / FILES[1], buf.getvalue())
     print(md)
-    return 0
+    print(cli.wrote(out, FILES))
+    return ExitCode.OK
 
 
 if __name__ == "__main__":

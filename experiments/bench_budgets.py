@@ -1,9 +1,10 @@
-"""Benchmark of the planner's time budgets on a crowd of candidates (issue 14.3).
+"""Benchmark of the planner's time budgets on a crowd of candidates.
 
 Usage::
 
     python -m experiments.bench_budgets [--n 200] [--budgets 0.1 0.5 1 2 none]
                                         [--none-limit 600] [--no-loop] [--loop-budget 5]
+                                        [--out DIR] [--no-progress]
 
 Builds the recovery problem of ``--n`` identical candidates
 (:func:`experiments.bench.crowd.crowd_problem`: ``3 n + 1`` hypotheses) once,
@@ -14,7 +15,8 @@ plan. Prints one table, side by side: the budget, the wall time of the call,
 the ratio of the two, the peak resident memory the call added (the child's
 ``ru_maxrss`` over its size before the call) and the outcome. ``none`` (no
 budget) is stopped after ``--none-limit`` seconds and reported as such.
-Timings are wall clock on the machine that runs it.
+Timings are wall clock on the machine that runs it. The table is also written
+to ``DIR/bench_budgets.md`` (atomically).
 """
 
 from __future__ import annotations
@@ -24,11 +26,16 @@ import math
 import multiprocessing as mp
 import pickle
 import resource
+import signal
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
+from experiments import cli
+from experiments.runner import atomic_write_text
+from planning.cli import ExitCode, exit_codes_help
 from planning.options import check_seconds
 
 __all__ = ["main"]
@@ -42,6 +49,7 @@ def _plan_child(blob: bytes, budget: float | None, out: Any) -> None:
     from planning.errors import BudgetExceeded
     from planning.search import plan
 
+    _quiet()
     domain, problem = pickle.loads(blob)
     rss0 = _rss_mb()
     t0 = time.perf_counter()
@@ -59,6 +67,7 @@ def _loop_child(n: int, mode: str, budget: float | None, out: Any) -> None:
     from experiments.bench.crowd import DESCRIPTION, CrowdRobot
     from planning.recovery import Mode, Recovery, RecoveryConfig
 
+    _quiet()
     rss0 = _rss_mb()
     t0 = time.perf_counter()
     try:
@@ -78,14 +87,20 @@ def _run(target: Any, args: tuple[Any, ...], limit: float) -> tuple[float, float
     t0 = time.perf_counter()
     p.start()
     send.close()
-    ready = recv.poll(limit)
-    if not ready:
-        p.kill()
+    try:
+        if not recv.poll(limit):
+            return time.perf_counter() - t0, math.nan, f"stopped after {limit:g} s"
+        wall, mem, what = recv.recv()
+        return wall, mem, what
+    finally:  # also on Ctrl-C: the child ignores it (_quiet), the parent stops it
+        if p.is_alive():
+            p.kill()
         p.join()
-        return time.perf_counter() - t0, math.nan, f"stopped after {limit:g} s"
-    wall, mem, what = recv.recv()
-    p.join()
-    return wall, mem, what
+
+
+def _quiet() -> None:
+    """In a child: Ctrl-C is the parent's to handle (it stops the child)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _budget(text: str) -> float | None:
@@ -109,63 +124,108 @@ def _positive_int(text: str) -> int:
     return n
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark and print the table; return the exit code."""
-    ap = argparse.ArgumentParser(
-        prog="python -m experiments.bench_budgets",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+PROG = "python -m experiments.bench_budgets"
+FILE = "bench_budgets.md"
+
+
+def _parser() -> argparse.ArgumentParser:
+    from planning.recovery.loop import DEFAULT_TIME_BUDGET
+
+    p = cli.Parser(
+        prog=PROG,
+        description="Benchmark the planner's time budgets on a crowd of identical candidates "
+        "(3 n + 1 hypotheses): plan() with each budget in a fresh process, and the recovery "
+        "loop in both modes with its budget per plan; prints one row per call as it ends "
+        "(wall time, its ratio to the budget, the peak memory added, the outcome) and writes "
+        "the table to --out.",
+        epilog=exit_codes_help(),
     )
-    ap.add_argument("--n", type=_positive_int, default=200, help="candidates (default 200)")
-    ap.add_argument(
-        "--budgets", type=_budget, nargs="+", default=[0.1, 0.5, 1.0, 2.0, None],
-        help="time budgets in seconds, 'none' for no budget",
-    )  # fmt: skip
-    ap.add_argument(
-        "--none-limit", type=_budget, default=600.0, help="stop the unbudgeted call after this"
+    p.add_argument("--n", type=_positive_int, default=200, help="candidates (default 200)")
+    p.add_argument(
+        "--budgets",
+        type=_budget,
+        nargs="+",
+        default=[0.1, 0.5, 1.0, 2.0, None],
+        help="time budgets in seconds, 'none' for no budget (default 0.1 0.5 1 2 none)",
     )
-    ap.add_argument("--no-loop", action="store_true", help="skip the recovery-loop rows")
-    ap.add_argument(
+    p.add_argument(
+        "--none-limit",
+        type=_budget,
+        default=600.0,
+        help="stop the call without a budget after this many seconds (default 600)",
+    )
+    p.add_argument(
+        "--no-loop",
+        action="store_true",
+        help="skip the recovery-loop rows (default: run them)",
+    )
+    p.add_argument(
         "--loop-budget",
         type=_budget,
         default=None,
-        help="the loop's time budget per plan (default: RecoveryConfig's)",
+        help=f"the loop's time budget per plan (default: the recovery loop's own, "
+        f"{DEFAULT_TIME_BUDGET:g} s)",
     )
-    args = ap.parse_args(argv)
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/bench_budgets"),
+        metavar="DIR",
+        help="output directory (default results/bench_budgets)",
+    )
+    cli.add_progress_option(p)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark, print the table and write it to ``--out``; return the exit code."""
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    from tqdm.auto import tqdm
+
     from experiments.bench.crowd import crowd_problem
     from planning.recovery.loop import DEFAULT_TIME_BUDGET
 
+    out = cli.writable_dir(args.out)
     t0 = time.perf_counter()
     domain, problem = crowd_problem(args.n)
-    print(
+    title = (
         f"# {args.n} candidates, {len(problem.hypotheses)} hypotheses "
-        f"(problem built in {time.perf_counter() - t0:.1f} s, not counted below)",
-        flush=True,
+        f"(problem built in {time.perf_counter() - t0:.1f} s, not counted below)"
     )
+    print(title, flush=True)
     blob = pickle.dumps((domain, problem))
-    rows = []
     head = f"| {'call':<34} | {'budget s':>8} | {'wall s':>8} | {'wall/budget':>11} | "
     head += f"{'peak +MB':>8} | outcome"
+    rule = "|" + "|".join("-" * n for n in (36, 10, 10, 13, 10, 40)) + "|"
+    lines = [head, rule]
     print(head)
-    print("|" + "|".join("-" * n for n in (36, 10, 10, 13, 10, 40)) + "|", flush=True)
+    print(rule, flush=True)
+    loop_budget = args.loop_budget if args.loop_budget is not None else DEFAULT_TIME_BUDGET
+    modes = [] if args.no_loop else ["paper", "probabilistic"]
+    bar = tqdm(total=len(args.budgets) + len(modes), unit="call", disable=args.no_progress)
 
     def row(call: str, budget: float | None, wall: float, mem: float, what: str) -> None:
         ratio = f"{wall / budget:.2f}" if budget else "-"
         b = f"{budget:g}" if budget else "none"
         line = f"| {call:<34} | {b:>8} | {wall:>8.2f} | {ratio:>11} | {mem:>8.0f} | {what}"
-        rows.append(line)
-        print(line, flush=True)
+        lines.append(line)
+        bar.write(line)  # above the bar
+        bar.update()
 
-    for budget in args.budgets:
-        limit = args.none_limit if budget is None else 10 * budget + 60
-        wall, mem, what = _run(_plan_child, (blob, budget), limit)
-        row("plan()", budget, wall, mem, what)
-    if not args.no_loop:
-        loop_budget = args.loop_budget if args.loop_budget is not None else DEFAULT_TIME_BUDGET
-        for mode in ("paper", "probabilistic"):
+    with bar:
+        for budget in args.budgets:
+            limit = args.none_limit if budget is None else 10 * budget + 60
+            wall, mem, what = _run(_plan_child, (blob, budget), limit)
+            row("plan()", budget, wall, mem, what)
+        for mode in modes:
             wall, mem, what = _run(_loop_child, (args.n, mode, loop_budget), 1800.0)
             row(f"Recovery.find, {mode} mode (per plan)", loop_budget, wall, mem, what)
-    return 0
+    atomic_write_text(out / FILE, "\n".join([title, "", *lines]) + "\n")
+    print(cli.wrote(out, [FILE]))
+    return ExitCode.OK
 
 
 if __name__ == "__main__":

@@ -40,7 +40,9 @@ import numpy as np
 from anchoring import DEFAULT_VOCABULARY, Odometry, PoseFix, RelativeMeasurement
 from belief.landmarks import near_degree
 from belief.localization import PoseGraph
+from experiments import cli
 from experiments.runner import atomic_write_text
+from planning.cli import ExitCode, exit_codes_help
 
 __all__ = ["main", "run"]
 
@@ -184,9 +186,13 @@ def _row(poses: int, landmarks: int, reps: int, seed: int) -> dict[str, object]:
     }
 
 
-def run(sizes: Sequence[tuple[int, int]], reps: int, seed: int = 12) -> list[dict[str, object]]:
-    """One row per ``(poses, landmarks)``."""
-    return [_row(p, n, reps, seed) for p, n in sizes]
+def run(
+    sizes: Sequence[tuple[int, int]], reps: int, seed: int = 12, progress: bool = False
+) -> list[dict[str, object]]:
+    """One row per ``(poses, landmarks)``; ``progress`` shows a tqdm bar on stderr."""
+    from tqdm.auto import tqdm
+
+    return [_row(p, n, reps, seed) for p, n in tqdm(sizes, unit="size", disable=not progress)]
 
 
 def _fmt(col: str, v: object) -> str:
@@ -204,16 +210,45 @@ def markdown(rows: Sequence[dict[str, object]]) -> str:
     return "\n".join([head, sep, *body])
 
 
+PROG = "python -m experiments.bench_localization"
+FILES = ("bench_localization.md", "bench_localization.csv")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = cli.Parser(
+        prog=PROG,
+        description="Benchmark the pose graph as it grows: one ISAM2 update per pose, object "
+        "positions and covariances, and the degree of near, for loops of 10 to 80 poses through "
+        "7 to 100 objects; prints the table and writes it to --out.",
+        epilog=exit_codes_help(),
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/bench_localization"),
+        metavar="DIR",
+        help="output directory (default results/bench_localization)",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="tiny sizes, for the tests (default: the full sizes)"
+    )
+    cli.add_progress_option(p)
+    return p
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark, print the table, write it to ``--out``; return 0."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path("results/bench_localization"))
-    ap.add_argument("--quick", action="store_true", help="tiny sizes (for the test suite)")
-    args = ap.parse_args(argv)
+    """Run the benchmark, print the table, write it to ``--out``; return the exit code."""
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    out = cli.writable_dir(args.out)
+    progress = not args.no_progress
     if args.quick:
-        rows = run([(6, 8)], reps=2)
+        rows = run([(6, 8)], reps=2, progress=progress)
     else:
-        rows = run([(10, 10), (20, 50), (40, 7), (40, 50), (80, 100)], reps=7)
+        sizes = [(10, 10), (20, 50), (40, 7), (40, 50), (80, 100)]
+        rows = run(sizes, reps=7, progress=progress)
     md = markdown(rows)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
@@ -221,10 +256,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     for r in rows:
         w.writerow({c: r[c] for c in COLUMNS})
     title = "# Pose graph benchmark: ISAM2 update, positions and near (times: ms unless us)\n\n"
-    atomic_write_text(args.out / "bench_localization.md", title + md + "\n")
-    atomic_write_text(args.out / "bench_localization.csv", buf.getvalue())
+    atomic_write_text(out / FILES[0], title + md + "\n")
+    atomic_write_text(out / FILES[1], buf.getvalue())
     print(md)
-    return 0
+    print(cli.wrote(out, FILES))
+    return ExitCode.OK
 
 
 if __name__ == "__main__":

@@ -1,8 +1,9 @@
-"""Benchmark of the recovery planner (issue 7): every planner on the same seeded instances.
+"""Benchmark of the recovery planner: every planner on the same seeded instances.
 
 Usage::
 
-    python -m experiments.bench_planner [--quick] [--out DIR] [--seed S]
+    python -m experiments.bench_planner [--quick] [--out DIR] [--seed S] [--no-pouct]
+                                        [--no-progress]
 
 In one process, single-threaded, it generates the instance families of
 :mod:`experiments.bench.families` (F1 mark search, F2 relational ambiguity
@@ -29,7 +30,6 @@ import argparse
 import json
 import math
 import platform
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments import cli
 from experiments.bench import pouct
 from experiments.bench.episodes import (
     WRONG_ANCHOR_PENALTY,
@@ -48,7 +49,8 @@ from experiments.bench.episodes import (
 from experiments.bench.families import NOISY_CONFIDENCE, Instance, instances
 from experiments.bench.instances import anchoring_domain
 from experiments.bench.runs import offline_rows
-from experiments.runner import atomic_write_text, write_csv
+from experiments.runner import atomic_write_text, save_figure, write_csv
+from planning.cli import ExitCode, exit_codes_help
 from planning.search import PlanResult
 
 __all__ = ["main"]
@@ -156,19 +158,27 @@ def _num(x: Any) -> bool:
 
 
 def _pouct_rows(
-    cfg: dict[str, Any], plans: dict[str, tuple[Instance, PlanResult | None]], seed: int
+    cfg: dict[str, Any],
+    plans: dict[str, tuple[Instance, PlanResult | None]],
+    seed: int,
+    progress: bool = False,
 ) -> tuple[list[Row], list[str]]:
+    from tqdm.auto import tqdm
+
     notes: list[str] = []
     rows: list[Row] = []
     if not pouct.available():
         notes.append("pomdp_py is not installed: POUCT was not run (pip install pomdp-py==1.3.5.1)")
         return rows, notes
     domain = anchoring_domain()
+    runs = sum(len(budgets) * len(rollouts) for _, _, budgets, rollouts, _ in cfg["pouct"])
+    bar = tqdm(total=runs, unit="POUCT run", disable=not progress)
     for slot, names, budgets, rollouts, n_eps in cfg["pouct"]:
         chosen = next((n for n in names if n in plans and plans[n][1] is not None), None)
         if chosen is None:
             chosen = next((n for n in names if n in plans), None)
         if chosen is None:
+            bar.update(len(budgets) * len(rollouts))
             continue
         if chosen != names[0]:
             notes.append(f"POUCT slot '{slot}': {names[0]} has no plan of ours, used {chosen}")
@@ -218,6 +228,8 @@ def _pouct_rows(
                         cost_ratio=m / ours_pen if ours_pen > 0 else math.nan,
                     )
                 rows.append(row)
+                bar.update()
+    bar.close()
     return rows, notes
 
 
@@ -407,7 +419,7 @@ def _figures(rows: list[Row], out: Path) -> list[str]:
     ax.legend(fontsize=7)
     ax.set_title("planning time vs hypotheses")
     fig.tight_layout()
-    fig.savefig(out / "time_vs_hypotheses.png", dpi=110)
+    save_figure(fig, out / "time_vs_hypotheses.png", dpi=110)
     plt.close(fig)
     names.append("time_vs_hypotheses.png")
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
@@ -426,34 +438,69 @@ def _figures(rows: list[Row], out: Path) -> list[str]:
     ax.legend(fontsize=7)
     ax.set_title("expected-cost gap")
     fig.tight_layout()
-    fig.savefig(out / "cost_gap.png", dpi=110)
+    save_figure(fig, out / "cost_gap.png", dpi=110)
     plt.close(fig)
     names.append("cost_gap.png")
     return names
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark (see the module docstring)."""
-    ap = argparse.ArgumentParser(
-        prog="python -m experiments.bench_planner",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+PROG = "python -m experiments.bench_planner"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = cli.Parser(
+        prog=PROG,
+        description="Benchmark the recovery planner: every planner on the same seeded "
+        "instances (mark search, relational ambiguity, e-nose with odour confusion, case 1, "
+        "camera-noise sweeps; unit, Euclidean and corridor layouts), single-threaded: this "
+        "library's planner (exact and anytime), the exhaustive reference, a greedy index, and "
+        "pomdp_py's POUCT on a subset. The full run takes about 26 minutes; it writes "
+        "results.csv, summary.md, summary.json and two figures to --out.",
+        epilog=exit_codes_help(),
     )
-    ap.add_argument("--quick", action="store_true", help="a few small instances (under a minute)")
-    ap.add_argument("--out", type=Path, default=Path("results/bench_planner"))
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--no-pouct", action="store_true", help="skip the POUCT part")
-    args = ap.parse_args(argv)
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a few small instances, under a minute (default: all 215)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/bench_planner"),
+        metavar="DIR",
+        help="output directory (default results/bench_planner)",
+    )
+    p.add_argument(
+        "--seed",
+        type=cli.seed,
+        default=0,
+        help="seed of the instances and episodes, a non-negative integer (default 0)",
+    )
+    p.add_argument("--no-pouct", action="store_true", help="skip the POUCT part (default: run it)")
+    cli.add_progress_option(p)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark (see the module docstring); return the exit code."""
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    from tqdm.auto import tqdm
+
     cfg = QUICK if args.quick else FULL
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    out: Path = cli.writable_dir(args.out)
+    progress = not args.no_progress
     t_start = time.perf_counter()
     domain = anchoring_domain()
     insts = list(instances(args.quick, args.seed, domain))
     rows: list[Row] = []
     plans: dict[str, tuple[Instance, PlanResult | None]] = {}
     paper_time = paper_cost = math.nan
-    for i, inst in enumerate(insts):
+    bar = tqdm(insts, unit="instance", disable=not progress, smoothing=0.05)
+    for inst in bar:
+        bar.set_postfix_str(f"{inst.name} H={inst.n_hypotheses}", refresh=False)
         rs, res = offline_rows(
             inst,
             domain,
@@ -469,20 +516,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         if inst.family == "paper":
             paper_time = float(rs[0]["time_s"])
             paper_cost = float(rs[0].get("expected_cost", math.nan))
-        st = {r["planner"]: r["status"] for r in rs}
-        print(
-            f"[{i + 1}/{len(insts)}] {inst.name} H={inst.n_hypotheses} "
-            f"ours {st['ours-exact']} {rs[0]['time_s']:.3f}s ref {st['reference']} "
-            f"greedy {st['greedy-index']}",
-            file=sys.stderr,
-            flush=True,
-        )
+    bar.close()
     _fill_gaps(rows)
     t_offline = time.perf_counter() - t_start
     prows, notes = (
         ([], ["POUCT skipped (--no-pouct)"])
         if args.no_pouct
-        else _pouct_rows(cfg, plans, args.seed)
+        else _pouct_rows(cfg, plans, args.seed, progress)
     )
     all_rows = rows + prows
     write_csv(out / "results.csv", all_rows)
@@ -518,7 +558,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     atomic_write_text(out / "summary.md", _summary_md(summary, rows, prows, args))
     print(json.dumps(_clean(head), indent=2, default=str))
-    return 0
+    print(cli.wrote(out, ["results.csv", "summary.md", "summary.json", *figs]))
+    return ExitCode.OK
 
 
 def _clean(x: Any) -> Any:

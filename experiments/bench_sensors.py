@@ -32,7 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
+from experiments import cli
 from experiments.runner import atomic_write_text
+from planning.cli import ExitCode, exit_codes_help
 from sensors import (
     CameraModel,
     Place,
@@ -79,12 +81,16 @@ def make_world(n_objects: int, rng: np.random.Generator) -> World:
     return world
 
 
-def _interleaved_medians(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+def _interleaved_medians(
+    fns: dict[str, Callable[[], object]], repeats: int, progress: bool = False
+) -> dict[str, float]:
     """Median time (ms) of each function, timed round-robin so load affects all alike."""
+    from tqdm.auto import tqdm
+
     for fn in fns.values():
         fn()  # warm-up
     times: dict[str, list[float]] = {k: [] for k in fns}
-    for _ in range(repeats):
+    for _ in tqdm(range(repeats), unit="round", disable=not progress):
         for k, fn in fns.items():
             t0 = time.perf_counter()
             fn()
@@ -143,8 +149,11 @@ def _camera_fns(
     }
 
 
-def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
-    """Measure every row of the table (all timed round-robin); returns one dict per row."""
+def run(repeats: int, seed: int = 0, progress: bool = False) -> list[dict[str, object]]:
+    """Measure every row of the table (all timed round-robin); returns one dict per row.
+
+    ``progress`` shows a tqdm bar on stderr, one step a round of every measurement.
+    """
     import open3d  # noqa: F401  (import before timing: it costs about 1.4 s)
 
     rng = np.random.default_rng(seed)
@@ -192,7 +201,7 @@ def run(repeats: int, seed: int = 0) -> list[dict[str, object]]:
                 "_key": f"{n}/enose",
             }
         )
-    med = _interleaved_medians(fns, repeats)
+    med = _interleaved_medians(fns, repeats, progress)
     for row in rows:
         key = str(row.pop("_key"))
         if row["measure"] == "e-nose sample":
@@ -254,34 +263,72 @@ def to_markdown(rows: Sequence[dict[str, object]], repeats: int) -> str:
     return "\n".join(["# bench_sensors", "", head, sep, *body, note])
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark, print the table and write it to ``--out``."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
-    parser.add_argument(
+PROG = "python -m experiments.bench_sensors"
+FILES = ("bench_sensors.md", "bench_sensors.csv")
+MAX_REPEATS = 100_000
+
+
+def _repeats(text: str) -> int:
+    """``--repeats``: an integer from 1 to :data:`MAX_REPEATS`."""
+    return cli.bounded_count(text, MAX_REPEATS)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = cli.Parser(
+        prog=PROG,
+        description="Benchmark the simulated sensors: one camera observation (ray cast and "
+        "percepts from the ground-truth segmentation), the RGB-D capture and the point-cloud "
+        "perception pipeline at 160x120 and 320x240 with 10 and 50 objects, a full look of the "
+        "robot, and one e-nose sample; medians over repeats, timed round-robin on one core; "
+        "prints the table and writes it to --out.",
+        epilog=exit_codes_help(),
+    )
+    p.add_argument(
         "--out",
         type=Path,
         default=Path("results/bench_sensors"),
-        help="output directory (default: results/bench_sensors/)",
+        metavar="DIR",
+        help="output directory (default results/bench_sensors)",
     )
-    parser.add_argument("--quick", action="store_true", help="few repeats (for tests)")
-    parser.add_argument("--repeats", type=int, default=None, help="repeats per measurement")
-    parser.add_argument(
-        "--all-cores", action="store_true", help="do not pin the process to one core"
+    p.add_argument(
+        "--quick", action="store_true", help="3 repeats, for the tests (default: 50 repeats)"
     )
-    args = parser.parse_args(argv)
+    p.add_argument(
+        "--repeats",
+        type=_repeats,
+        default=None,
+        help=f"repeats per measurement (default 50, 3 with --quick; at most {MAX_REPEATS})",
+    )
+    p.add_argument(
+        "--all-cores",
+        action="store_true",
+        help="do not pin the process to one core (default: pinned to one)",
+    )
+    cli.add_progress_option(p)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark, print the table and write it to ``--out``; return the exit code."""
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    out = cli.writable_dir(args.out)
     if not args.all_cores and hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # the issue's "one core"
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # measured on one core
     repeats = args.repeats or (3 if args.quick else 50)
-    rows = run(repeats)
+    rows = run(repeats, progress=not args.no_progress)
     md = to_markdown(rows, repeats)
     print(md)
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS)
     writer.writeheader()
     writer.writerows(rows)
-    atomic_write_text(args.out / "bench_sensors.md", md)
-    atomic_write_text(args.out / "bench_sensors.csv", buf.getvalue())
-    return 0
+    atomic_write_text(out / FILES[0], md)
+    atomic_write_text(out / FILES[1], buf.getvalue())
+    print(cli.wrote(out, FILES))
+    return ExitCode.OK
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from experiments.runner import save_figure
 from experiments.table1 import (
     ALL_MODES,
     ID_PERCEPTS,
@@ -91,7 +92,7 @@ def success_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(11, 4.8))
     plot_success(summary, ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -120,7 +121,7 @@ def map_figures(
         ax.title.set_fontsize(8)
         fig.tight_layout()
         path = out / f"map_{family}.png"
-        fig.savefig(path, dpi=100)
+        save_figure(fig, path, dpi=100)
         plt.close(fig)
         paths.append(path)
     return paths
@@ -192,5 +193,5 @@ def faults_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     fig.tight_layout(rect=(0, 0, 1 - 1.8 / width, 1))
     fig.legend(handles, labels, loc="center left", bbox_to_anchor=(1 - 1.8 / width, 0.5),
                fontsize=8, frameon=False)  # fmt: skip
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

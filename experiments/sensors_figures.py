@@ -24,6 +24,9 @@ import numpy as np
 from anchoring import AnchorStore, Percept, Status
 from anchoring.tracks import gate_threshold
 from belief import KalmanTrack, kalman_track_factory
+from experiments import cli
+from experiments.runner import save_figure
+from planning.cli import ExitCode, exit_codes_help
 from sensors import Scenario, SensorNoise, make_scenario
 from sensors.plotting import plot_map, plot_view
 from sensors.scenarios import FAMILIES
@@ -67,7 +70,7 @@ def save_figures(family: str, out: Path, seed: int, noise: SensorNoise | None = 
         plot_map(s.world, s.robot, ax=axs[0], title=f"setup ({family}) {stage}: {what}")
         plot_view(s.robot.last_view, ax=axs[1], robot=s.robot)
         path = out / f"{family}_{stage}.png"
-        fig.savefig(path, dpi=90)
+        save_figure(fig, path, dpi=90)
         plt.close(fig)
         paths.append(path)
     return paths
@@ -342,29 +345,65 @@ def tracks_figure(path: Path, seed: int = 1) -> Path:
         fontsize=9.5,
     )
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path, dpi=90)
     plt.close(fig)
     return path
 
 
+PROG = "python -m experiments.sensors_figures"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = cli.Parser(
+        prog=PROG,
+        description="Save pictures of the simulated setups: for each, the first look from r1_1 "
+        "and a second look after moving (for b, after the bottles were rearranged), a map "
+        "beside the camera view; with --tracks also the Track setups' Kalman tracks.",
+        epilog=exit_codes_help(),
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/sensors_figures"),
+        metavar="DIR",
+        help="output directory (default results/sensors_figures)",
+    )
+    p.add_argument(
+        "--seed", type=cli.seed, default=3, help="layout seed, a non-negative integer (default 3)"
+    )
+    p.add_argument(
+        "--families",
+        nargs="*",
+        default=list(FAMILIES),
+        choices=FAMILIES,
+        metavar="FAMILY",
+        help=f"the setups to draw, of {' '.join(FAMILIES)} (default: all; none with --tracks "
+        "alone)",
+    )
+    p.add_argument(
+        "--perfect", action="store_true", help="no sensor noise (default: the simulator's noise)"
+    )
+    p.add_argument(
+        "--tracks",
+        action="store_true",
+        help="also write tracks.png, the Track setups with seed 1 (default: not)",
+    )
+    return p
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Save the pictures of the chosen setups (and the tracks figure with ``--tracks``)."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
-    parser.add_argument("--out", type=Path, default=Path("results/sensors_figures"))
-    parser.add_argument("--seed", type=int, default=3)
-    parser.add_argument("--families", nargs="*", default=list(FAMILIES), choices=FAMILIES)
-    parser.add_argument("--perfect", action="store_true", help="no sensor noise")
-    parser.add_argument(
-        "--tracks", action="store_true", help="also write tracks.png (the Track setups, seed 1)"
-    )
-    args = parser.parse_args(argv)
+    return cli.run_command(PROG, _parser(), argv, _main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    out = cli.writable_dir(args.out)
     noise = SensorNoise.perfect() if args.perfect else None
-    for fam in args.families:
-        for p in save_figures(fam, args.out, args.seed, noise):
-            print(p)
+    paths = [p for fam in args.families for p in save_figures(fam, out, args.seed, noise)]
     if args.tracks:
-        print(tracks_figure(args.out / "tracks.png"))
-    return 0
+        paths.append(tracks_figure(out / "tracks.png"))
+    print(cli.wrote(out, [p.name for p in paths]))
+    return ExitCode.OK
 
 
 if __name__ == "__main__":
