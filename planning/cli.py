@@ -70,7 +70,7 @@ EXIT_CODES: Mapping[ExitCode, str] = {
     ExitCode.BAD_INPUT: "a file named on the command line is missing, unreadable or malformed",
     ExitCode.INTERRUPTED: "interrupted (Ctrl-C): what was finished is kept, nothing is "
     "half-written",
-    ExitCode.BROKEN_PIPE: "the output was closed by its reader (e.g. | head): no message",
+    ExitCode.BROKEN_PIPE: "the output was closed by its reader (piped into head, say): no message",
 }
 """What each exit code means, for every command (the ``--help`` epilogs and ``docs/cli.md``)."""
 
