@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from experiments.runner import StoreError
+from experiments.runner import SchedulerUnreachable, StoreError
 from experiments.watchdog import check_limit
 from planning import cli as _cli
 from planning.cli import BadInputError, ExitCode, Parser, UsageError
@@ -253,9 +253,11 @@ def run_command(
     """Parse ``argv`` and run ``body(args)`` (:func:`planning.cli.run_command`).
 
     Beside the user's mistakes of every command, the results store's refusals
-    (:class:`~experiments.runner.StoreError`) are one line and exit code 4, unless
-    ``errors`` (the command's own, looked up first) says otherwise.
+    (:class:`~experiments.runner.StoreError`) are one line and exit code 4, and a
+    ``--dask`` address without a scheduler exit code 2, unless ``errors`` (the
+    command's own, looked up first) says otherwise.
     """
     known = dict(errors or {})
     known.setdefault(StoreError, ExitCode.STORE)
+    known.setdefault(SchedulerUnreachable, ExitCode.USAGE)
     return _cli.run_command(prog, parser, argv, body, known)

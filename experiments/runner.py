@@ -79,6 +79,7 @@ __all__ = [
     "CorruptStore",
     "ResumeMismatch",
     "RunInterrupted",
+    "SchedulerUnreachable",
     "StoreError",
     "StoreLocked",
     "TrialFailure",
@@ -254,6 +255,10 @@ def _cell(v: Any) -> Any:
 
 class RunInterrupted(KeyboardInterrupt):
     """Ctrl-C stopped :func:`run_trials`; the message says what is kept and how to resume."""
+
+
+class SchedulerUnreachable(ConnectionError):
+    """No Dask scheduler answers at the address given (``--dask ADDRESS``)."""
 
 
 class StoreError(RuntimeError):
@@ -784,7 +789,8 @@ def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | 
     processes; another value is the address of a running scheduler. Without
     Dask, ``workers > 1`` gives a :class:`~experiments.watchdog.ProcessPool`
     of local processes and 1 runs serially. Either pool is watched by this
-    process (:mod:`experiments.watchdog`).
+    process (:mod:`experiments.watchdog`). An address where no scheduler answers
+    raises :class:`SchedulerUnreachable`.
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
@@ -807,7 +813,11 @@ def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | 
             ):
                 yield DaskPool(client)
         else:
-            with Client(dask) as client:
+            try:
+                client = Client(dask)
+            except (OSError, ValueError) as e:  # no scheduler there, or not an address
+                raise SchedulerUnreachable(f"--dask {dask}: {describe_error(e)}") from None
+            with client:
                 yield DaskPool(client)
     elif workers > 1:
         yield ProcessPool(workers)

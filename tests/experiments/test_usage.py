@@ -98,3 +98,34 @@ def test_help_documents_the_limits_and_exit_codes() -> None:
         assert "at most 10000" in text and "at most 200000 trials in a run" in text
         assert "2 usage error" in text and "4 the results store in --out refused" in text
         assert "non-negative integer" in text and "positive, at most 1e+06" in text
+
+
+def test_a_dask_address_without_a_scheduler_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["--quick", "--no-progress", "--kinds", "none", "--rows", "a2", "--dask", "nowhere"]
+    assert faults.main([*argv, "--out", str(tmp_path)]) == EXIT_USAGE
+    err = capsys.readouterr().err
+    assert err == (
+        "python -m experiments faults: --dask nowhere: ValueError: missing port number in "
+        "address 'nowhere'\n"
+    )
+
+
+def test_a_resume_with_other_trials_into_the_default_folder_is_one_line(tmp_path: Path) -> None:
+    """The user's mistake of issue 15: ``reproduce`` again with another ``--trials``."""
+    base = [sys.executable, "-m", "experiments", "reproduce", "--rows", "a2", "--semantics",
+            "probabilistic", "--workers", "1", "--no-progress"]  # fmt: skip
+    first = subprocess.run(
+        [*base, "--trials", "1"], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.splitlines()[-1].startswith("wrote results/table1/ (trials.csv, ")
+    again = subprocess.run(
+        [*base, "--trials", "2"], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert again.returncode == 4 and again.stdout == ""
+    assert again.stderr == (
+        "python -m experiments reproduce: results/table1 holds trials of another run (trials: "
+        "1 != 2); use another --out, or --restart to discard them\n"
+    )
