@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import stat
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -148,7 +149,7 @@ def load_trials(path: Path) -> list[Row]:
     Raises
     ------
     MissingTrials
-        No such file, or it cannot be read.
+        No such file, not a regular file, or it cannot be read.
     CorruptStore
         A line that is not a row this library wrote, or a row written before
         the rows kept their anchorings' records (naming the file and line).
@@ -158,6 +159,8 @@ def load_trials(path: Path) -> list[Row]:
     path = Path(path)
     file = path / TrialStore.FILE if path.is_dir() else path
     try:
+        if not stat.S_ISREG(file.stat().st_mode):  # before opening: a FIFO would block
+            raise MissingTrials(f"{file}: not a regular file (a device, a FIFO or a socket)")
         data = file.read_bytes()
     except FileNotFoundError:
         raise MissingTrials(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -256,6 +257,20 @@ def test_a_missing_trials_file_is_a_typed_error(tmp_path: Path) -> None:
         load_trials(tmp_path / "nowhere")
     with pytest.raises(MissingTrials, match=r"trials\.jsonl: no such trials file"):
         load_trials(tmp_path)  # a directory without trials
+
+
+def test_a_device_or_a_fifo_is_refused_without_reading_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fifo = tmp_path / "trials.jsonl"
+    os.mkfifo(fifo)  # opening it to read would block until a writer comes
+    for bad in (Path("/dev/zero"), fifo):  # /dev/zero would be read until memory ran out
+        assert explain.main(["--results", str(bad)]) == ExitCode.BAD_INPUT
+        err = capsys.readouterr().err
+        assert (
+            err
+            == f"python -m experiments explain: {bad}: not a regular file (a device, a FIFO or a socket)\n"
+        )
 
 
 def test_malformed_trials_are_typed_errors_naming_the_line(tmp_path: Path) -> None:
