@@ -311,13 +311,7 @@ def _parser() -> argparse.ArgumentParser:
         "symbols, and the paper's latent-mark model; prints the table and writes it to --out.",
         epilog=exit_codes_help(),
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/bench_belief"),
-        metavar="DIR",
-        help="output directory (default results/bench_belief)",
-    )
+    cli.add_out_option(p, Path("results/bench_belief"))
     p.add_argument(
         "--quick", action="store_true", help="tiny sizes, for the tests (default: the full sizes)"
     )

@@ -166,13 +166,7 @@ def _parser() -> argparse.ArgumentParser:
         help=f"the loop's time budget per plan (default: the recovery loop's own, "
         f"{DEFAULT_TIME_BUDGET:g} s)",
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/bench_budgets"),
-        metavar="DIR",
-        help="output directory (default results/bench_budgets)",
-    )
+    cli.add_out_option(p, Path("results/bench_budgets"))
     cli.add_progress_option(p)
     return p
 

@@ -222,13 +222,7 @@ def _parser() -> argparse.ArgumentParser:
         "7 to 100 objects; prints the table and writes it to --out.",
         epilog=exit_codes_help(),
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/bench_localization"),
-        metavar="DIR",
-        help="output directory (default results/bench_localization)",
-    )
+    cli.add_out_option(p, Path("results/bench_localization"))
     p.add_argument(
         "--quick", action="store_true", help="tiny sizes, for the tests (default: the full sizes)"
     )

@@ -463,13 +463,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="a few small instances, under a minute (default: all 215)",
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/bench_planner"),
-        metavar="DIR",
-        help="output directory (default results/bench_planner)",
-    )
+    cli.add_out_option(p, Path("results/bench_planner"))
     p.add_argument(
         "--seed",
         type=cli.seed,

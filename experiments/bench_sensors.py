@@ -283,13 +283,7 @@ def _parser() -> argparse.ArgumentParser:
         "prints the table and writes it to --out.",
         epilog=exit_codes_help(),
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/bench_sensors"),
-        metavar="DIR",
-        help="output directory (default results/bench_sensors)",
-    )
+    cli.add_out_option(p, Path("results/bench_sensors"))
     p.add_argument(
         "--quick", action="store_true", help="3 repeats, for the tests (default: 50 repeats)"
     )

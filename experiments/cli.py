@@ -32,7 +32,9 @@ __all__ = [
     "BadInputError",
     "Parser",
     "UsageError",
+    "add_out_option",
     "add_progress_option",
+    "add_rows_option",
     "bounded_count",
     "check_run_size",
     "count",
@@ -172,14 +174,7 @@ def add_run_options(p: argparse.ArgumentParser, out: Path) -> None:
     p.add_argument(
         "--seed", type=seed, default=2005, help="root seed, a non-negative integer (default 2005)"
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=out,
-        metavar="DIR",
-        help=f"output directory (default {out}; locked while the run uses it, and a second run "
-        "into it resumes this one)",
-    )
+    add_out_option(p, out, "locked while the run uses it, and a second run into it resumes it")
     p.add_argument(
         "--workers",
         type=workers,
@@ -225,6 +220,33 @@ def writable_dir(path: Path, flag: str = "--out") -> Path:
         reason = e.strerror or type(e).__name__
         raise UsageError(f"{flag} {path}: cannot write there ({reason})") from None
     return path
+
+
+def add_out_option(p: argparse.ArgumentParser, default: Path, more: str = "") -> None:
+    """``--out DIR``: the output directory (``more``: the rest of its help after the default)."""
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=default,
+        metavar="DIR",
+        help=f"output directory (default {default}{'; ' + more if more else ''})",
+    )
+
+
+def add_rows_option(p: argparse.ArgumentParser, quick: Sequence[str] = ()) -> None:
+    """``--rows ROW ...``: only these rows of Table 1 (``quick``: the rows of ``--quick``)."""
+    from experiments.table1 import ROWS
+
+    keys = [r.key for r in ROWS]
+    also = f"; {' '.join(quick)} with --quick" if quick else ""
+    p.add_argument(
+        "--rows",
+        nargs="+",
+        default=None,
+        choices=keys,
+        metavar="ROW",
+        help=f"only these rows, of {' '.join(keys)} (default: all{also})",
+    )
 
 
 def add_progress_option(p: argparse.ArgumentParser) -> None:

@@ -446,14 +446,7 @@ def _parser() -> argparse.ArgumentParser:
         metavar="PATH",
         help="the --out directory of a reproduce run, or its trials.jsonl (default results/table1)",
     )
-    p.add_argument(
-        "--rows",
-        nargs="+",
-        default=None,
-        choices=[r.key for r in ROWS],
-        metavar="ROW",
-        help=f"only these rows, of {' '.join(r.key for r in ROWS)} (default: all)",
-    )
+    cli.add_rows_option(p)
     p.add_argument(
         "--modes",
         nargs="+",

@@ -328,15 +328,7 @@ def _parser() -> argparse.ArgumentParser:
         help=f"rows {' '.join(QUICK_ROWS)}, rate {QUICK_RATES[0]:g}, 1 trial, no figure "
         "(for the tests; default: not quick)",
     )
-    p.add_argument(
-        "--rows",
-        nargs="+",
-        default=None,
-        choices=[r.key for r in ROWS],
-        metavar="ROW",
-        help=f"only these rows, of {' '.join(r.key for r in ROWS)} (default: all; "
-        f"{' '.join(QUICK_ROWS)} with --quick)",
-    )
+    cli.add_rows_option(p, QUICK_ROWS)
     p.add_argument(
         "--kinds",
         nargs="+",

@@ -135,14 +135,7 @@ def _parser() -> argparse.ArgumentParser:
         help=f"seconds of wall clock after which a trial is stopped and counted as a hang "
         f"(positive, at most {MAX_HANG_LIMIT:g}; default {DEFAULT_HANG_LIMIT:g})",
     )
-    p.add_argument(
-        "--rows",
-        nargs="+",
-        default=None,
-        choices=[r.key for r in ROWS],
-        metavar="ROW",
-        help=f"only these rows, of {' '.join(r.key for r in ROWS)} (default: all)",
-    )
+    cli.add_rows_option(p)
     p.add_argument(
         "--true-sensors",
         type=cli.sensor_model_file("--true-sensors"),

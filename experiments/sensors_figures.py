@@ -361,13 +361,7 @@ def _parser() -> argparse.ArgumentParser:
         "beside the camera view; with --tracks also the Track setups' Kalman tracks.",
         epilog=exit_codes_help(),
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/sensors_figures"),
-        metavar="DIR",
-        help="output directory (default results/sensors_figures)",
-    )
+    cli.add_out_option(p, Path("results/sensors_figures"))
     p.add_argument(
         "--seed", type=cli.seed, default=3, help="layout seed, a non-negative integer (default 3)"
     )

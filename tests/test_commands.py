@@ -82,10 +82,13 @@ def test_every_long_run_can_turn_its_progress_bar_off(command: str) -> None:
     assert "--no-progress" in flags
 
 
-@pytest.mark.parametrize("argv", [["experiments", "demo"], ["experiments", "--help"]])
+PLAN = ["planning", "plan", "planning/domains/anchoring.ptl", "planning/problems/mark_example.ptl"]
+
+
+@pytest.mark.parametrize("argv", [PLAN, ["experiments", "demo"], ["experiments", "--help"]])
 def test_a_closed_pipe_is_silent_with_exit_code_141(argv: list[str]) -> None:
-    """``... | head -1``: the reader has gone; no traceback, no message, 141 (the planner's
-    own: tests/planning/test_cli.py)."""
+    """``python -m planning plan ... | head -1``: the reader is gone before the command writes a
+    byte; no traceback, no message, exit code 141."""
     read, write = os.pipe()
     os.close(read)
     try:

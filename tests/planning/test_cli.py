@@ -1,12 +1,9 @@
-"""``python -m planning plan``: --json for scripts, the noisy-sensor recipe, one-line mistakes."""
+"""``python -m planning plan``: --json for scripts, the noisy-sensor recipe, one-line mistakes
+(a closed pipe: tests/test_commands.py)."""
 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
@@ -142,24 +139,3 @@ def test_a_bug_keeps_its_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(planning.search, "plan", bug)
     with pytest.raises(ZeroDivisionError):
         main(["plan", str(DOMAIN), str(MARK)])
-
-
-def test_a_closed_pipe_stops_the_command_silently(tmp_path: Path) -> None:
-    """``python -m planning plan ... | head -1``: the reader has gone before the plan is printed."""
-    read, write = os.pipe()
-    os.close(read)  # the reader is gone before the command writes a byte
-    try:
-        done = subprocess.run(
-            [sys.executable, "-m", "planning", "plan", str(DOMAIN), str(MARK)],
-            stdout=write,
-            stderr=subprocess.PIPE,
-            text=True,
-            timeout=120,
-            cwd=ROOT,
-            env={**os.environ, "PYTHONPATH": str(ROOT)},
-            check=False,
-        )
-    finally:
-        os.close(write)
-    assert done.returncode == ExitCode.BROKEN_PIPE == 141
-    assert done.stderr == ""
