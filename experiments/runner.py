@@ -41,7 +41,9 @@ import csv
 import hashlib
 import io
 import json
+import logging
 import os
+import signal
 import tempfile
 import threading
 import time
@@ -781,6 +783,59 @@ def _supervised(
                     record(_failed(spec, failure, on_failure, TrialTimeout(reason)))
 
 
+def _quiet_distributed() -> None:
+    """Only distributed's errors from now on (and none of tornado's, its event loop)."""
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
+
+
+@contextlib.contextmanager
+def _interrupted_quietly(client: Any) -> Iterator[None]:
+    """Ctrl-C while a local cluster runs: one line, not distributed's log of it.
+
+    Closing the cluster cancels the running trials, which distributed logs a warning
+    each for (in the workers, the nannies and here), and a Ctrl-C that lands in one of
+    its blocking calls makes it log the cancelled call with a traceback (from its event
+    loop's thread). So the handler quiets this process's loggers first (before
+    distributed sees the interrupt), and then the workers' and nannies'.
+    """
+    if not _main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        _quiet_distributed()
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, interrupt)
+    try:
+        yield
+    except KeyboardInterrupt:
+        for nanny in (False, True):
+            with contextlib.suppress(Exception):  # a cluster already going down
+                client.run(_quiet_distributed, nanny=nanny)
+        raise
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ignore Ctrl-C while processes start, so that they ignore it.
+
+    Ctrl-C is this process's to handle (it stops them), as for the workers of a
+    :class:`~experiments.watchdog.ProcessPool`.
+    """
+    if not _main_thread():  # signal handlers can only be set there
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 @contextlib.contextmanager
 def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | None]:
     """The pool for ``--workers K`` / ``--dask ADDRESS|local`` (``None``: serial, in this process).
@@ -802,15 +857,14 @@ def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | 
         LocalCluster: Any = distributed.LocalCluster
 
         if dask == "local":
-            with (
-                LocalCluster(
+            with _sigint_ignored():  # the cluster's processes inherit it
+                cluster = LocalCluster(
                     n_workers=workers,
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=None,
-                ) as cluster,
-                Client(cluster) as client,
-            ):
+                )
+            with cluster, Client(cluster) as client, _interrupted_quietly(client):
                 yield DaskPool(client)
         else:
             try:

@@ -108,3 +108,24 @@ def test_ctrl_c_is_one_line_130_and_the_same_command_resumes(tmp_path: Path) -> 
         f"wrote {stopped}/ (trials.csv, summary.csv, summary.md, timings.csv, config.json, "
         "trials.jsonl)"
     )
+
+
+@pytest.mark.slow
+@pytest.mark.dask
+def test_ctrl_c_under_dask_is_one_line_too(tmp_path: Path) -> None:
+    """The local cluster's processes ignore Ctrl-C (this process stops them), and the trials
+    their closing cancels are not logged: the one line, and 130."""
+    out = tmp_path / "d"
+    cmd = [sys.executable, "-m", "experiments", "faults", "--quick", "--dask", "local",
+           "--workers", "2", "--no-progress", "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    deadline = time.monotonic() + 120.0
+    while _lines(out / "trials.jsonl") == 0 and proc.poll() is None:
+        assert time.monotonic() < deadline, "the run recorded nothing within 120 s"
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err.count("\n") == 1 and "interrupted: " in err and "Traceback" not in err, err
