@@ -7,11 +7,12 @@ outcome class (:func:`experiments.table1.classify`): correct, wrong, clean
 failures (the system decided it cannot anchor, with its reason), internal
 errors (an exception of the library, also one the recovery loop caught on a
 problem it generated) and hangs; and, in the probabilistic mode, every
-decision (an anchor, or "no object matches") by what the recovery's belief says
-of it: below the confidence threshold (``unconfident``: there must be none),
-or no belief at all (``unbelieved``: the anchoring module's unique match, made
-directly or on a later look at a percept the belief did not hold; counted, with
-the wrong ones among them, ``unbelieved_wrong``). Writes into ``--out``
+decision (an anchor, or "no object matches") by what its belief says of it (the
+recovery's, or for a look the anchoring module found unambiguous the look's own,
+:mod:`belief.first_look`): below the confidence threshold (``unconfident``:
+there must be none), or no belief at all (``unbelieved``, with the wrong ones
+among them, ``unbelieved_wrong``: there must be none either, since every
+probabilistic decision has a belief). Writes into ``--out``
 (default ``results/faults/``):
 
 * ``config.json``: arguments, seed, versions, git commit;
@@ -19,7 +20,9 @@ the wrong ones among them, ``unbelieved_wrong``). Writes into ``--out``
 * ``summary.csv`` and ``summary.md``: the table (deterministic);
 * ``timings.csv``: wall time per trial (machine-dependent);
 * ``faults_success.png``: success by fault kind and rate, one line per kind and a
-  panel per mode (not with ``--quick``).
+  panel per mode, and ``faults_outcomes.png``: the table as stacked bars, the
+  share of each outcome class per kind and rate, a panel per mode (neither with
+  ``--quick``).
 
 A robot that raises :class:`~anchoring.errors.RobotError` (the ``sensor-error``,
 ``sensor-block`` and ``nan-position`` faults; a report with two detections
@@ -114,6 +117,7 @@ DEFAULT_TRIALS = 5
 HANG_LIMIT = DEFAULT_HANG_LIMIT
 CONFIDENCE_SLACK = 1e-9
 FIGURE = "faults_success.png"
+OUTCOMES_FIGURE = "faults_outcomes.png"
 
 TRIAL_COLUMNS = [
     "trial_id", "kind", "rate", "row", "rep", "mode", "outcome", "anchors", "injected",
@@ -210,7 +214,7 @@ def run_fault_trial(spec: TrialSpec) -> Row:
         rep = next((r for r in played.reports if r.symbol == a.symbol), None)
         if p["mode"] != "probabilistic" or rep is None or a.status not in DECIDED:
             continue
-        if rep.probability is None:  # the recovery's belief has no say on this decision
+        if rep.probability is None:  # no belief gave this decision a probability
             out["unbelieved"] += 1
             out["unbelieved_wrong"] += a.outcome == WRONG
         elif rep.probability < confidence - CONFIDENCE_SLACK:
@@ -426,10 +430,11 @@ def _run(args: argparse.Namespace, trials: int, specs: list[TrialSpec], store: T
         "trials.jsonl",
     ]
     if not args.quick:
-        from experiments.figures import faults_figure
+        from experiments.figures import faults_figure, faults_outcomes_figure
 
         faults_figure(summary, out / FIGURE)
-        files.append(FIGURE)
+        faults_outcomes_figure(summary, out / OUTCOMES_FIGURE)
+        files += [FIGURE, OUTCOMES_FIGURE]
     write_csv(
         out / "timings.csv",
         [{"trial_id": r["trial_id"], "wall_s": r["timing"]["wall_s"]} for r in results],

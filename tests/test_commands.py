@@ -135,7 +135,7 @@ def test_the_readme_s_noisy_recipe_prints_what_the_readme_shows(
     from planning.__main__ import main
 
     command, shown = re.search(
-        r"```sh\n(\.venv/bin/python -m planning plan [^`]*?)```\n\n```\n(.*?)```", README, re.S
+        r"```sh\n(\.venv/bin/python -m planning plan [^`]*?)```\n\n```text\n(.*?)```", README, re.S
     ).groups()  # type: ignore[union-attr]
     words = shlex.split(command.replace("\\\n", " "))
     assert words[:3] == [".venv/bin/python", "-m", "planning"]

@@ -58,7 +58,7 @@ degrees stay numpy's: the record decides only the probabilistic semantics.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 import numpy as np
@@ -67,10 +67,11 @@ from anchoring.anchors import AnchorStore, Outcome, Status
 from anchoring.description import ObjectDescription
 from anchoring.matching import MatchKind, match
 from anchoring.percept import Percept
-from anchoring.relational import Situation
+from anchoring.relational import CandidateKind, Situation
 from anchoring.syntax import parse_description
 from anchoring.vocabulary import DEFAULT_VOCABULARY, Vocabulary
 from belief.errors import InconsistentEvidence
+from belief.first_look import look_belief
 from belief.hypotheses import formulate
 from belief.record import BeliefRecord
 from belief.sensor_model import SensorModel
@@ -92,10 +93,20 @@ from planning.recovery.formulation import (
 from planning.recovery.robot import Robot, RobotError
 from planning.search import PlanResult, solve
 
-__all__ = ["DEFAULT_TIME_BUDGET", "Mode", "Recovery", "RecoveryConfig", "RecoveryReport"]
+__all__ = [
+    "DEFAULT_STEP_BUDGET",
+    "DEFAULT_TIME_BUDGET",
+    "Mode",
+    "Recovery",
+    "RecoveryConfig",
+    "RecoveryReport",
+]
 
-DEFAULT_TIME_BUDGET = 5.0
-"""Seconds per planner call by default (:attr:`RecoveryConfig.time_budget`)."""
+DEFAULT_STEP_BUDGET = 60_000
+"""Checked planner steps per planner call by default (:attr:`RecoveryConfig.step_budget`)."""
+
+DEFAULT_TIME_BUDGET = 20.0
+"""CPU seconds per planner call by default (:attr:`RecoveryConfig.time_budget`): a safety net."""
 
 
 class _CannotGoOn(PlanningError):
@@ -133,21 +144,27 @@ class RecoveryConfig:
         when it is out of range (an unforeseen event: the loop replans).
     p_none : float
         Prior mass of "no perceived object is the symbol's".
+    step_budget : int, optional
+        Planner steps per call (:mod:`planning.budgets`: every checked step of
+        compiling, bounding and expanding; 11,000 to 25,000 a CPU second),
+        default 60,000: the budget that binds. It is deterministic, so a
+        trial's plans, and its results, are the same on any machine, under any
+        load, in any process or Dask worker; Table 1's largest plan takes
+        about 51,000 steps, and a recovery facing hundreds of candidates
+        (fresh ids piling up) ends in bounded time. A plan the budget stopped
+        is executed (the anytime best); when it stops the planner before any
+        plan was found, the anchoring is a clean failure whose reason says so.
+        ``None``: no step budget.
     node_budget : int, optional
-        Planner search nodes per call: the anytime planner returns its best
-        plan when it runs out. A node budget keeps results identical from run
-        to run (a time budget would make them depend on the machine's load).
+        Planner search nodes (expanded beliefs) per call, default ``None``;
+        deterministic too.
     time_budget : float, optional
         Planner time per call, in CPU seconds of the planning thread
         (:meth:`planning.budgets.Deadline.cpu`: the machine's load does not
-        change results), default 5: a backstop that the node budget
-        normally makes moot (the largest plan of a Table 1 run takes about
-        2.5 s), so that a recovery facing hundreds of candidates (fresh ids
-        piling up) ends in bounded time. A plan the time budget
-        stopped is executed (the anytime best); when it stops the planner
-        before any plan was found, the anchoring is a clean failure whose
-        reason says so. ``None``: no time budget (results then depend on the
-        node budget only). See ``docs/recovery.md``, "Budgets".
+        change results), default 20: a safety net far beyond the step budget
+        (60,000 steps take 2.4 to 5.5 s), which binds only if a step took far
+        longer than measured. ``None``: no time budget. See
+        ``docs/recovery.md``, "Budgets".
     cautious : bool
         Case 4 (one complete, some partial candidates) is recovered from too.
     trust_percept_ids : bool
@@ -191,7 +208,7 @@ class RecoveryConfig:
     Raises
     ------
     InvalidConfigError
-        A semantics that is not one; a node budget or ``max_replans`` that is
+        A semantics that is not one; a step or node budget or ``max_replans`` that is
         not a whole number (>= 1, >= 0); a time budget that is not a finite
         number of seconds > 0 (or ``None``); a confidence outside (0, 1]; a
         ``p_none`` outside [0, 1).
@@ -203,7 +220,8 @@ class RecoveryConfig:
     max_replans: int = 6
     smell_reach: float = 0.8
     p_none: float = 0.1
-    node_budget: int | None = 20_000
+    step_budget: int | None = DEFAULT_STEP_BUDGET
+    node_budget: int | None = None
     time_budget: float | None = DEFAULT_TIME_BUDGET
     cautious: bool = False
     view_radius: float = 3.0
@@ -217,6 +235,7 @@ class RecoveryConfig:
             raise InvalidConfigError(
                 f"RecoveryConfig.semantics = {self.semantics!r} is not one of {known}"
             )
+        check_count(self.step_budget, "RecoveryConfig.step_budget", minimum=1)
         check_count(self.node_budget, "RecoveryConfig.node_budget", minimum=1)
         check_count(self.max_replans, "RecoveryConfig.max_replans", none=False)
         object.__setattr__(
@@ -264,6 +283,11 @@ class RecoveryReport:
     necessity: float | None = None
     """Possibilistic semantics: the anchor's necessity ``N(anchor s = x)`` in the
     executor's compiled belief (``None`` in the probabilistic semantics)."""
+    belief: str | None = None
+    """Which belief gave the decision's degree (:attr:`probability` or :attr:`necessity`):
+    ``"recovery"`` (the recovery's record of its observations, or its compiled belief),
+    ``"look"`` (the look's own reports, :func:`belief.first_look.look_belief`: an "ok" look
+    no recovery belief has a say on), ``None`` in the paper mode."""
     error: str | None = None
     """``"Type: message"`` of an exception the loop caught (status ``failed``): the failure
     is an internal error of the library (a planning error raised on a problem the loop itself
@@ -480,26 +504,14 @@ class Recovery:
         self._belief = None
         self._plans.clear()
         for round_ in range(cfg.max_replans + 1):
+            cautious = cfg.cautious
             if outcome.ok:
-                assert outcome.anchor is not None
-                pid = outcome.anchor.percept.id
-                p = self._believed(symbol, pid)
-                if p is not None and p < cfg.confidence - 1e-12:
-                    # the anchoring module matched it on a later look, but the recovery's own
-                    # belief (all the observations so far) does not reach the confidence
-                    if functionality == "find" and symbol in self.store:
-                        self.store.remove(symbol)  # the Find's anchor is not confirmed
-                    report.status, report.percept = "failed", None
-                    self._degree(report, p)
-                    report.reason = (
-                        f"{pid} matches the description, but the recovery's belief gives "
-                        f"{self._measure}(anchor {symbol} = {pid}) = {p:.3f} < {cfg.confidence}"
-                    )
+                if self._decide_ok(symbol, desc, outcome, functionality, report):
                     return
-                report.status, report.percept = "anchored", pid
-                self._degree(report, p)  # of this decision (None: the belief has no say on it)
-                report.reason = report.reason or str(outcome.reason)
-                return
+                # case 4 (one complete, some partial candidates) below the confidence: recover
+                # as the cautious mode does, observing the partial candidates
+                cautious = True
+                outcome = replace(outcome, status=Status.AMBIGUOUS)
             if outcome.status is Status.CONFLICT:
                 report.status, report.reason = "conflict", outcome.reason
                 return
@@ -535,7 +547,7 @@ class Recovery:
                     self.vocabulary,
                     viewpoints=views,
                     p_none=cfg.p_none,
-                    cautious=cfg.cautious,
+                    cautious=cautious,
                 )
             except InconsistentEvidence as e:
                 # what was observed rules out every hypothesis: for a definite description,
@@ -570,6 +582,92 @@ class Recovery:
         report.status = "failed"
         report.reason = report.reason or f"no decision after {cfg.max_replans + 1} recovery rounds"
 
+    def _decide_ok(
+        self,
+        symbol: str,
+        desc: ObjectDescription,
+        outcome: Outcome,
+        functionality: str,
+        report: RecoveryReport,
+    ) -> bool:
+        """A look the anchoring module classified "ok": anchor, fail, or (False) recover.
+
+        In the probabilistic mode the anchor is confirmed by a belief: the
+        recovery's, when it has a say on the percept, else the look's own
+        (:func:`belief.first_look.look_belief`). Below the confidence, a
+        situation with partial candidates (case 4) is recovered from as the
+        cautious mode does (returns False; the rounds bound how often), any
+        other fails with that degree as its reason.
+        """
+        cfg = self.config
+        assert outcome.anchor is not None
+        pid = outcome.anchor.percept.id
+        p = self._believed(symbol, pid)
+        source = "recovery"
+        if p is None and cfg.mode is Mode.PROBABILISTIC:
+            p, source = self._look_degree(desc, outcome, pid), "look"
+        if p is not None and p < cfg.confidence - 1e-12:
+            degree = f"{self._measure}(anchor {symbol} = {pid}) = {p:.3f}"
+            if functionality == "find" and symbol in self.store:
+                self.store.remove(symbol)  # the Find's anchor is not confirmed
+            situation = outcome.situation
+            if situation is not None and situation.partial:
+                self.ctx.log.append(
+                    f"{degree} < {cfg.confidence} by the {source}'s belief: recover from case 4"
+                )
+                return False
+            # the anchoring module matched it, but the belief (all the observations so far,
+            # or the look's own reports) does not reach the confidence
+            report.status, report.percept = "failed", None
+            self._degree(report, p, source)
+            report.reason = (
+                f"{pid} matches the description, but the {source}'s belief gives "
+                f"{degree} < {cfg.confidence}"
+            )
+            return True
+        report.status, report.percept = "anchored", pid
+        self._degree(report, p, source if p is not None else None)  # None: the paper mode
+        report.reason = report.reason or str(outcome.reason)
+        return True
+
+    def _look_degree(self, desc: ObjectDescription, outcome: Outcome, pid: str) -> float:
+        """``P`` (or ``N``) of an "ok" decision by the look's own belief (its reports)."""
+        situation = outcome.situation
+        chosen = {desc.symbol: pid}
+        views: tuple[str, ...] = tuple(self.robot.places)
+        if situation is not None:
+            views = self._nearby(situation) or views
+            cand = next((c for c in situation.candidates if c.percept.id == pid), None)
+            todo = [] if cand is None else [cand]
+            while todo:  # each secondary's best complete candidate, down the tree
+                c = todo.pop()
+                for sec in c.secondaries:
+                    best = max(
+                        (x for x in sec.candidates if x.kind is CandidateKind.COMPLETE),
+                        key=lambda x: x.degree,
+                        default=None,
+                    )
+                    if best is not None:
+                        chosen[sec.symbol] = best.percept.id
+                        todo.append(best)
+        missing = [o.symbol for o in desc.iter_objects() if o.symbol not in chosen]
+        if missing:  # a secondary the module did not establish: judge the primary alone
+            desc = desc.own()
+            chosen = {desc.symbol: pid}
+        percepts = list(self.ctx.percepts.values())
+        look = look_belief(
+            desc,
+            percepts,
+            chosen,
+            self.config.noise,
+            self.vocabulary,
+            facing=1.0 / max(len(views), 1),
+            p_none=self.config.p_none,
+        )
+        if self.config.semantics is Semantics.PROBABILISTIC:
+            return look.probability()
+        return look.necessity()
+
     def _believed(self, symbol: str, pid: str) -> float | None:
         """Probabilistic mode: ``P`` (or ``N``) ``(anchor symbol = pid)`` in the latest belief.
 
@@ -589,8 +687,14 @@ class Recovery:
         """How the decision's degree is written: ``P`` or ``N`` (necessity)."""
         return "P" if self.config.semantics is Semantics.PROBABILISTIC else "N"
 
-    def _degree(self, report: RecoveryReport, value: float | None) -> None:
-        """Put a decision's degree in the report's field of the configured semantics."""
+    def _degree(
+        self, report: RecoveryReport, value: float | None, source: str | None = "recovery"
+    ) -> None:
+        """Put a decision's degree in the report's field of the configured semantics.
+
+        ``source`` is the belief it comes from (:attr:`RecoveryReport.belief`).
+        """
+        report.belief = source if value is not None else None
         if self.config.semantics is Semantics.PROBABILISTIC:
             report.probability = value
         else:
@@ -637,12 +741,9 @@ class Recovery:
             t0 = time.perf_counter()
             result = self._plans.get(key)
             if result is None:  # the planner is deterministic: the same problem, the same plan
+                deadline = Deadline.cpu(cfg.time_budget, steps=cfg.step_budget)
                 try:
-                    result = solve(
-                        plan_model,
-                        node_budget=cfg.node_budget,
-                        deadline=Deadline.cpu(cfg.time_budget),
-                    )
+                    result = solve(plan_model, node_budget=cfg.node_budget, deadline=deadline)
                 except BudgetExceeded as e:
                     # a decision: the robot cannot afford this recovery (hundreds of candidates)
                     n = len(key.hypotheses)
@@ -656,10 +757,7 @@ class Recovery:
                     # from the places it knows tells the candidates apart (say, a cup with no
                     # place within the e-nose's reach)
                     raise _CannotGoOn(f"no available observation resolves it: {e.reason}") from None
-                stopped_by_time = not result.optimal and not (
-                    cfg.node_budget is not None and result.stats.nodes > cfg.node_budget
-                )
-                if not stopped_by_time:  # the same problem gives the same plan: keep it
+                if deadline.spent != "time":  # the same problem gives the same plan: keep it
                     self._plans[key] = result
             report.planning_times.append(time.perf_counter() - t0)
             report.plans.append(result.plan.to_text(pretty=False))
