@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments.runner import CLEAN_FAILURE, CORRECT, HANG, INTERNAL_ERROR, WRONG
+from experiments.runner import CLEAN_FAILURE, CORRECT, HANG, INTERNAL_ERROR, WRONG, save_figure
 from experiments.table1 import (
     ALL_MODES,
     COUNT_COLUMNS,
@@ -108,7 +108,7 @@ def success_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(11, 4.8))
     plot_success(summary, ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -146,7 +146,7 @@ def map_figures(
         )
         plot_map(scenario.world, scenario.robot, ax, title=_outcome(result))
         path = out / map_name(spec)
-        fig.savefig(path, dpi=100)
+        save_figure(fig, path, dpi=100)
         plt.close(fig)
         paths.append(path)
     return paths
@@ -236,7 +236,7 @@ def faults_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     fig.tight_layout(rect=(0, 0, 1 - 1.8 / width, 1))
     fig.legend(handles, labels, loc="center left", bbox_to_anchor=(1 - 1.8 / width, 0.5),
                fontsize=8, frameon=False)  # fmt: skip
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -328,5 +328,5 @@ def faults_outcomes_figure(summary: Sequence[Mapping[str, Any]], path: Path) -> 
         "(rate 0: no fault)",
         fontsize=11,
     )
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

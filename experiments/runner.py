@@ -41,8 +41,10 @@ import csv
 import hashlib
 import io
 import json
+import logging
 import os
 import secrets
+import signal
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -61,6 +63,7 @@ from experiments.watchdog import (
     check_limit,
 )
 from experiments.watchdog import time_limit as watchdog_limit
+from planning.cli import ExitCode, exit_codes_help
 
 __all__ = [
     "CLEAN_FAILURE",
@@ -77,6 +80,8 @@ __all__ = [
     "WRONG",
     "CorruptStore",
     "ResumeMismatch",
+    "RunInterrupted",
+    "SchedulerUnreachable",
     "StoreError",
     "StoreLocked",
     "TrialFailure",
@@ -89,6 +94,7 @@ __all__ = [
     "make_executor",
     "parse_row",
     "run_trials",
+    "save_figure",
     "write_csv",
 ]
 
@@ -109,27 +115,26 @@ OUTCOMES = (CORRECT, WRONG, CLEAN_FAILURE, INTERNAL_ERROR, HANG)
 """The outcome classes of an anchoring and of a trial, from best to worst: a trial's outcome
 is the worst of its anchorings'."""
 
-EXIT_OK = 0
+EXIT_OK = ExitCode.OK
 """Every trial ran, none ended in an internal error or a hang."""
-EXIT_INTERNAL_ERROR = 1
+EXIT_INTERNAL_ERROR = ExitCode.FAILURES
 """At least one trial ended in an internal error (whether or not others hung)."""
-EXIT_USAGE = 2
+EXIT_USAGE = ExitCode.USAGE
 """A usage error: the run did not start."""
-EXIT_HANG = 3
+EXIT_HANG = ExitCode.HANG
 """At least one trial hung, none ended in an internal error."""
-
-EXIT_STORE = 4
+EXIT_STORE = ExitCode.STORE
 """The results store refused: ``--out`` is in use by another run, holds trials of another run
 (seed, configuration, code version) without ``--restart``, or a corrupt row."""
 
-EXIT_CODES_HELP = (
-    "exit codes: 0 every trial ran without an internal error or a hang; "
-    "1 at least one trial ended in an internal error; 2 usage error; "
-    "3 at least one trial hung (and none ended in an internal error); "
-    "4 the results store in --out refused (in use by another run, trials of another run, "
-    "or a corrupt row)"
+EXIT_CODES_HELP = exit_codes_help(
+    ExitCode.HANG,
+    ExitCode.STORE,
+    ExitCode.BAD_INPUT,
+    failures="at least one trial ended in an internal error (whether or not others hung)",
 )
-"""The exit codes, as the commands' ``--help`` prints them."""
+"""The exit codes of the trial-running commands, as their ``--help`` prints them (the codes
+are :class:`planning.cli.ExitCode`, the same for every command)."""
 
 
 def exit_code(outcomes: Iterable[str]) -> int:
@@ -215,6 +220,25 @@ def atomic_write_text(path: Path, text: str) -> None:
         raise
 
 
+def save_figure(fig: Any, path: Path, **kwargs: Any) -> None:
+    """``fig.savefig(path, **kwargs)`` atomically: an interrupted save leaves no half a picture.
+
+    The figure goes to a temporary file beside ``path`` (created as ``savefig`` creates
+    files), which then replaces ``path`` (``os.replace``).
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        fig.savefig(
+            tmp, format=kwargs.pop("format", None) or path.suffix.lstrip(".") or None, **kwargs
+        )
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
 def write_csv(
     path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | None = None
 ) -> None:
@@ -237,6 +261,14 @@ def _cell(v: Any) -> Any:
     if isinstance(v, (list, tuple, dict)):
         return json.dumps(v, sort_keys=True)
     return v
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped :func:`run_trials`; the message says what is kept and how to resume."""
+
+
+class SchedulerUnreachable(ConnectionError):
+    """No Dask scheduler answers at the address given (``--dask ADDRESS``)."""
 
 
 class StoreError(RuntimeError):
@@ -503,6 +535,16 @@ class TrialStore:
         self._rows[row["trial_id"]] = _strip(json.loads(line))
         self._lines[row["trial_id"]] = len(self._lines) + 1
 
+    def kept(self) -> int:
+        """How many rows the file holds (complete lines: what a resume reads back).
+
+        Counted on disk, so that a row written when Ctrl-C stopped :meth:`add` counts.
+        """
+        try:
+            return self.path.read_bytes().count(b"\n")
+        except FileNotFoundError:
+            return 0
+
     def rows(self, order: Iterable[str]) -> list[Row]:
         """The recorded rows in the given trial order (missing ones are skipped)."""
         return [self._rows[t] for t in order if t in self._rows]
@@ -603,6 +645,12 @@ def run_trials(
         Seconds of wall clock a trial may run (positive, finite). Serially an
         alarm stops it; on a pool the parent kills its worker and starts
         another (:mod:`experiments.watchdog`).
+
+    Raises
+    ------
+    RunInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``), once the workers are stopped: the
+        trials recorded so far are kept, and the same call resumes after them.
     """
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
@@ -635,6 +683,11 @@ def run_trials(
                 record(_serial(fn, s, on_failure, time_limit))
         else:
             _supervised(executor, _Task(fn, on_failure), todo, record, on_failure, time_limit)
+    except KeyboardInterrupt:
+        raise RunInterrupted(
+            f"interrupted: {store.kept()} of {len(ids)} trials are kept in {store.directory}/; "
+            "run the same command again to resume"
+        ) from None
     finally:
         if bar is not None:
             bar.close()
@@ -738,6 +791,59 @@ def _supervised(
                     record(_failed(spec, failure, on_failure, TrialTimeout(reason)))
 
 
+def _quiet_distributed() -> None:
+    """Only distributed's errors from now on (and none of tornado's, its event loop)."""
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
+
+
+@contextlib.contextmanager
+def _interrupted_quietly(client: Any) -> Iterator[None]:
+    """Ctrl-C while a local cluster runs: one line, not distributed's log of it.
+
+    Closing the cluster cancels the running trials, which distributed logs a warning
+    each for (in the workers, the nannies and here), and a Ctrl-C that lands in one of
+    its blocking calls makes it log the cancelled call with a traceback (from its event
+    loop's thread). So the handler quiets this process's loggers first (before
+    distributed sees the interrupt), and then the workers' and nannies'.
+    """
+    if not _main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        _quiet_distributed()
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, interrupt)
+    try:
+        yield
+    except KeyboardInterrupt:
+        for nanny in (False, True):
+            with contextlib.suppress(Exception):  # a cluster already going down
+                client.run(_quiet_distributed, nanny=nanny)
+        raise
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ignore Ctrl-C while processes start, so that they ignore it.
+
+    Ctrl-C is this process's to handle (it stops them), as for the workers of a
+    :class:`~experiments.watchdog.ProcessPool`.
+    """
+    if not _main_thread():  # signal handlers can only be set there
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 @contextlib.contextmanager
 def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | None]:
     """The pool for ``--workers K`` / ``--dask ADDRESS|local`` (``None``: serial, in this process).
@@ -746,7 +852,8 @@ def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | 
     processes; another value is the address of a running scheduler. Without
     Dask, ``workers > 1`` gives a :class:`~experiments.watchdog.ProcessPool`
     of local processes and 1 runs serially. Either pool is watched by this
-    process (:mod:`experiments.watchdog`).
+    process (:mod:`experiments.watchdog`). An address where no scheduler answers
+    raises :class:`SchedulerUnreachable`.
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
@@ -758,18 +865,21 @@ def make_executor(workers: int = 1, dask: str | None = None) -> Iterator[Pool | 
         LocalCluster: Any = distributed.LocalCluster
 
         if dask == "local":
-            with (
-                LocalCluster(
+            with _sigint_ignored():  # the cluster's processes inherit it
+                cluster = LocalCluster(
                     n_workers=workers,
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=None,
-                ) as cluster,
-                Client(cluster) as client,
-            ):
+                )
+            with cluster, Client(cluster) as client, _interrupted_quietly(client):
                 yield DaskPool(client)
         else:
-            with Client(dask) as client:
+            try:
+                client = Client(dask)
+            except (OSError, ValueError) as e:  # no scheduler there, or not an address
+                raise SchedulerUnreachable(f"--dask {dask}: {describe_error(e)}") from None
+            with client:
                 yield DaskPool(client)
     elif workers > 1:
         yield ProcessPool(workers)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,8 @@ from experiments.explain import (
     load_trials,
 )
 from experiments.reproduce import TRIAL_COLUMNS
-from experiments.runner import EXIT_OK, EXIT_STORE, CorruptStore, TrialStore
+from experiments.runner import EXIT_OK, CorruptStore, TrialStore
+from planning.cli import ExitCode
 
 
 def rec(**kw: Any) -> dict[str, Any]:
@@ -257,6 +259,20 @@ def test_a_missing_trials_file_is_a_typed_error(tmp_path: Path) -> None:
         load_trials(tmp_path)  # a directory without trials
 
 
+def test_a_device_or_a_fifo_is_refused_without_reading_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fifo = tmp_path / "trials.jsonl"
+    os.mkfifo(fifo)  # opening it to read would block until a writer comes
+    for bad in (Path("/dev/zero"), fifo):  # /dev/zero would be read until memory ran out
+        assert explain.main(["--results", str(bad)]) == ExitCode.BAD_INPUT
+        err = capsys.readouterr().err
+        assert (
+            err
+            == f"python -m experiments explain: {bad}: not a regular file (a device, a FIFO or a socket)\n"
+        )
+
+
 def test_malformed_trials_are_typed_errors_naming_the_line(tmp_path: Path) -> None:
     path = stored(tmp_path, [trial(rec())])
     good = path.read_text()
@@ -289,7 +305,7 @@ def test_a_record_of_the_wrong_shape_is_refused(tmp_path: Path) -> None:
         load_trials(tmp_path / "b")
 
 
-def test_the_command_prints_the_table_and_exits_4_on_a_bad_file(
+def test_the_command_prints_the_table_and_exits_5_on_a_missing_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     stored(tmp_path, [trial(rec(**WRONG, anchored="bottle_2", slips=[["false-mark", "bottle_2"]]))])
@@ -303,7 +319,7 @@ def test_the_command_prints_the_table_and_exits_4_on_a_bad_file(
         "b4/0000/paper g1: anchored bottle_2 (right: can_1; case 2, 6 hypotheses) -> false mark"
         in out
     )
-    assert explain.main(["--results", str(tmp_path / "none")]) == EXIT_STORE
+    assert explain.main(["--results", str(tmp_path / "none")]) == ExitCode.BAD_INPUT
     assert "no such trials file" in capsys.readouterr().err
     assert explain.main(["--results", str(tmp_path), "--json"]) == EXIT_OK
     line = json.loads(capsys.readouterr().out.splitlines()[0])
