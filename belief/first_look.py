@@ -7,9 +7,12 @@ cases 3 and 4, "ok"), no recovery is formulated, and the decision would carry
 no probability at all. This module gives such a decision its belief, from the
 same sensor model, in a gtsam factor graph (:class:`~belief.discrete.AnchorBelief`):
 
-* one variable ``(anchor s)`` over every percept of the look and ``f`` (no
-  percept is ``s``), prior uniform over the percepts with ``p_none`` on ``f``,
-  as the recovery's own prior gives ``f``;
+* for a definite description ("the"), one variable ``(anchor s)`` over every
+  percept of the look and ``f`` (no percept is ``s``), prior uniform over the
+  percepts with ``p_none`` on ``f``, as the recovery's own prior gives ``f``; for
+  an indefinite one ("a": any object that fits will do) and for each
+  secondary, ``(anchor s)`` over the chosen percept and ``f``, that is, whether
+  the chosen percept is an object of the description;
 * per percept ``k``, one likelihood factor on ``(anchor s)``: ``P(k's reports |
   k is s)`` at ``s = k``, ``P(k's reports | k is not s)`` elsewhere. Being ``s``
   means having the described values; for a definite description ("the"), not
@@ -182,6 +185,7 @@ def look_belief(
     *,
     facing: float,
     p_none: float = 0.1,
+    candidates: Sequence[str] | None = None,
 ) -> LookBelief:
     """The belief that ``chosen`` (symbol -> percept id) is right, from one look's reports.
 
@@ -201,6 +205,11 @@ def look_belief(
         The probability that a present facing feature (a mark) faces the look's place.
     p_none : float
         Prior mass of "no percept is the primary".
+    candidates : sequence of str, optional
+        The percepts that may be a definite primary (default: all of them). A
+        description with relations passes the anchoring module's candidates:
+        the percepts its relations did not rule out (relations are taken as the
+        look established them).
 
     Raises
     ------
@@ -218,21 +227,24 @@ def look_belief(
     if s not in chosen:
         raise BeliefError(f"the decision names no percept for the primary {s!r}")
     belief = AnchorBelief()
-    ids = list(by_id)
-    belief.add_symbol(s, ids, p_none=p_none)
-    for pid, p in by_id.items():
-        ev = _evidence(p, desc, model, vocabulary, facing)
-        non = ev.non_match if desc.definite else ev.prior
-        like = {k: non for k in ids} | {pid: ev.match, NONE: non}
-        belief.add_anchor_likelihood(s, like, f"{pid}'s reports against {s}")
+    if desc.definite:  # "the": which one of the look's percepts it is, if any
+        ids = list(by_id) if candidates is None else [x for x in by_id if x in set(candidates)]
+        if chosen[s] not in ids:
+            raise BeliefError(f"the chosen percept {chosen[s]!r} is not among the candidates")
+        belief.add_symbol(s, ids, p_none=p_none)
+        for pid in ids:
+            ev = _evidence(by_id[pid], desc, model, vocabulary, facing)
+            like = {k: ev.non_match for k in ids} | {pid: ev.match, NONE: ev.non_match}
+            belief.add_anchor_likelihood(s, like, f"{pid}'s reports against {s}")
     for obj in desc.iter_objects():
-        if obj.symbol == s:
+        if obj.symbol == s and desc.definite:
             continue
         if obj.symbol not in chosen:
             raise BeliefError(f"the decision names no percept for the secondary {obj.symbol!r}")
         y = chosen[obj.symbol]
         ev = _evidence(by_id[y], obj.own(), model, vocabulary, facing)
-        # "y is an object of b1's description": prior share, likelihoods match / non-match
+        # "y is an object of this description" ("a ...": any one that fits will do, as for
+        # a secondary): prior share, likelihoods match / non-match
         share = min(max(ev.share, 1e-12), 1.0 - 1e-12)
         belief.add_symbol(obj.symbol, [y], p_none=1.0 - share)
         belief.add_anchor_likelihood(

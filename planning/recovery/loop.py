@@ -503,10 +503,12 @@ class Recovery:
         visited: set[str] = set()
         self._belief = None
         self._plans.clear()
+        again = True  # whether a look's own belief below the confidence may be observed again
         for round_ in range(cfg.max_replans + 1):
             if outcome.ok:
-                if self._decide_ok(symbol, desc, outcome, functionality, report):
+                if self._decide_ok(symbol, desc, outcome, functionality, report, again):
                     return
+                again = False  # once per anchoring: a second time, the look's verdict stands
                 # below the confidence: the look's reports of viewpoint-dependent properties (a
                 # mark) are set aside, and the recovery observes them again
                 outcome = self._unconfirmed(symbol, desc, functionality)
@@ -591,6 +593,7 @@ class Recovery:
         outcome: Outcome,
         functionality: str,
         report: RecoveryReport,
+        again: bool,
     ) -> bool:
         """A look the anchoring module classified "ok": anchor, fail, or (False) recover.
 
@@ -599,8 +602,9 @@ class Recovery:
         (:func:`belief.first_look.look_belief`). Below the confidence the
         anchoring fails with that degree as its reason; when the look's own
         belief is below it and the description names a viewpoint-dependent
-        property (a mark), the loop recovers instead (returns False; the report
-        keeps the reason in case nothing can be observed again).
+        property (a mark), the loop recovers instead, once per anchoring
+        (``again``; returns False; the report keeps the reason in case nothing
+        can be observed again).
         """
         cfg = self.config
         assert outcome.anchor is not None
@@ -621,7 +625,7 @@ class Recovery:
                 f"{pid} matches the description, but the {source}'s belief gives "
                 f"{degree} < {cfg.confidence}"
             )
-            if source == "look" and self._viewpoint_dependent(desc):
+            if again and source == "look" and any(self._set_aside(desc).values()):
                 self.ctx.log.append(f"{report.reason}: observe again")
                 return False
             return True
@@ -630,30 +634,36 @@ class Recovery:
         report.reason = report.reason or str(outcome.reason)
         return True
 
-    def _viewpoint_dependent(self, desc: ObjectDescription) -> frozenset[str]:
-        """The description's properties that a look sees only from some places (the mark)."""
-        return frozenset(
-            c.name
-            for o in desc.iter_objects()
-            for c in o.properties
-            if self.vocabulary.property(c.name).viewpoint_dependent
-        )
+    def _set_aside(self, desc: ObjectDescription) -> dict[str, frozenset[str]]:
+        """Per percept, the described properties whose reports a recovery may observe again.
+
+        A viewpoint-dependent property (the mark, seen or not from one place)
+        on every percept, and a property a percept reports as a distribution
+        (looks that disagreed: ``{"ball": 0.5, "cup": 0.5}``).
+        """
+        wanted = {c.name for o in desc.iter_objects() for c in o.properties}
+        vd = {n for n in wanted if self.vocabulary.property(n).viewpoint_dependent}
+        out = {}
+        for pid, p in self.ctx.percepts.items():
+            soft = {n for n in wanted if len(p.properties.get(n, {})) > 1}
+            out[pid] = frozenset((vd & (set(p.properties) | set(p.unobserved))) | soft)
+        return out
 
     def _unconfirmed(self, symbol: str, desc: ObjectDescription, functionality: str) -> Outcome:
-        """The situation with the looks' reports of viewpoint-dependent properties set aside.
+        """The situation with the looks' uncertain reports set aside (:meth:`_set_aside`).
 
         A look's belief below the confidence means that a mark it reported (or
-        did not) is not to be trusted alone: the percepts are classified again
-        as if those properties had not been observed (partial candidates, case
-        2), and the recovery observes them again, from here and elsewhere, with
-        every report entered in its record.
+        did not), or a property it is unsure of, is not to be trusted alone:
+        the percepts are classified again as if those properties had not been
+        observed (partial candidates, case 2), and the recovery observes them
+        again, from here and elsewhere, with every report entered in its record.
         """
-        names = self._viewpoint_dependent(desc)
+        aside = self._set_aside(desc)
         seen = [
             replace(
                 p,
-                properties={k: v for k, v in p.properties.items() if k not in names},
-                unobserved=p.unobserved | (names & set(p.properties)),
+                properties={k: v for k, v in p.properties.items() if k not in aside[p.id]},
+                unobserved=p.unobserved | (aside[p.id] & set(p.properties)),
             )
             for p in self.ctx.percepts.values()
         ]
@@ -687,6 +697,16 @@ class Recovery:
             desc = desc.own()
             chosen = {desc.symbol: pid}
         percepts = list(self.ctx.percepts.values())
+        candidates = None  # relations are taken as the anchoring module established them:
+        if situation is not None and desc.secondaries:  # a candidate whose related object was
+            candidates = [  # not found (no complete candidate) is not established as one
+                c.percept.id
+                for c in situation.candidates
+                if all(
+                    any(x.kind is CandidateKind.COMPLETE for x in sec.candidates)
+                    for sec in c.secondaries
+                )
+            ]
         look = look_belief(
             desc,
             percepts,
@@ -695,6 +715,7 @@ class Recovery:
             self.vocabulary,
             facing=1.0 / max(len(views), 1),
             p_none=self.config.p_none,
+            candidates=candidates,
         )
         if self.config.semantics is Semantics.PROBABILISTIC:
             return look.probability()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from anchoring import Percept, parse_description
+from anchoring.description import Definiteness
 from belief.errors import BeliefError
 from belief.first_look import look_belief
 from belief.sensor_model import Detection, From, Observable, SensorModel
@@ -108,3 +109,19 @@ def test_bad_input_is_a_typed_error(
 ) -> None:
     with pytest.raises(BeliefError, match=match):
         look_belief(BOTTLE, _bottles(2), chosen, SensorModel.calibrated(), **kwargs)
+
+
+def test_an_indefinite_description_asks_whether_the_chosen_one_fits() -> None:
+    """'A red gas bottle': two that fit do not halve each other's probability."""
+    desc = parse_description("(and (shape g1 = gas-bottle) (color g1 = red))")
+    desc = desc.with_definiteness(Definiteness.INDEFINITE)
+    ps = [
+        Percept(f"d{i}", properties={"shape": "gas-bottle", "color": "red"}, position=[i, 0])
+        for i in range(2)
+    ]
+    model = SensorModel.calibrated()
+    one = look_belief(desc, ps[:1], {"g1": "d0"}, model, facing=0.5).probability()
+    two = look_belief(desc, ps, {"g1": "d0"}, model, facing=0.5).probability()
+    assert one == pytest.approx(two) and one > 0.95
+    definite = parse_description("(and (shape g1 = gas-bottle) (color g1 = red))")
+    assert look_belief(definite, ps, {"g1": "d0"}, model, facing=0.5).probability() < 0.5
