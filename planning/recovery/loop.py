@@ -511,7 +511,7 @@ class Recovery:
                 again = False  # once per anchoring: a second time, the look's verdict stands
                 # below the confidence: the look's reports of viewpoint-dependent properties (a
                 # mark) are set aside, and the recovery observes them again
-                outcome = self._unconfirmed(symbol, desc, functionality)
+                outcome = self._unconfirmed(symbol, desc, functionality, outcome)
                 if outcome.ok or outcome.status is Status.CONFLICT:  # nothing to observe again
                     return  # failed, with the degree as its reason
                 report.reason = ""
@@ -625,7 +625,7 @@ class Recovery:
                 f"{pid} matches the description, but the {source}'s belief gives "
                 f"{degree} < {cfg.confidence}"
             )
-            if again and source == "look" and any(self._set_aside(desc).values()):
+            if again and source == "look" and any(self._set_aside(desc, outcome).values()):
                 self.ctx.log.append(f"{report.reason}: observe again")
                 return False
             return True
@@ -634,22 +634,51 @@ class Recovery:
         report.reason = report.reason or str(outcome.reason)
         return True
 
-    def _set_aside(self, desc: ObjectDescription) -> dict[str, frozenset[str]]:
+    @staticmethod
+    def _chosen(desc: ObjectDescription, outcome: Outcome, pid: str) -> dict[str, str]:
+        """The decision's percepts: the primary's, and each secondary's best complete candidate."""
+        chosen = {desc.symbol: pid}
+        situation = outcome.situation
+        if situation is None:
+            return chosen
+        cand = next((c for c in situation.candidates if c.percept.id == pid), None)
+        todo = [] if cand is None else [cand]
+        while todo:  # down the tree of secondaries
+            c = todo.pop()
+            for sec in c.secondaries:
+                best = max(
+                    (x for x in sec.candidates if x.kind is CandidateKind.COMPLETE),
+                    key=lambda x: x.degree,
+                    default=None,
+                )
+                if best is not None:
+                    chosen[sec.symbol] = best.percept.id
+                    todo.append(best)
+        return chosen
+
+    def _set_aside(self, desc: ObjectDescription, outcome: Outcome) -> dict[str, frozenset[str]]:
         """Per percept, the described properties whose reports a recovery may observe again.
 
         A viewpoint-dependent property (the mark, seen or not from one place)
-        on every percept, and a property a percept reports as a distribution
-        (looks that disagreed: ``{"ball": 0.5, "cup": 0.5}``).
+        on every percept, as in any recovery, and a property the decision's own
+        percepts report as a distribution (looks that disagreed: ``{"ball":
+        0.5, "cup": 0.5}``); only theirs, so that the hypotheses stay few.
         """
         wanted = {c.name for o in desc.iter_objects() for c in o.properties}
         vd = {n for n in wanted if self.vocabulary.property(n).viewpoint_dependent}
+        assert outcome.anchor is not None
+        chosen = set(self._chosen(desc, outcome, outcome.anchor.percept.id).values())
         out = {}
         for pid, p in self.ctx.percepts.items():
-            soft = {n for n in wanted if len(p.properties.get(n, {})) > 1}
+            soft = (
+                {n for n in wanted if len(p.properties.get(n, {})) > 1} if pid in chosen else set()
+            )
             out[pid] = frozenset((vd & (set(p.properties) | set(p.unobserved))) | soft)
         return out
 
-    def _unconfirmed(self, symbol: str, desc: ObjectDescription, functionality: str) -> Outcome:
+    def _unconfirmed(
+        self, symbol: str, desc: ObjectDescription, functionality: str, outcome: Outcome
+    ) -> Outcome:
         """The situation with the looks' uncertain reports set aside (:meth:`_set_aside`).
 
         A look's belief below the confidence means that a mark it reported (or
@@ -658,7 +687,7 @@ class Recovery:
         observed (partial candidates, case 2), and the recovery observes them
         again, from here and elsewhere, with every report entered in its record.
         """
-        aside = self._set_aside(desc)
+        aside = self._set_aside(desc, outcome)
         seen = [
             replace(
                 p,
@@ -675,23 +704,10 @@ class Recovery:
     def _look_degree(self, desc: ObjectDescription, outcome: Outcome, pid: str) -> float:
         """``P`` (or ``N``) of an "ok" decision by the look's own belief (its reports)."""
         situation = outcome.situation
-        chosen = {desc.symbol: pid}
+        chosen = self._chosen(desc, outcome, pid)
         views: tuple[str, ...] = tuple(self.robot.places)
         if situation is not None:
             views = self._nearby(situation) or views
-            cand = next((c for c in situation.candidates if c.percept.id == pid), None)
-            todo = [] if cand is None else [cand]
-            while todo:  # each secondary's best complete candidate, down the tree
-                c = todo.pop()
-                for sec in c.secondaries:
-                    best = max(
-                        (x for x in sec.candidates if x.kind is CandidateKind.COMPLETE),
-                        key=lambda x: x.degree,
-                        default=None,
-                    )
-                    if best is not None:
-                        chosen[sec.symbol] = best.percept.id
-                        todo.append(best)
         missing = [o.symbol for o in desc.iter_objects() if o.symbol not in chosen]
         if missing:  # a secondary the module did not establish: judge the primary alone
             desc = desc.own()
