@@ -509,8 +509,8 @@ class Recovery:
                 if self._decide_ok(symbol, desc, outcome, functionality, report, again):
                     return
                 again = False  # once per anchoring: a second time, the look's verdict stands
-                # below the confidence: the look's reports of viewpoint-dependent properties (a
-                # mark) are set aside, and the recovery observes them again
+                # below the confidence by the look's own belief: its uncertain reports (marks,
+                # properties reported as a distribution) are set aside and observed again
                 outcome = self._unconfirmed(symbol, desc, functionality, outcome)
                 if outcome.ok or outcome.status is Status.CONFLICT:  # nothing to observe again
                     return  # failed, with the degree as its reason
@@ -601,8 +601,8 @@ class Recovery:
         recovery's, when it has a say on the percept, else the look's own
         (:func:`belief.first_look.look_belief`). Below the confidence the
         anchoring fails with that degree as its reason; when the look's own
-        belief is below it and the description names a viewpoint-dependent
-        property (a mark), the loop recovers instead, once per anchoring
+        belief is below it and some of its reports can be observed again
+        (:meth:`_set_aside`), the loop recovers instead, once per anchoring
         (``again``; returns False; the report keeps the reason in case nothing
         can be observed again).
         """
