@@ -151,9 +151,10 @@ def _parser() -> argparse.ArgumentParser:
     q.add_argument(
         "--confidence",
         type=_fraction(low_open=True),
-        default=1.0,
+        default=None,
         help="how sure a decision must be, in (0, 1]: P(anchor) or its necessity at least "
-        "this (default 1, certainty; noisy sensors need less)",
+        "this (default 1, certainty; with --failure-cost, more probable than all the other "
+        "conclusions together: the failure cost says when a decision is sure enough)",
     )
     q.add_argument(
         "--max-depth",
@@ -251,7 +252,8 @@ def _plan(args: argparse.Namespace) -> int:
             from planning.chance import chance_constrained_plan
             from planning.grounding import CompiledProblem
 
-            compiled = CompiledProblem(domain, problem, Semantics.PROBABILISTIC, args.confidence)
+            confidence = 1.0 if args.confidence is None else args.confidence
+            compiled = CompiledProblem(domain, problem, Semantics.PROBABILISTIC, confidence)
             res = chance_constrained_plan(compiled, args.success_threshold, args.max_depth)
         else:
             res = plan(

@@ -28,11 +28,13 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 from planning.options import check_count, check_time_budget  # the one place of the checks
 
 __all__ = [
+    "AllowanceSpent",
     "Deadline",
     "Stopped",
     "check_count",
@@ -44,6 +46,10 @@ Clock = Callable[[], float]
 
 class Stopped(Exception):
     """A budget ran out: raised inside the search, never out of :func:`planning.search.plan`."""
+
+
+class AllowanceSpent(Stopped):
+    """An allowance of :meth:`Deadline.allowance` ran out (the budget itself did not)."""
 
 
 class Deadline:
@@ -76,7 +82,17 @@ class Deadline:
         Which budget ran out, once one has: ``"step"`` or ``"time"``.
     """
 
-    __slots__ = ("budget", "clock", "cpu_clock", "cpu_start", "end", "left", "spent", "steps")
+    __slots__ = (
+        "budget",
+        "checks",
+        "clock",
+        "cpu_clock",
+        "cpu_start",
+        "end",
+        "left",
+        "spent",
+        "steps",
+    )
 
     def __init__(
         self,
@@ -94,6 +110,7 @@ class Deadline:
         self.steps = check_count(steps, "steps", minimum=1)
         self.left = math.inf if self.steps is None else self.steps
         self.spent: str | None = None
+        self.checks = 0  # checked steps so far (what an allowance is measured in)
 
     @classmethod
     def cpu(cls, budget: float | None, *, steps: int | None = None) -> Deadline:
@@ -119,12 +136,37 @@ class Deadline:
         """Whether the deadline has passed (a checked step of the step budget)."""
         if self.spent is not None:
             return True
+        self.checks += 1
         self.left -= 1
         if self.left < 0:
             self.spent = "step"
         elif self.end != math.inf and self.clock() >= self.end and self._passed():
             self.spent = "time"
         return self.spent is not None
+
+    @contextmanager
+    def allowance(self, steps: int) -> Iterator[None]:
+        """Within the block, at most ``steps`` more checked steps, beside the budget itself.
+
+        When the allowance runs out first, :class:`AllowanceSpent` leaves the
+        block and the deadline goes on as if the block had taken ``steps``
+        steps: the budget is not spent. When the budget runs out first,
+        :class:`Stopped` leaves it as usual.
+        """
+        saved = self.left
+        if steps >= saved:  # the budget binds first anyway
+            yield
+            return
+        self.left = steps
+        try:
+            yield
+        except Stopped:
+            if self.spent != "step" or saved - steps <= 0:
+                raise
+            self.spent = None
+            self.left = saved - steps
+            raise AllowanceSpent from None
+        self.left = saved - (steps - self.left)
 
     def check(self) -> None:
         """Raise :class:`Stopped` once the deadline has passed (a step of the step budget)."""

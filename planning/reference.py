@@ -7,7 +7,8 @@ otherwise ``min_a c(a) + sum_o P(o) V(b_o, d - 1)`` (``max_o`` in the
 possibilistic semantics) over every applicable action, memoized on the
 belief and the remaining depth ``d``. With a failure cost ``L`` (see
 :mod:`planning.search`) every belief may also be closed as ``:fail`` for
-``L``, and a goal leaf pays ``L`` times its probability of being wrong.
+``L``, a goal leaf pays ``L`` times its probability of being wrong, and is
+one option beside observing more (unless it cannot be wrong).
 Ties go to the first action in declaration order, as in :mod:`planning.search`.
 It is exponential (about x10 per three hypotheses in the noise-free mark
 family, see ``docs/planning.md``); use it on small problems, in tests and
@@ -30,6 +31,7 @@ from planning.search import (
     _leaf_of,
     _Node,
     _objective,
+    _wrong,
     build_plan,
     check_failure_cost,
 )
@@ -67,18 +69,29 @@ def reference_plan(
     prob = compiled.semantics is Semantics.PROBABILISTIC
     counter = [0]
 
-    def value(k: int, w: FloatArray, d: int) -> tuple[float, _Node | None]:
+    def close(k: int, w: FloatArray) -> tuple[tuple[float, _Node | None], bool]:
+        """Closing the belief now (a goal leaf, or giving up), and whether that ends it."""
         ks = compiled.known(k)
         if ks.goal.holds(w):
-            return _leaf_of(ks, w, lam)
-        if d == 0:
-            return (_INF, None) if lam is None else (lam, _GIVE_UP)
+            leaf = _leaf_of(ks, w, lam)
+            if lam is None:
+                return leaf, True
+            if lam < leaf[0]:
+                return (lam, _GIVE_UP), False
+            return leaf, _wrong(ks.goal.content(w), w) <= 0.0
+        return ((_INF, None) if lam is None else (lam, _GIVE_UP)), False
+
+    def value(k: int, w: FloatArray, d: int) -> tuple[float, _Node | None]:
+        ks = compiled.known(k)
+        now, final = close(k, w)
+        if final or d == 0:
+            return now
         key = (*belief_key(k, w), d)
         hit = memo.get(key)
         if hit is not None:
             return hit
         counter[0] += 1
-        best: tuple[float, _Node | None] = (_INF, None) if lam is None else (lam, _GIVE_UP)
+        best = now
         for ga in ks.actions:
             if not all(t.holds(w) for t in ga.tests):
                 continue

@@ -67,7 +67,15 @@ from planning.plan import Branch, ConditionalPlan, PlanEvaluation, evaluate
 from planning.problem import Problem
 from planning.progression import progress, successors
 
-__all__ = ["PlanResult", "Planner", "SearchStats", "plan", "solve"]
+__all__ = [
+    "DECIDE_CONFIDENCE",
+    "MAX_DEEPENING",
+    "PlanResult",
+    "Planner",
+    "SearchStats",
+    "plan",
+    "solve",
+]
 
 _INF = float("inf")
 
@@ -122,6 +130,32 @@ class _Node:
 
 _GIVE_UP = _Node(None, (), (), give_up=True)
 """A branch closed as ``:fail`` (with a failure cost)."""
+
+_FRONTIER = _Node(None, (), (), give_up=True)
+"""A belief at the depth cut in :meth:`Planner._frontier_bound` (never part of a returned plan)."""
+
+DECIDE_CONFIDENCE = 0.5 + 1e-6
+"""The default confidence with a failure cost: a decision needs its conclusion to be more
+probable than all the others together (one decision per symbol); the failure cost decides the
+rest, by what being wrong costs against what observing more costs."""
+
+MAX_DEEPENING = 8
+"""Most deepening passes without a depth bound (from ``2 n + 2``, each half as deep again)."""
+
+DEEPENING_FACTOR = 3
+"""The proof for every depth (the lower-bound passes) and the deeper passes together take at
+most this many times the checked steps of the first pass (at least 1000): a plan costs at most
+four times what its first depth bound costs, and the last complete pass stands."""
+
+
+def _tol(x: float) -> float:
+    """The tolerance of "no better than ``x``" (relative 1e-6, absolute below 1)."""
+    return 1e-6 * max(1.0, abs(x))
+
+
+def _deeper(depth: int) -> int:
+    """The next deepening pass's depth bound."""
+    return depth + max(2, depth // 2)
 
 
 def _leaf_of(ks: KnownState, w: FloatArray, failure_cost: float | None) -> tuple[float, _Node]:
@@ -242,9 +276,19 @@ class PlanResult:
     lower_bound : float
         A lower bound on the optimal objective (equal to it when ``optimal``).
     optimal : bool
-        False when an anytime budget stopped the search first.
+        Optimal within the depth bound ``depth``; False when an anytime budget
+        stopped the search first.
     semantics : Semantics
     stats : SearchStats
+    unbounded_optimal : bool
+        Proved optimal for every depth, not only within ``depth``: no depth cut
+        took part in the proof, or the search within ``depth`` with each belief
+        at the cut valued at its admissible bound could not do better.
+    depth : int or None
+        The depth bound of the last search (None: a planner without one).
+    unbounded_lower_bound : float or None
+        A lower bound on the optimal objective over every depth (equal to
+        ``objective`` when ``unbounded_optimal``; None when not computed).
     """
 
     plan: ConditionalPlan
@@ -256,6 +300,9 @@ class PlanResult:
     optimal: bool
     semantics: Semantics
     stats: SearchStats
+    unbounded_optimal: bool = False
+    depth: int | None = None
+    unbounded_lower_bound: float | None = None
 
 
 class Planner:
@@ -265,9 +312,12 @@ class Planner:
     ----------
     compiled : CompiledProblem
     max_depth : int, optional
-        Most actions (decisions excepted) on a branch; default ``2 n + 2``
-        for ``n`` hypotheses (the problem's own: ``compiled.n_hypotheses``,
-        without the worlds that hidden effects add).
+        Most actions (decisions excepted) on a branch. Default: none; the
+        search starts at ``2 n + 2`` for ``n`` hypotheses (the problem's own:
+        ``compiled.n_hypotheses``, without the worlds that hidden effects add)
+        and deepens, each pass half as deep again, until the plan is proved
+        optimal for every depth (:attr:`PlanResult.unbounded_optimal`), at most
+        :data:`MAX_DEEPENING` times.
     use_control : bool
         Apply the domain's control rules.
     use_bounds : bool
@@ -329,7 +379,12 @@ class Planner:
         )
         self.c = compiled
         self.sem = compiled.semantics
+        self.deepen = max_depth is None
         self.max_depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
+        self.depth = self.max_depth  # the depth bound of the last pass (see run)
+        self.unbounded_lower = 0.0  # a lower bound on the optimum at every depth
+        self._frontier = False  # inside _frontier_bound
+        self._frontier_memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.use_control = use_control and bool(compiled.domain.controls)
         self.use_bounds = use_bounds
         self.node_budget = node_budget
@@ -348,7 +403,12 @@ class Planner:
         self._stopped_early = False
         with self._watching():
             try:
-                self.bounds = Bounds(compiled, clairvoyant=use_bounds, deadline=self.deadline)
+                # The clairvoyant bound is not used with hidden effects: on a stochastic
+                # rotation (tests/planning/test_hidden_effects.py) it cut the optimum at depth
+                # 27 (9.46 against 9.30 without it), where a goal leaf is reached by pushing a
+                # world's weight below the tolerance of certainty instead of separating it.
+                clairvoyant = use_bounds and not compiled.has_hidden_effects
+                self.bounds = Bounds(compiled, clairvoyant=clairvoyant, deadline=self.deadline)
             except Stopped:
                 self._stopped_early = True  # run() says the budget ran out
                 self.bounds = Bounds.__new__(Bounds)
@@ -368,14 +428,15 @@ class Planner:
         v = self._hcache.get(ck)
         if v is None:
             self.deadline.check()
-            if self.c.known(k).goal.holds(w):
-                v = self._leaf(k, w)[0]
+            close = self._closing(k, w)
+            if close is not None and close[2]:
+                v = close[0]
             elif not self.use_bounds:
                 v = 0.0
             else:
                 v = self.bounds.lower(k, w, key)
-                if self.failure_cost is not None:
-                    v = min(v, self.failure_cost)
+                if close is not None:  # closing now (giving up, deciding) is one way on
+                    v = min(v, close[0])
             self._hbytes += len(key) + 100
             if self._hbytes > _CACHE_BYTES:  # pure caches: emptying them changes no result
                 self._hcache.clear()
@@ -398,6 +459,24 @@ class Planner:
 
     def _leaf(self, k: int, w: FloatArray) -> tuple[float, _Node]:
         return _leaf_of(self.c.known(k), w, self.failure_cost)
+
+    def _closing(self, k: int, w: FloatArray) -> tuple[float, _Node, bool] | None:
+        """The cheapest way to close belief ``(k, w)`` now, and whether nothing can beat it.
+
+        Without a failure cost a branch closes exactly when the goal holds. With
+        one it may also give up (for the failure cost), and a goal leaf is one
+        option among going on observing: only a leaf that cannot be wrong ends
+        the branch (costs are never negative).
+        """
+        lam = self.failure_cost
+        if self.c.known(k).goal.holds(w):
+            v, node = self._leaf(k, w)
+            if lam is None:
+                return v, node, True
+            if lam < v:
+                return lam, _GIVE_UP, False
+            return v, node, _wrong(self.c.known(k).goal.content(w), w) <= 0.0
+        return None if lam is None else (lam, _GIVE_UP, False)
 
     def _tick(self) -> None:
         self.nodes += 1
@@ -423,10 +502,9 @@ class Planner:
         self, k: int, w: FloatArray, depth: int, alpha: float, hist: _Hist
     ) -> tuple[float, _Node | None, bool] | _Step[tuple[float, _Node | None, bool]]:
         """A belief's answer at once (goal, memo, depth, bound), or the step that expands it."""
-        ks = self.c.known(k)
-        if ks.goal.holds(w):
-            v, node = self._leaf(k, w)
-            return v, node, False
+        close = self._closing(k, w)
+        if close is not None and close[2]:
+            return close[0], close[1], False
         _, wkey = belief_key(k, w)
         mkey = (k, wkey, hist if self.use_control else None)
         e = self.memo.get(mkey)
@@ -442,17 +520,19 @@ class Planner:
                     self.hits += 1
                     return e.value, None, e.cut
                 floor = e.value
-        lam = self.failure_cost
         if depth <= 0:
-            if lam is not None and lam < alpha:
-                return lam, _GIVE_UP, True
-            return (_INF if lam is None else lam), None, True
+            if self._frontier:  # the lower-bound pass: the cut valued at its admissible bound
+                h = self._h(k, w, wkey) if self.use_bounds else 0.0
+                return h, (_FRONTIER if h < alpha else None), True
+            if close is not None and close[0] < alpha:
+                return close[0], close[1], True
+            return (_INF if close is None else close[0]), None, True
         self._tick()
         h = max(floor, self._h(k, w, wkey))
         if h >= alpha:
             self.pruned += 1
             return h, None, False
-        return self._expand(k, w, wkey, mkey, depth, alpha, hist)
+        return self._expand(k, w, wkey, mkey, depth, alpha, hist, close)
 
     def _expand(
         self,
@@ -463,17 +543,21 @@ class Planner:
         depth: int,
         alpha: float,
         hist: _Hist,
+        close: tuple[float, _Node, bool] | None,
     ) -> _Step[tuple[float, _Node | None, bool]]:
-        """Try the candidate actions of a belief; each child's search is yielded to the driver."""
-        lam = self.failure_cost
+        """Try the candidate actions of a belief; each child's search is yielded to the driver.
+
+        ``close``: the way to close it now (:meth:`_closing`), if any.
+        """
         cands = self._candidates(k, w, wkey)
         if self.use_control:
             cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
         best, best_node, best_rank, cut_any = _INF, None, -1, False
-        backed = _INF  # the least lower bound over the candidates, when none beats alpha
-        if lam is not None and lam < alpha:
-            # giving up is the last resort: an action must be strictly cheaper to win
-            best, best_node, best_rank = lam, _GIVE_UP, -1
+        # the least lower bound over the ways on (closing now among them), when none beats alpha
+        backed = _INF if close is None else close[0]
+        if close is not None and close[0] < alpha:
+            # closing now (giving up, deciding) comes first: an action must be strictly cheaper
+            best, best_node, best_rank = close[0], close[1], -1
         for qlb, rank, ga, kids in cands:
             if best_node is None:
                 bound = alpha
@@ -515,7 +599,7 @@ class Planner:
         if best_node is None:
             # Every candidate is proved to cost at least alpha; keeping the least of their
             # backed-up bounds (not alpha itself) lets the next, higher-alpha pass prune here.
-            lb = max(alpha, backed) if cands else (_INF if lam is None else lam)
+            lb = max(alpha, backed) if cands else (_INF if close is None else close[0])
             self.memo[mkey] = _Entry(lb, None, depth, cut_any)
             return lb, None, cut_any
         self.memo[mkey] = _Entry(best, best_node, depth, cut_any)
@@ -624,48 +708,67 @@ class Planner:
     def run(self) -> PlanResult:
         """Search and return the optimal plan (or the anytime best with a lower bound).
 
+        With a depth bound given, the plan is optimal within it, and
+        :attr:`PlanResult.unbounded_optimal` says whether the proof holds for
+        every depth (no depth cut decided anything, or :meth:`_frontier_bound`
+        proves it). Without one, the search deepens until the plan is proved
+        optimal for every depth, a budget or the deepening allowance
+        (:data:`DEEPENING_FACTOR`) runs out, or :data:`MAX_DEEPENING` passes
+        are done; the last complete pass stands.
+
         Raises
         ------
         NoPlanError
-            No plan reaches the goal within the depth bound.
+            No plan reaches the goal within the depth bound (without one: proved
+            for every depth, or none found within the deepest pass).
         BudgetExceeded
             The node or time budget ran out before any plan was found.
         """
         c = self.c
-        w0 = c.prior
-        k0 = c.initial_known
         incumbent: tuple[float, _Node] | None = None
-        hist = _Hist(None, frozenset())
         optimal = True
+        unbounded = False
         lo = 0.0  # costs are >= 0: a lower bound before any is computed
+        depth = self.max_depth
         with self._watching():
             try:
                 if self._stopped_early:
                     raise _Stop
                 if self.use_bounds:
                     incumbent = self.greedy()
-                hi = _INF if incumbent is None else incumbent[0] + 1e-6 * max(1.0, incumbent[0])
-                _, wkey = belief_key(k0, w0)
-                lo = self._h(k0, w0, wkey) if self.use_bounds else 0.0
-                # Iterative bounding: search below alpha between the proved lower bound
-                # and the greedy upper bound; a failed pass proves opt >= alpha (and
-                # leaves its bounds in the memo), a successful one is the optimum.
-                while True:
-                    final = not np.isfinite(hi) or hi - lo <= 0.02 * max(1.0, abs(hi))
-                    alpha = hi if final else lo + 0.6 * (hi - lo)
-                    v, node, _ = self._solve(k0, w0, self.max_depth, alpha, hist)
-                    if node is not None and v < alpha:
-                        incumbent = (v, node)
+                    _, wkey = belief_key(c.initial_known, c.prior)
+                    lo = self._h(c.initial_known, c.prior, wkey)
+                    self.unbounded_lower = lo  # admissible: a bound at every depth
+                first = self.deadline.checks
+                incumbent, cut = self._pass(depth, incumbent, lo)
+                unbounded = not cut  # no depth cut decided anything: optimal at any depth
+                allowed = DEEPENING_FACTOR * max(self.deadline.checks - first, 1000)
+                passes = 0
+                while not unbounded:
+                    used = self.deadline.checks - first
+                    try:
+                        with self.deadline.allowance(max(1, allowed - used)):
+                            bound = self._frontier_bound(depth, incumbent)
+                            self.unbounded_lower = max(self.unbounded_lower, bound)
+                            if incumbent is None:
+                                unbounded = bound == _INF  # no plan at any depth
+                            else:  # the frontier at its lower bound cannot do better
+                                unbounded = bound >= incumbent[0] - _tol(incumbent[0])
+                            if unbounded or not self.deepen or passes >= MAX_DEEPENING:
+                                break
+                            deeper = _deeper(depth)
+                            found, cut = self._pass(deeper, incumbent, max(lo, bound))
+                    except Stopped:  # the allowance or the budget: the last complete pass stands
                         break
-                    if final:
-                        break
-                    lo = max(lo, v, alpha)
+                    depth, incumbent, passes = deeper, found, passes + 1
+                    unbounded = not cut
                 lower = incumbent[0] if incumbent is not None else _INF
             except _Stop:
                 optimal = False
                 lower = lo
                 if incumbent is not None:
                     lower = min(lower, incumbent[0])
+        self.depth = depth
         elapsed = time.perf_counter() - self._t0
         stats = SearchStats(self.nodes, self.hits, self.pruned, len(self.memo), elapsed)
         if incumbent is None:
@@ -674,7 +777,7 @@ class Planner:
                     f"the {self._spent()} budget ran out after {self.nodes} belief states "
                     f"({elapsed:.3g} s) before any plan was found"
                 )
-            why, proven = self._why()
+            why, proven = self._why(unbounded)
             raise NoPlanError(why, proven=proven)
         plan = build_plan(c, incumbent[1])
         ev = evaluate(plan, c)
@@ -690,7 +793,58 @@ class Planner:
             optimal,
             self.sem,
             stats,
+            unbounded_optimal=optimal and unbounded,
+            depth=depth,
+            unbounded_lower_bound=(
+                objective if optimal and unbounded else min(self.unbounded_lower, objective)
+            ),
         )
+
+    def _pass(
+        self, depth: int, incumbent: tuple[float, _Node] | None, lo: float
+    ) -> tuple[tuple[float, _Node] | None, bool]:
+        """The optimal plan within ``depth`` (or ``incumbent`` when none beats it), and its cut.
+
+        Iterative bounding: search below alpha between the proved lower bound
+        ``lo`` and the incumbent's value; a failed pass proves opt >= alpha (and
+        leaves its bounds in the memo), a successful one is the optimum. The
+        flag says whether a depth cut took part in the proof.
+        """
+        c = self.c
+        hist = _Hist(None, frozenset())
+        hi = _INF if incumbent is None else incumbent[0] + _tol(incumbent[0])
+        while True:
+            final = not np.isfinite(hi) or hi - lo <= 0.02 * max(1.0, abs(hi))
+            alpha = hi if final else lo + 0.6 * (hi - lo)
+            v, node, cut = self._solve(c.initial_known, c.prior, depth, alpha, hist)
+            if node is not None and v < alpha:
+                return (v, node), cut
+            if final:
+                return incumbent, cut
+            lo = max(lo, v, alpha)
+
+    def _frontier_bound(self, depth: int, incumbent: tuple[float, _Node] | None) -> float:
+        """A lower bound on the optimum at every depth, from the search within ``depth``.
+
+        The same search, with each belief at the depth cut valued at its
+        admissible bound (capped by the failure cost) instead of the failure
+        cost: the best depth-``depth`` prefix of any plan is worth no more than
+        the plan, so the value is a lower bound on the optimum without a depth
+        bound. One pass below the incumbent's value: a failed pass proves the
+        incumbent optimal for every depth; a successful one gives the bound
+        exactly. Its memo is its own (values differ from the plan search's).
+        """
+        c = self.c
+        hist = _Hist(None, frozenset())
+        alpha = _INF if incumbent is None else incumbent[0] - _tol(incumbent[0])
+        memo, self.memo = self.memo, self._frontier_memo
+        self._frontier = True
+        try:
+            v, _, _ = self._solve(c.initial_known, c.prior, depth, alpha, hist)
+        finally:
+            self._frontier = False
+            self._frontier_memo, self.memo = self.memo, memo
+        return v
 
     def _spent(self) -> str:
         """Which budget ran out: ``node``, ``step`` or ``time``."""
@@ -698,8 +852,11 @@ class Planner:
             return "node"
         return self.deadline.spent or "time"
 
-    def _why(self) -> tuple[str, bool]:
-        """Why no plan was found, and whether that is proven for any depth."""
+    def _why(self, unbounded: bool = False) -> tuple[str, bool]:
+        """Why no plan was found, and whether that is proven for any depth.
+
+        ``unbounded``: the lower-bound pass proved that no plan exists at any depth.
+        """
         goal = self.c.problem.goal
         b = self.bounds
         names = self.c.table.names
@@ -718,8 +875,14 @@ class Planner:
         if b.enabled and not any(ga.sensing for ga in self.bounds._sense):
             why = f"the goal {goal} cannot be reached: no action observes anything that differs"
             return why, True
+        if unbounded:
+            return (
+                f"the goal {goal} cannot be reached at any depth: within {self.depth} actions "
+                f"per branch, even with each deeper belief valued at its lower bound, some branch "
+                f"cannot make it hold with confidence {self.c.confidence:g}"
+            ), True
         return (
-            f"no plan reaches the goal {goal} within {self.max_depth} actions per branch "
+            f"no plan reaches the goal {goal} within {self.depth} actions per branch "
             f"(searched {self.nodes} belief states): no sequence of observations can make it "
             f"hold with confidence {self.c.confidence:g} in every branch"
         ), False
@@ -837,7 +1000,7 @@ def plan(
     problem: Problem,
     *,
     semantics: Semantics | str = Semantics.PROBABILISTIC,
-    confidence: float = 1.0,
+    confidence: float | None = None,
     max_depth: int | None = None,
     use_control: bool = True,
     use_bounds: bool = True,
@@ -856,9 +1019,13 @@ def plan(
     semantics : Semantics or str
         ``"probabilistic"`` (minimize expected cost) or ``"possibilistic"``
         (minimize worst-case cost; ``nec`` by necessity degrees).
-    confidence : float
+    confidence : float, optional
         Threshold of ``nec``: ``P(F) >= confidence`` (probabilistic) or
-        ``N(F) >= confidence`` (possibilistic). 1 means certainty.
+        ``N(F) >= confidence`` (possibilistic). 1 means certainty, the
+        default. With a failure cost it is the least probability a decision
+        needs, default :data:`DECIDE_CONFIDENCE` (a conclusion more probable
+        than all the others together): the failure cost then says when a
+        decision is sure enough.
     max_depth : int, optional
         Bound on the actions per branch.
     use_control, use_bounds : bool
@@ -900,6 +1067,8 @@ def plan(
         The anytime budget ran out before any plan was found.
     """
     sem = check_semantics(semantics)
+    if confidence is None:
+        confidence = 1.0 if failure_cost is None else DECIDE_CONFIDENCE
     _, _, seconds = check_search_options(max_depth, node_budget, time_budget)
     deadline = Deadline(seconds, clock, steps=check_count(step_budget, "step_budget", minimum=1))
     check_failure_cost(failure_cost, sem)

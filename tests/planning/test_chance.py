@@ -165,7 +165,14 @@ def test_failure_cost_errors(domain, mark_problem):
 
 
 def test_cli_failure_cost(capsys):
+    # the failure cost says when a decision is sure enough: at 2, anchoring pi1 at once
+    # (wrong with probability 1/4) beats every look
     assert main(["plan", str(DOMAIN), str(MARK), "--failure-cost", "2"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("((anchor g1 pi1) :success)")
+    assert "penalized-cost: 0.5" in out
+    # with the confidence 1 as the least a decision needs, giving up at once is cheapest
+    assert main(["plan", str(DOMAIN), str(MARK), "--failure-cost", "2", "--confidence", "1"]) == 0
     out = capsys.readouterr().out
     assert ":fail" in out
     assert "penalized-cost: 2" in out

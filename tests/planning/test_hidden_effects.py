@@ -224,17 +224,28 @@ def test_stochastic_rotation_probabilistic():
     assert p == pytest.approx(1.0)
     # m-r1 keeps its weight and gets 0.8 of every other marked world's; 0.2 stays put
     np.testing.assert_allclose(post, [0.2 + 0.8 * 0.6, 0.04, 0.04, 0.04, 0.2])
-    res = Planner(c).run()
-    ref = reference_plan(CompiledProblem(d, bottle(d)))
+    depth = 2 * c.n_hypotheses + 2
+    res = Planner(c, max_depth=depth).run()
+    ref = reference_plan(CompiledProblem(d, bottle(d)), max_depth=depth)
     assert res.plan == ref.plan
     assert res.expected_cost == pytest.approx(ref.expected_cost)
     assert res.plan.actions[:2] == (("rotate", "b1"), ("look-at", "b1"))
+    assert res.optimal and not res.unbounded_optimal  # the depth bound decided
+    # Without a depth bound the planner deepens: rotating eleven times more leaves the mark
+    # away with probability 0.2^12 < 1e-8, within the tolerance of certainty, and is cheaper.
+    deep = Planner(CompiledProblem(d, bottle(d))).run()
+    assert deep.unbounded_optimal and deep.depth > depth
+    assert deep.expected_cost < res.expected_cost - 1.0
+    # the same depth without bounds (the exhaustive reference takes minutes at depth 27)
+    same = Planner(CompiledProblem(d, bottle(d)), use_bounds=False, max_depth=deep.depth).run()
+    assert deep.expected_cost == pytest.approx(same.expected_cost)
     # rotate+look (3); unseen w.p. 0.32: again (3); unseen w.p. 0.224: tour r2, r3, r4
     hand = 3 + 0.32 * 3 + 0.224 * 11 + 0.216 * 11 + 0.208 * 11
     assert res.expected_cost == pytest.approx(hand)
     assert evaluate(res.plan, c).expected_cost == pytest.approx(hand)
     assert world_walk(c, res.plan) == pytest.approx(hand)
-    assert Planner(CompiledProblem(d, bottle(d)), use_bounds=False).run().plan == res.plan
+    plain = Planner(CompiledProblem(d, bottle(d)), use_bounds=False, max_depth=depth).run()
+    assert plain.plan == res.plan
 
 
 def test_stochastic_rotation_possibilistic():
