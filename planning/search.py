@@ -57,6 +57,7 @@ import numpy as np
 from belief.sensor_model import SensorModel
 from belief.worlds import FloatArray, Semantics, belief_key
 from planning.budgets import NEVER, Deadline, Stopped
+from planning.controls import proved_controls
 from planning.domain import MAX_COST, Domain, HistoryAtom
 from planning.errors import BudgetExceeded, InvalidConfigError, InvalidProblemError, NoPlanError
 from planning.formulas import is_var
@@ -289,6 +290,10 @@ class PlanResult:
     unbounded_lower_bound : float or None
         A lower bound on the optimal objective over every depth (equal to
         ``objective`` when ``unbounded_optimal``; None when not computed).
+    dropped_controls : tuple of (str, str)
+        The domain's control rules not applied, because they could not be
+        proved sound on this problem, each with the reason
+        (:mod:`planning.controls`).
     """
 
     plan: ConditionalPlan
@@ -303,6 +308,7 @@ class PlanResult:
     unbounded_optimal: bool = False
     depth: int | None = None
     unbounded_lower_bound: float | None = None
+    dropped_controls: tuple[tuple[str, str], ...] = ()
 
 
 class Planner:
@@ -319,7 +325,9 @@ class Planner:
         optimal for every depth (:attr:`PlanResult.unbounded_optimal`), at most
         :data:`MAX_DEEPENING` times.
     use_control : bool
-        Apply the domain's control rules.
+        Apply the domain's control rules, those proved sound on the problem
+        (:mod:`planning.controls`; the others are named in
+        :attr:`PlanResult.dropped_controls`).
     use_bounds : bool
         Use the admissible lower bounds and the greedy upper bound (turn off
         to measure their effect; the result is the same).
@@ -386,6 +394,8 @@ class Planner:
         self._frontier = False  # inside _frontier_bound
         self._frontier_memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
         self.use_control = use_control and bool(compiled.domain.controls)
+        self.controls: frozenset[str] = frozenset()  # the rules proved sound and applied
+        self.dropped_controls: dict[str, str] = {}  # the others, and why
         self.use_bounds = use_bounds
         self.node_budget = node_budget
         self.time_budget = time_budget if deadline is None else deadline.budget
@@ -409,6 +419,9 @@ class Planner:
                 # world's weight below the tolerance of certainty instead of separating it.
                 clairvoyant = use_bounds and not compiled.has_hidden_effects
                 self.bounds = Bounds(compiled, clairvoyant=clairvoyant, deadline=self.deadline)
+                if self.use_control:  # only the rules proved sound on this problem
+                    self.controls, self.dropped_controls = proved_controls(compiled, self.deadline)
+                    self.use_control = bool(self.controls)
             except Stopped:
                 self._stopped_early = True  # run() says the budget ran out
                 self.bounds = Bounds.__new__(Bounds)
@@ -447,7 +460,11 @@ class Planner:
 
     def _forbidden(self, ga: GroundAction, hist: _Hist, w: FloatArray) -> bool:
         for chk in ga.controls:
-            if all(_hist_holds(h, hist) for h in chk.history) and chk.test.holds(w):
+            if (
+                chk.rule in self.controls
+                and all(_hist_holds(h, hist) for h in chk.history)
+                and chk.test.holds(w)
+            ):
                 return True
         return False
 
@@ -798,6 +815,7 @@ class Planner:
             unbounded_lower_bound=(
                 objective if optimal and unbounded else min(self.unbounded_lower, objective)
             ),
+            dropped_controls=tuple(sorted(self.dropped_controls.items())),
         )
 
     def _pass(
