@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Generator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple, TypeVar
 
 import numpy as np
@@ -76,6 +76,7 @@ __all__ = [
     "SearchStats",
     "plan",
     "solve",
+    "threshold_plan",
 ]
 
 _INF = float("inf")
@@ -1102,12 +1103,69 @@ def plan(
             f"the {spent} ran out while compiling the problem, before any plan was found"
         ) from None
     compiled.deadline = NEVER  # lent again by the planner while it runs
-    return Planner(
-        compiled,
+    options: dict[str, object] = dict(
         max_depth=max_depth,
         use_control=use_control,
         use_bounds=use_bounds,
         node_budget=node_budget,
-        failure_cost=failure_cost,
         deadline=deadline,
-    ).run()
+    )
+    try:
+        return Planner(compiled, failure_cost=failure_cost, **options).run()  # type: ignore[arg-type]
+    except NoPlanError as e:
+        if failure_cost is not None or sem is not Semantics.PROBABILISTIC or confidence >= 1.0:
+            raise
+        decide = CompiledProblem(domain, problem, sem, DECIDE_CONFIDENCE, noise=noise)
+        found = threshold_plan(decide, confidence, **options)
+        if found is None:
+            raise NoPlanError(
+                f"{e}; nor does any plan that gives up on some branches reach a success "
+                f"probability of {confidence:g} (failure costs up to {_THRESHOLD_COSTS[-1]:g})",
+                proven=False,
+            ) from None
+        return found
+
+
+_THRESHOLD_COSTS = tuple(100.0 * 4.0**i for i in range(8))
+"""The failure costs :func:`threshold_plan` tries, cheapest first (100 to about 1.6 million)."""
+
+
+def threshold_plan(compiled: CompiledProblem, theta: float, **options: object) -> PlanResult | None:
+    """A plan whose success probability is at least ``theta``, as a whole.
+
+    The confidence mode's second way (:func:`plan` takes it, with ``theta``
+    the confidence, when no plan decides at the confidence in every branch):
+    the penalized plans of rising failure costs ``L`` (:data:`_THRESHOLD_COSTS`)
+    on ``compiled`` (compile it at :data:`DECIDE_CONFIDENCE`, so that a branch
+    may decide below ``theta`` when others decide above it, or give up), until
+    one succeeds with probability at least ``theta``. Its expected cost is the objective,
+    and Lagrangian duality bounds every such plan's: for any plan with success
+    ``P >= theta``, ``E[cost] >= V_L - L (1 - theta)``, with ``V_L`` the
+    penalized optimum (bounded below by the search's bound for every depth).
+    ``optimal`` says whether that bound meets the plan's cost. None when no
+    failure cost tried gives the probability.
+    """
+    best_bound = 0.0
+    for lam in _THRESHOLD_COSTS:
+        try:
+            res = Planner(compiled, failure_cost=lam, **options).run()  # type: ignore[arg-type]
+        except BudgetExceeded as e:
+            raise BudgetExceeded(
+                f"no plan decides at the confidence in every branch, and {e} while looking for "
+                f"one that gives up on some branches with success probability {theta:g} "
+                f"(at failure cost {lam:g})"
+            ) from None
+        lb = res.unbounded_lower_bound if res.unbounded_lower_bound is not None else 0.0
+        best_bound = max(best_bound, lb - lam * (1.0 - theta))
+        if res.success_probability >= theta - 1e-9:
+            cost = res.expected_cost
+            proved = best_bound >= cost - _tol(cost)
+            return replace(
+                res,
+                objective=cost,
+                lower_bound=cost if proved else min(best_bound, cost),
+                optimal=proved,
+                unbounded_optimal=proved,
+                unbounded_lower_bound=cost if proved else min(best_bound, cost),
+            )
+    return None

@@ -50,8 +50,8 @@ OCCLUDED_BALL_NOISY = """((move r1) (search b1)
     ((seen! b1 = t) (near! b1 = pi3) (anchor g1 pi3) :success)))
   ((seen! b1 = t) (near! b1 = pi1) (anchor g1 pi1) :success)
   ((seen! b1 = t) (near! b1 = pi3) (anchor g1 pi3) :success)))"""
-"""With the failure cost the last "not seen" at 90% is not the end: one more search from r1
-(12 actions deep, past the old depth bound 2 n + 2 = 10) is worth its cost."""
+"""With the failure cost the goal holding at 90% is not the end of a branch: after three
+"not seen", one more search from r1 is worth its cost."""
 ODOR_CUPS_ONE_LINE = (
     "((move near-cup1) (smell cup1) (cond ((odor! cup1 = other) (move near-cup2) (smell cup2) "
     "(cond ((odor! cup2 = other) (move near-cup3) (smell cup3) (cond ((odor! cup3 = ethanol) "
