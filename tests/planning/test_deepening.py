@@ -10,8 +10,8 @@ import pytest
 from belief.sensor_model import SensorModel
 from belief.worlds import Semantics
 from planning.budgets import AllowanceSpent, Deadline, Stopped
-from planning.grounding import CompiledProblem
 from planning.errors import NoPlanError
+from planning.grounding import CompiledProblem
 from planning.parser import load_domain, load_problem, parse_problem
 from planning.reference import reference_plan
 from planning.search import DECIDE_CONFIDENCE, Planner, plan, threshold_plan
@@ -113,18 +113,19 @@ def test_a_plan_that_gives_up_on_some_branches_reaches_the_confidence(domain, tw
     assert threshold_plan(decide, 0.999999, max_depth=2) is None  # too shallow for it
 
 
+def _spend(d: Deadline, allowance: int, steps: int) -> None:
+    with d.allowance(allowance):
+        for _ in range(steps):
+            d.check()
+
+
 def test_an_allowance_stops_a_block_and_leaves_the_budget():
     d = Deadline(None, steps=100)
     with pytest.raises(AllowanceSpent):
-        with d.allowance(10):
-            for _ in range(20):
-                d.check()
+        _spend(d, 10, 20)
     assert d.spent is None and d.left == 90
-    with d.allowance(5):
-        d.check()
+    _spend(d, 5, 1)
     assert d.left == 89
     with pytest.raises(Stopped) as stop:  # the budget binds first: a plain stop
-        with d.allowance(1000):
-            for _ in range(200):
-                d.check()
+        _spend(d, 1000, 200)
     assert not isinstance(stop.value, AllowanceSpent) and d.spent == "step"
