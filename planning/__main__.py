@@ -48,17 +48,18 @@ NOISY_RECIPE = (
 _NOISY_HELP = f"""\
 noisy sensors: a domain whose observations have weighted outcomes, such as \
 planning/domains/anchoring_noisy_camera.ptl (the camera misses a visible mark 20% of the time \
-and sees one that is not there 5% of the time), has no plan at the default confidence 1: \
-repeated looks never make the belief certain. Give a confidence below 1, and a failure cost, \
-so that a branch can stop when looking again is not worth it:
+and sees one that is not there 5% of the time), has no plan that decides in every branch at the \
+default confidence 1: repeated looks never make the belief certain. Give a failure cost, so that \
+a branch decides or gives up where looking again is not worth it (--failure-cost 100 alone: \
+success probability 0.937 at expected cost 7.17, about 5 s), and a confidence for the least \
+probability a decision needs:
 
   {PROG} plan {NOISY_RECIPE[0]} \\
       {" ".join(NOISY_RECIPE[1:])}
 
 prints a plan of up to seven looks (two from r1_2, two from r1_3, three from r1_4) with \
-expected-cost: 5.7646 and success-probability: 0.902007. (With --failure-cost alone, at \
-confidence 1, the plan anchors only after eight marks seen in a row from r1_2 and gives up at \
-the first look without one: success probability 0.04.)"""
+expected-cost: 5.7646 and success-probability: 0.902007. (A confidence below 1 alone, such as \
+--confidence 0.9, looks for a plan whose success probability reaches it as a whole.)"""
 
 
 def _count(minimum: int) -> Any:
