@@ -20,7 +20,7 @@ Valid lower bounds on the cost still to pay (the search takes their maximum):
   machine, relaxed two ways and each relaxation solved exactly: Smith's rule
   with the way into a place shared by its detections, and Sidney's rule for
   chains with the whole way into a place carried by its first detection (see
-  :meth:`Bounds._chains`; 4-12x fewer nodes on the 4-5-candidate mark problems).
+  :func:`sidney`; 4-12x fewer nodes on the 4-5-candidate mark problems).
 
 ``D`` is the all-pairs cheapest-cost matrix of the known-state graph, built
 from every ground action's effect on the known state, ignoring belief
@@ -53,6 +53,8 @@ still hold once every action with hidden effects is counted as one that
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from belief.worlds import FloatArray, Semantics
@@ -60,10 +62,62 @@ from planning.budgets import NEVER, Deadline
 from planning.conditions import monotone
 from planning.grounding import CompiledProblem
 
-__all__ = ["Bounds"]
+__all__ = ["Bounds", "sidney"]
 
 _INF = float("inf")
 MAX_KNOWN_STATES = 2000
+
+
+def sidney(jobs: list[tuple[int, float, float]], into: list[float], p_rest: float) -> float:
+    """The setup-at-the-head relaxation, solved exactly (Sidney's rule for chains).
+
+    ``jobs`` are (place or -1, weight, processing time), grouped by place and
+    in Smith order within a place; ``into[f]`` is the way into place ``f``;
+    ``p_rest`` the weight of the worlds that are never detected (they wait for
+    every job).
+
+    The shared-travel bound of :meth:`Bounds._smith` spreads the way into a
+    place over the detections it offers; in a real plan the whole way is paid
+    before the *first* look there. Relax instead to: each job (a world to
+    detect, its look cost shared by the worlds that look detects) belongs to
+    the place of its looks (a job detectable from several places belongs to
+    none), and a place's first job carries the way into it, the others
+    nothing. Every plan's completion times are at least those of this
+    relaxation in the same order, because the ways into distinct places are
+    distinct stretches of the route. Some optimal order of the relaxation
+    takes each place's jobs in Smith order (an exchange argument; moving the
+    setup with the first job only helps), so each place is a chain whose head
+    carries the setup, and one machine with chains and weighted completion
+    times is solved exactly by Sidney decomposition: cut every chain into
+    blocks at its prefix of largest weight/time ratio, then order all the
+    blocks by ratio. No library solves this: it is a few lines.
+    """
+    # Blocks as (ratio, weight, time, the block's own weighted completion from its start),
+    # each chain cut by the usual merge: a job whose block has a larger ratio than the block
+    # before it in the chain joins that block (the same blocks as "the prefix of largest
+    # ratio, repeatedly", in one pass)
+    blocks: list[tuple[float, int, float, float, float]] = []
+    start = 0  # where the current chain's blocks begin
+    for at, (f, wj, tj) in enumerate(jobs):
+        if f < 0:  # detectable from several places: no setup, each job on its own
+            start = len(blocks)
+        elif at == 0 or jobs[at - 1][0] != f:  # a chain's head carries the way in
+            start = len(blocks)
+            tj += into[f]
+        cw, ct, inner = wj, tj, wj * tj
+        while len(blocks) > start:
+            pr, _, pw, pt, pin = blocks[-1]
+            if not (cw / ct if ct > 0 else _INF) > pr:
+                break
+            blocks.pop()
+            cw, ct, inner = pw + cw, pt + ct, pin + inner + cw * pt
+        blocks.append((cw / ct if ct > 0 else _INF, at, cw, ct, inner))
+    blocks.sort(key=lambda b: -b[0])  # stable: equal ratios keep the chains' order
+    now = value = 0.0
+    for _, _, cw, ct, inner in blocks:
+        value += cw * now + inner
+        now += ct
+    return value + p_rest * now
 
 
 class Bounds:
@@ -90,9 +144,11 @@ class Bounds:
             and monotone(ks0.goal)
         )
         self._setup_detectors()
+        self._tables()
         self._pc: dict[int, np.ndarray] = {}
         self._cc: dict[int, np.ndarray] = {}
         self._conflict: np.ndarray | None = None
+        self._conflict_bits: list[int] | None = None
         self.cache: dict[tuple[int, bytes], float] = {}
 
     # --------------------------------------------------------- known-state graph
@@ -177,140 +233,92 @@ class Bounds:
             e[w] = 1.0
             if not goal.holds(e):
                 return
-        m = det.sum(axis=1).astype(np.float64)
-        n_known = self.dist.shape[0]
-        per_place = np.zeros(n_known)
-        np.add.at(per_place, self.sense_known, m)
-        d = self.dist.copy()
-        np.fill_diagonal(d, _INF)
-        tau = d.min(axis=0)
-        tau[~np.isfinite(tau)] = 0.0
         self.det = det
-        self.det_f = det.astype(np.float64)
         self.places, self.place_of = np.unique(self.sense_known, return_inverse=True)
         self.place_of = self.place_of.reshape(-1)
         pd = self.dist[np.ix_(self.places, self.places)].copy()
         np.fill_diagonal(pd, _INF)
         self.place_dist = pd
-        self.det_cost = self.sense_cost / np.maximum(m, 1.0)
-        self.det_travel = np.where(
-            per_place[self.sense_known] > 0,
-            tau[self.sense_known] / np.maximum(per_place[self.sense_known], 1.0),
-            0.0,
-        )
         self.detector = self.complete
 
-    def _smith(self, k: int, w: FloatArray, supp: np.ndarray) -> float:
-        det = self.det[:, supp]
-        m = det.sum(axis=1)
-        single = (supp.size - m) == 1
-        if single.any():  # the other class is a single world too: it is detected as well
-            det = det | (~det & single[:, None])
-            m = det.sum(axis=1)
-        detected = det.any(axis=0)
-        if detected.all():
+    def _smith(self, k: int, s: int, sidx: list[int], p: list[float]) -> float:
+        """Smith's rule with shared travel, and :func:`sidney`; 0 or inf when they say so.
+
+        ``s`` is the support as a bitset (bit ``i``: world ``i``), ``sidx`` its
+        worlds in increasing order, ``p`` their normalized weights.
+        """
+        size = len(sidx)
+        ms = [(bits & s).bit_count() for bits in self._det_bits]  # detections in the support
+        if size - 1 in ms:
+            # an action detects all worlds but one: that one is detected too, and so is
+            # every world of the support: nothing must be paid for
             return 0.0
-        undetectable = supp[~detected]
-        conflict = self.conflict()
-        if undetectable.size > 1 and conflict[np.ix_(undetectable, undetectable)].any():
-            return _INF
-        must = np.asarray(conflict[:, undetectable].any(axis=1))[supp]
-        if not must.any():
+        undetectable = s & ~self._det_any
+        if not undetectable:
+            return 0.0
+        conflict = self._conflict_masks()
+        x = undetectable
+        while x:
+            low = x & -x
+            if conflict[low.bit_length() - 1] & undetectable:
+                return _INF
+            x ^= low
+        jobs = [j for j, i in enumerate(sidx) if conflict[i] & undetectable]  # must be detected
+        if not jobs:
             return 0.0
         # Relaxed processing time of each detection: the action's cost shared by the
         # worlds it detects here, plus the cheapest way into its place (from another
         # place where something can be detected, or from here) shared by the
         # detections that place offers. D is a shortest-path closure, so detours
         # through other places never cost less.
-        used = m > 0
-        mf = m.astype(np.float64)
-        n_places = self.places.shape[0]
-        per_place = np.bincount(self.place_of, weights=mf, minlength=n_places)
-        active = per_place > 0
-        into = np.where(active[:, None], self.place_dist, _INF).min(axis=0)
-        here = self.places == k
-        from_here = self.dist[k, self.places] if k < self.dist.shape[0] else np.zeros(n_places)
-        into = np.minimum(into, from_here)
-        into[here] = 0.0
-        into[~np.isfinite(into)] = 0.0
-        tau = into / np.maximum(per_place, 1.0)
-        share = np.where(used, self.sense_cost / np.maximum(mf, 1.0) + tau[self.place_of], _INF)
-        unit = np.where(det, share[:, None], _INF).min(axis=0)
-        idx = np.flatnonzero(must)
-        cost = unit[idx]
-        if cost.max() == _INF:
-            return _INF
-        p = w[supp] / w[supp].sum()
-        pj = p[idx]
-        order = np.argsort(-pj / np.maximum(cost, 1e-12), kind="stable")  # ties: world order
-        done = np.cumsum(cost[order])
-        p_rest = float(p[~detected].sum())
+        per_place = [sum(ms[lo:hi]) for lo, hi in self._place_span]
+        from_here, here = self._from_here(k)
+        into: list[float] = []
+        for q, ranked in enumerate(self._into_rank):
+            v = _INF
+            for dv, r in ranked:  # ascending: the first active place is the cheapest way in
+                if per_place[r]:
+                    v = dv
+                    break
+            v = min(v, from_here[q])
+            into.append(0.0 if q == here or v == _INF else v)
+        tau = [v / max(n, 1) for v, n in zip(into, per_place, strict=True)]
+        cost, place_of, det_acts = self._cost, self._place_of, self._det_acts
+        unit: list[float] = []  # Smith's processing time of each job
+        t: list[float] = []  # its look cost alone (the chains' processing time)
+        for j in jobs:
+            u = v = _INF
+            for a in det_acts[sidx[j]]:  # every one detects a world of the support: m >= 1
+                look = cost[a] / ms[a]
+                share = look + tau[place_of[a]]
+                if share < u:
+                    u = share
+                if look < v:
+                    v = look
+            if u == _INF:
+                return _INF
+            unit.append(u)
+            t.append(v)
+        pj = [p[j] for j in jobs]
+        keys = [-w / max(u, 1e-12) for w, u in zip(pj, unit, strict=True)]
+        now = shared = 0.0
+        for e in sorted(range(len(jobs)), key=keys.__getitem__):  # stable: ties in world order
+            now += unit[e]
+            shared += pj[e] * now
         if self.c.semantics is Semantics.POSSIBILISTIC:
-            return float(done[-1])
-        shared = float(np.dot(pj[order], done)) + p_rest * float(done[-1])
-        look = np.where(used, self.sense_cost / np.maximum(mf, 1.0), _INF)
-        return max(shared, self._chains(det[:, idx], look, into, pj, p_rest))
-
-    def _chains(
-        self, det: np.ndarray, look: FloatArray, into: FloatArray, pj: FloatArray, p_rest: float
-    ) -> float:
-        """The setup-at-the-head relaxation, solved exactly (Sidney's rule for chains).
-
-        The shared-travel bound above spreads the way into a place over the
-        detections it offers; in a real plan the whole way is paid before the
-        *first* look there. Relax instead to: each job (a world to detect, its
-        look cost shared by the worlds that look detects) belongs to the place
-        of its looks (a job detectable from several places belongs to none),
-        and a place's first job carries the way into it, the others nothing.
-        Every plan's completion times are at least those of this relaxation in
-        the same order, because the ways into distinct places are distinct
-        stretches of the route. Some optimal order of the relaxation takes each
-        place's jobs in Smith order (an exchange argument; moving the setup
-        with the first job only helps), so each place is a chain whose head
-        carries the setup, and one machine with chains and weighted completion
-        times is solved exactly by Sidney decomposition: cut every chain into
-        blocks at its prefix of largest weight/time ratio, then order all the
-        blocks by ratio. No library solves this: it is a few lines.
-        """
-        t = np.where(det, look[:, None], _INF).min(axis=0)  # per must job
-        pl = self.place_of[:, None]
-        lo = np.where(det, pl, len(self.places)).min(axis=0)
-        hi = np.where(det, pl, -1).max(axis=0)
-        fam = np.where(lo == hi, lo, -1)
-        order = np.lexsort((-pj / np.maximum(t, 1e-12), fam))  # by place, then Smith order
-        blocks: list[tuple[float, list[tuple[float, float]]]] = []  # (ratio, jobs)
-        jobs = list(zip(fam[order].tolist(), pj[order].tolist(), t[order].tolist(), strict=True))
-        at = 0
-        while at < len(jobs):
-            f = jobs[at][0]
-            stop = at + 1
-            while stop < len(jobs) and jobs[stop][0] == f:
-                stop += 1
-            if f < 0:  # detectable from several places: no setup, each job on its own
-                blocks += [(wj / tj if tj > 0 else _INF, [(wj, tj)]) for _, wj, tj in jobs[at:stop]]
-            else:
-                chain = [(wj, tj) for _, wj, tj in jobs[at:stop]]
-                chain[0] = (chain[0][0], chain[0][1] + float(into[f]))
-                i = 0
-                while i < len(chain):  # the prefix of largest ratio is the next block
-                    cw = ct = 0.0
-                    best, end = -1.0, i
-                    for e in range(i, len(chain)):
-                        cw += chain[e][0]
-                        ct += chain[e][1]
-                        r = cw / ct if ct > 0 else _INF
-                        if r > best:
-                            best, end = r, e
-                    blocks.append((best, chain[i : end + 1]))
-                    i = end + 1
-            at = stop
-        blocks.sort(key=lambda b: -b[0])
-        now = value = 0.0
-        for _, chunk in blocks:
-            for wj, tj in chunk:
-                now += tj
-                value += wj * now
-        return value + p_rest * now
+            return now
+        p_rest = 0.0
+        x = undetectable
+        while x:
+            low = x & -x
+            p_rest += p[sidx.index(low.bit_length() - 1)]
+            x ^= low
+        shared += p_rest * now
+        fam = [self._det_fam[sidx[j]] for j in jobs]
+        keys2 = [(f, -w / max(v, 1e-12)) for f, w, v in zip(fam, pj, t, strict=True)]
+        order = sorted(range(len(jobs)), key=keys2.__getitem__)  # by place, then Smith order
+        chained = sidney([(fam[e], pj[e], t[e]) for e in order], into, p_rest)
+        return max(shared, chained)
 
     def distance(self, a: int, b: int) -> float:
         """Cheapest cost from known state ``a`` to ``b`` (0 when unknown: still a lower bound)."""
@@ -340,6 +348,14 @@ class Bounds:
                     out[a, b] = out[b, a] = not goal.holds(w)
             self._conflict = out
         return self._conflict
+
+    def _conflict_masks(self) -> list[int]:
+        """:meth:`conflict` as bitsets: bit ``j`` of entry ``i`` when ``i``, ``j`` conflict."""
+        if self._conflict_bits is None:
+            self._conflict_bits = [
+                sum(1 << j for j in np.flatnonzero(row).tolist()) for row in self.conflict()
+            ]
+        return self._conflict_bits
 
     def _pair_costs(self, k: int) -> np.ndarray:
         pc = self._pc.get(k)
@@ -376,29 +392,134 @@ class Bounds:
     def _lower(self, k: int, w: FloatArray) -> float:
         if not self.enabled:
             return 0.0
-        supp = np.flatnonzero(w > 1e-12)
-        if self.sense_class.shape[0] == 0:
+        if not self._other:
             return _INF
-        cls = self.sense_class[:, supp]
-        # an action with hidden effects may change even a single world's belief
-        informative = (cls.max(axis=1) != cls.min(axis=1)) | self.sense_effect
-        if not informative.any():
+        wl = w.tolist()
+        sidx = [i for i, x in enumerate(wl) if x > 1e-12]
+        if not sidx:
+            raise ValueError(f"belief at known state {k} has no world of weight > 1e-12")
+        s = 0
+        for i in sidx:
+            s |= 1 << i
+        first = sidx[0]
+        h1 = _INF  # the cheapest informative action, in this known state's cost order
+        for cost, a in self._by_cost(k):
+            if s & self._other[a][first]:
+                h1 = cost
+                break
+        else:
             return _INF
-        h1 = float(self._costs(k)[informative].min())
         if not self.strict:
             return h1
+        tot = 0.0
+        for i in sidx:
+            tot += wl[i]
+        p = [wl[i] / tot for i in sidx]
         h3 = 0.0
         if self.detector:
-            h3 = self._smith(k, w, supp)
+            h3 = self._smith(k, s, sidx, p)
             if h3 == _INF:
                 return _INF
-        per = self._conflict_costs(k)[np.ix_(supp, supp)].max(axis=1)
-        if per.max() == _INF:
-            return _INF
-        if self.c.semantics is Semantics.POSSIBILISTIC:  # worst case: the worst world
-            h2 = float(per.max())
-        else:
-            h2 = float(np.dot(w[supp] / w[supp].sum(), per))
+        ranked = self._ranked(k)
+        h2 = 0.0
+        possibilistic = self.c.semantics is Semantics.POSSIBILISTIC
+        for j, i in enumerate(sidx):
+            per = 0.0  # the dearest separation from a conflicting world of the support
+            for v, bit in ranked[i]:
+                if s & bit:
+                    per = v
+                    break
+            if per == _INF:
+                return _INF
+            if possibilistic:  # worst case: the worst world
+                h2 = max(h2, per)
+            else:
+                h2 += p[j] * per
         # neither bound dominates: Smith's shares travel among a place's detections,
         # the clairvoyant one pays each world's full way to its separation
         return max(h1, h2, h3)
+
+    # ------------------------------------------------- tables for one belief's value
+    def _tables(self) -> None:
+        """Python ints and lists for :meth:`_lower`, built once from the numpy tables.
+
+        The per-belief arrays hold 5-21 numbers, where each numpy call costs
+        more than its work: bitsets (``int``, bit ``i`` for world ``i``) and
+        lists make one belief's bound 10-20x cheaper with the same values
+        (``experiments/bench_bound.py`` measures it against the numpy
+        evaluation kept in :mod:`planning._bounds_numpy`).
+        """
+        n = self.c.n_worlds
+        # _other[a][i]: the worlds that action a tells apart from world i (all, as -1, for
+        # an action with hidden effects, which counts as informative even on one world)
+        self._other: list[list[int]] = []
+        full = (1 << n) - 1
+        for cls, effect in zip(self.sense_class.tolist(), self.sense_effect.tolist(), strict=True):
+            if effect:
+                self._other.append([-1] * n)
+                continue
+            same: dict[int, int] = {}
+            for i, ci in enumerate(cls):
+                same[ci] = same.get(ci, 0) | 1 << i
+            self._other.append([full & ~same[ci] for ci in cls])
+        self._costs_by_k: dict[int, list[tuple[float, int]]] = {}
+        self._ranked_by_k: dict[int, list[list[tuple[float, int]]]] = {}
+        if not self.detector:
+            return
+        # the actions in the order of their places, so that a place's actions are a slice
+        by_place = np.argsort(self.place_of, kind="stable")
+        det = self.det[by_place]
+        self._det_bits = [sum(1 << i for i in np.flatnonzero(row).tolist()) for row in det]
+        self._det_any = sum(1 << i for i in np.flatnonzero(det.any(axis=0)).tolist())
+        self._cost: list[float] = self.sense_cost[by_place].tolist()
+        self._place_of: list[int] = self.place_of[by_place].tolist()
+        bounds = np.searchsorted(self.place_of[by_place], np.arange(len(self.places) + 1))
+        self._place_span = list(itertools.pairwise(bounds.tolist()))
+        # per world: the actions that detect it, and the place of them all (-1: several)
+        self._det_acts = [np.flatnonzero(col).tolist() for col in det.T]
+        places = [sorted({self._place_of[a] for a in acts}) for acts in self._det_acts]
+        self._det_fam = [q[0] if len(q) == 1 else -1 for q in places]
+        self._n_places = int(self.places.shape[0])
+        # per place q, the other places ranked by the cheapest way from them into q
+        pd = self.place_dist.tolist()
+        self._into_rank = [
+            sorted((pd[r][q], r) for r in range(self._n_places) if pd[r][q] < _INF)
+            for q in range(self._n_places)
+        ]
+        self._here: dict[int, tuple[list[float], int]] = {}
+
+    def _by_cost(self, k: int) -> list[tuple[float, int]]:
+        """The sensing actions as (cost from known state ``k``, index), cheapest first."""
+        out = self._costs_by_k.get(k)
+        if out is None:
+            costs = self._costs(k).tolist()
+            out = sorted((v, a) for a, v in enumerate(costs))
+            self._costs_by_k[k] = out
+        return out
+
+    def _ranked(self, k: int) -> list[list[tuple[float, int]]]:
+        """The clairvoyant bound's table: per world, whom it conflicts with, dearest first.
+
+        Entry ``i`` lists (cost of telling ``i`` from ``j`` in known state ``k``,
+        bit of ``j``) over the worlds ``j`` that conflict with ``i``.
+        """
+        out = self._ranked_by_k.get(k)
+        if out is None:
+            cc = self._conflict_costs(k).tolist()
+            out = [
+                sorted(((v, 1 << j) for j, v in enumerate(row) if v > 0.0), reverse=True)
+                for row in cc
+            ]
+            self._ranked_by_k[k] = out
+        return out
+
+    def _from_here(self, k: int) -> tuple[list[float], int]:
+        """The cheapest way from known state ``k`` into each place, and ``k``'s place (or -1)."""
+        out = self._here.get(k)
+        if out is None:
+            known = k < self.dist.shape[0]
+            fh = self.dist[k, self.places].tolist() if known else [0.0] * self._n_places
+            at = np.flatnonzero(self.places == k).tolist()
+            out = (fh, at[0] if at else -1)
+            self._here[k] = out
+        return out

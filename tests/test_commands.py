@@ -25,6 +25,7 @@ COMMANDS = {
     "python -m experiments explain": "experiments.explain",
     "python -m experiments calibrate": "experiments.calibrate",
     "python -m experiments.bench_belief": "experiments.bench_belief",
+    "python -m experiments.bench_bound": "experiments.bench_bound",
     "python -m experiments.bench_budgets": "experiments.bench_budgets",
     "python -m experiments.bench_localization": "experiments.bench_localization",
     "python -m experiments.bench_planner": "experiments.bench_planner",

@@ -87,8 +87,9 @@ def test_the_chain_relaxation_is_tighter_where_the_way_in_matters():
         )
         b = Bounds(c)
         for (kk, key), (opt, w) in exact_values(c).items():
-            supp = np.flatnonzero(w > 1e-12)
-            smith = b._smith(kk, w, supp)
+            sidx = np.flatnonzero(w > 1e-12).tolist()
+            p = (w[sidx] / w[sidx].sum()).tolist()
+            smith = b._smith(kk, sum(1 << i for i in sidx), sidx, p)
             lower = b.lower(kk, w, key)
             assert lower <= opt + 1e-9
             tighter += lower > max(smith, 0.0) + 1e-9
