@@ -17,7 +17,9 @@ candidates x 3-4 places, and 4 x 5), cautious F2 sets and a noisy F5 instance
 
 Noisy instances are planned with the failure cost the planner benchmark uses
 (:data:`experiments.bench.episodes.WRONG_ANCHOR_PENALTY`). Times are the
-median of ``--repeats`` runs, alternating the two implementations.
+median of ``--repeats`` runs, alternating the two implementations, in CPU
+seconds of this process (``time.process_time``: on a shared machine the
+other processes' load does not count).
 
 Usage::
 
@@ -121,21 +123,21 @@ def _beliefs(inst: Instance, domain: Domain) -> list[tuple[int, FloatArray]]:
 def _timed_planner(inst: Instance, domain: Domain, numpy_bound: bool) -> tuple[float, float, int]:
     """Seconds, expected cost and nodes of one exact run (a fresh compiled problem)."""
     c = inst.compile(domain)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     p = _planner(inst, c)
     if numpy_bound:
         p.bounds._lower = functools.partial(_bounds_numpy.lower, p.bounds)  # type: ignore[method-assign]
     res = p.run()
-    return time.perf_counter() - t0, res.expected_cost, p.nodes
+    return time.process_time() - t0, res.expected_cost, p.nodes
 
 
 def _per_call_us(
     fn: Callable[[int, FloatArray], float], beliefs: list[tuple[int, FloatArray]]
 ) -> float:
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for k, w in beliefs:
         fn(k, w)
-    return (time.perf_counter() - t0) / len(beliefs) * 1e6
+    return (time.process_time() - t0) / len(beliefs) * 1e6
 
 
 def _row(inst: Instance, domain: Domain, repeats: int) -> dict[str, object]:

@@ -282,7 +282,7 @@ class Bounds:
                     break
             v = min(v, from_here[q])
             into.append(0.0 if q == here or v == _INF else v)
-        tau = [v / max(n, 1) for v, n in zip(into, per_place, strict=True)]
+        tau = [v / (n or 1) for v, n in zip(into, per_place, strict=True)]  # n: a count
         cost, place_of, det_acts = self._cost, self._place_of, self._det_acts
         unit: list[float] = []  # Smith's processing time of each job
         t: list[float] = []  # its look cost alone (the chains' processing time)
@@ -300,7 +300,7 @@ class Bounds:
             unit.append(u)
             t.append(v)
         pj = [p[j] for j in jobs]
-        keys = [-w / max(u, 1e-12) for w, u in zip(pj, unit, strict=True)]
+        keys = [-w / (u if u > 1e-12 else 1e-12) for w, u in zip(pj, unit, strict=True)]
         now = shared = 0.0
         for e in sorted(range(len(jobs)), key=keys.__getitem__):  # stable: ties in world order
             now += unit[e]
@@ -315,7 +315,7 @@ class Bounds:
             x ^= low
         shared += p_rest * now
         fam = [self._det_fam[sidx[j]] for j in jobs]
-        keys2 = [(f, -w / max(v, 1e-12)) for f, w, v in zip(fam, pj, t, strict=True)]
+        keys2 = [(f, -w / (v if v > 1e-12 else 1e-12)) for f, w, v in zip(fam, pj, t, strict=True)]
         order = sorted(range(len(jobs)), key=keys2.__getitem__)  # by place, then Smith order
         chained = sidney([(fam[e], pj[e], t[e]) for e in order], into, p_rest)
         return max(shared, chained)
@@ -425,8 +425,8 @@ class Bounds:
         possibilistic = self.c.semantics is Semantics.POSSIBILISTIC
         for j, i in enumerate(sidx):
             per = 0.0  # the dearest separation from a conflicting world of the support
-            for v, bit in ranked[i]:
-                if s & bit:
+            for v, bits in ranked[i]:
+                if s & bits:
                     per = v
                     break
             if per == _INF:
@@ -500,16 +500,21 @@ class Bounds:
     def _ranked(self, k: int) -> list[list[tuple[float, int]]]:
         """The clairvoyant bound's table: per world, whom it conflicts with, dearest first.
 
-        Entry ``i`` lists (cost of telling ``i`` from ``j`` in known state ``k``,
-        bit of ``j``) over the worlds ``j`` that conflict with ``i``.
+        Entry ``i`` lists (a cost of telling ``i`` from ``j`` in known state
+        ``k``, the bitset of the worlds ``j`` that conflict with ``i`` at that
+        cost), one item per distinct cost, dearest first: so the support's
+        dearest is found in a few steps.
         """
         out = self._ranked_by_k.get(k)
         if out is None:
-            cc = self._conflict_costs(k).tolist()
-            out = [
-                sorted(((v, 1 << j) for j, v in enumerate(row) if v > 0.0), reverse=True)
-                for row in cc
-            ]
+            out = []
+            for row in self._conflict_costs(k).tolist():
+                self.deadline.check()
+                levels: dict[float, int] = {}
+                for j, v in enumerate(row):
+                    if v > 0.0:
+                        levels[v] = levels.get(v, 0) | 1 << j
+                out.append(sorted(levels.items(), reverse=True))
             self._ranked_by_k[k] = out
         return out
 
