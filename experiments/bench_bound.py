@@ -57,7 +57,7 @@ from planning.grounding import CompiledProblem
 from planning.heuristics import Bounds
 from planning.search import Planner
 
-__all__ = ["main", "run"]
+__all__ = ["bounded_beliefs", "main", "run"]
 
 COLUMNS = [
     "instance",
@@ -105,19 +105,26 @@ def _planner(inst: Instance, c: CompiledProblem) -> Planner:
     return Planner(c, failure_cost=WRONG_ANCHOR_PENALTY if inst.noise is not None else None)
 
 
-def _beliefs(inst: Instance, domain: Domain) -> list[tuple[int, FloatArray]]:
-    """The beliefs whose bound the planner evaluates on ``inst`` (one exact run)."""
-    p = _planner(inst, inst.compile(domain))
+def bounded_beliefs(planner: Planner) -> list[tuple[int, FloatArray]]:
+    """Run ``planner`` and return the beliefs whose bound it evaluated, in order."""
     seen: list[tuple[int, FloatArray]] = []
-    own = p.bounds._lower
+    own = planner.bounds._lower
 
     def record(k: int, w: FloatArray) -> float:
         seen.append((k, w.copy()))
         return own(k, w)
 
-    p.bounds._lower = record  # type: ignore[method-assign]
-    p.run()
+    planner.bounds._lower = record  # type: ignore[method-assign]
+    try:
+        planner.run()
+    finally:
+        del planner.bounds._lower  # the class's method again
     return seen
+
+
+def _beliefs(inst: Instance, domain: Domain) -> list[tuple[int, FloatArray]]:
+    """The beliefs whose bound the planner evaluates on ``inst`` (one exact run)."""
+    return bounded_beliefs(_planner(inst, inst.compile(domain)))
 
 
 def _timed_planner(inst: Instance, domain: Domain, numpy_bound: bool) -> tuple[float, float, int]:

@@ -18,6 +18,7 @@ from belief.worlds import FloatArray, Semantics
 from experiments.bench import families
 from experiments.bench import instances as inst
 from experiments.bench.episodes import WRONG_ANCHOR_PENALTY
+from experiments.bench_bound import bounded_beliefs
 from planning import _bounds_numpy
 from planning.grounding import CompiledProblem
 from planning.heuristics import Bounds
@@ -127,16 +128,7 @@ def test_the_problems_cover_every_kind_of_bound() -> None:
 def test_the_bound_equals_the_numpy_evaluation_on_the_planners_beliefs(name: str) -> None:
     c = _compiled(name)
     p = Planner(c, failure_cost=WRONG_ANCHOR_PENALTY if PROBLEMS[name][3] else None)
-    seen: list[tuple[int, FloatArray]] = []
-    own = p.bounds._lower
-
-    def record(k: int, w: FloatArray) -> float:
-        seen.append((k, w.copy()))
-        return own(k, w)
-
-    p.bounds._lower = record  # type: ignore[method-assign]
-    p.run()
-    del p.bounds._lower  # the class's method again
+    seen = bounded_beliefs(p)
     assert len(seen) > 20
     for k, w in seen:
         _assert_same(p.bounds, k, w)
