@@ -508,8 +508,7 @@ class Bounds:
         out = self._ranked_by_k.get(k)
         if out is None:
             out = []
-            for row in self._conflict_costs(k).tolist():
-                self.deadline.check()
+            for row in self._conflict_costs(k).tolist():  # its building checks the deadline
                 levels: dict[float, int] = {}
                 for j, v in enumerate(row):
                     if v > 0.0:
