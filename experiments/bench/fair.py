@@ -1,0 +1,273 @@
+"""The fair exhaustive baseline: a plain memoized expectimin with macro actions (issue 13).
+
+:mod:`planning.reference` memoizes on (belief, remaining depth) and expands
+every move as a belief node of its own, so each belief is stored many times;
+a speed-up against it measures that overhead, not the value of the bounds of
+:mod:`planning.search`. This baseline is the plain exhaustive search a
+careful implementer would write:
+
+- **Macro actions.** Moves do not change the belief, so between two sensing
+  actions only the cheapest route matters: from a belief at known state
+  ``k`` a macro is "the cheapest route (shortest path over the known-state
+  graph of the moves applicable under the belief) to a known state ``j``
+  where an action that changes the belief applies, then that action", or
+  "the cheapest route to a known state where the goal holds, then decide".
+  An action with one possible outcome that keeps the belief is a move (an
+  edge of the graph); one that changes it (a split, or a hidden effect) ends
+  the macro. A route stops at a known state where the goal holds, as every
+  planner here closes a branch there.
+- **Memo key.** (known state, support bitmask) when sensing is noise-free
+  and no action has hidden effects (the belief is the prior restricted to
+  its support, so the support is the whole belief, and every macro
+  strictly shrinks it: the search is finite without any depth bound). On
+  noisy problems the optimum depends on the depth bound (looks can go on
+  forever), so the key is (known state, rounded weights, remaining depth)
+  with :func:`belief.worlds.belief_key`'s rounding, and routes respect the
+  depth in actions, as :mod:`planning.reference` counts it.
+- No bounds, no pruning, no control rules; the objective is that of
+  :mod:`planning.search` (expected cost, worst case in the possibilistic
+  semantics, or with ``failure_cost`` the penalized cost). Ties go to
+  whatever is found first (the value is what is compared).
+
+Every macro is expanded into its moves in the returned plan, which
+:func:`planning.plan.evaluate` scores.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from belief.worlds import FloatArray, Semantics, belief_key
+from planning.errors import InvalidProblemError, NoPlanError
+from planning.grounding import CompiledProblem, GroundAction
+from planning.plan import evaluate
+from planning.progression import successors
+from planning.search import (
+    _GIVE_UP,
+    PlanResult,
+    SearchStats,
+    _leaf_of,
+    _Node,
+    _objective,
+    build_plan,
+    check_failure_cost,
+)
+
+__all__ = ["fair_plan"]
+
+_INF = float("inf")
+
+_Split = list[tuple[int, float, FloatArray]]
+
+
+class _Scan(NamedTuple):
+    """One known state under one belief: its goal leaf, its moves, its belief-changing actions."""
+
+    leaf: tuple[float, _Node] | None
+    moves: list[tuple[float, int, GroundAction, int]]  # cost, next known state, action, outcome
+    changes: list[tuple[GroundAction, _Split]]
+
+
+class _NotSupport(Exception):
+    """A belief is not determined by its support: search again keyed on rounded weights."""
+
+
+def _mask(w: FloatArray) -> int:
+    return int.from_bytes(np.packbits(w > 0, bitorder="little").tobytes(), "little")
+
+
+def fair_plan(
+    compiled: CompiledProblem,
+    max_depth: int | None = None,
+    failure_cost: float | None = None,
+) -> PlanResult:
+    """The optimal plan by exhaustive memoized expectimin over macro actions.
+
+    Parameters
+    ----------
+    compiled : CompiledProblem
+    max_depth : int, optional
+        Actions per branch on problems whose beliefs are not determined by
+        their support (noisy sensing, hidden effects): default ``2 n + 2``, as
+        :mod:`planning.reference`. Noise-free problems are searched without a
+        depth bound (the search is finite), and the plan is optimal for every depth.
+    failure_cost : float, optional
+        Minimize ``E[cost] + failure_cost * (1 - P(success))`` (probabilistic only).
+
+    Raises
+    ------
+    NoPlanError
+        No plan (within the depth bound, on noisy problems).
+    InvalidProblemError
+        ``max_depth`` is not a non-negative integer, or a search deeper than
+        Python's recursion limit (this search recurses).
+    """
+    lam = check_failure_cost(failure_cost, compiled.semantics)
+    if max_depth is not None and (
+        isinstance(max_depth, bool) or not isinstance(max_depth, int) or max_depth < 0
+    ):
+        raise InvalidProblemError(f"max_depth must be an integer >= 0, got {max_depth!r}")
+    t0 = time.perf_counter()
+    depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
+    search = _Search(compiled, lam, support=not compiled.has_hidden_effects)
+    try:
+        try:
+            node = search.run(None if search.support else depth)
+        except _NotSupport:
+            search = _Search(compiled, lam, support=False)
+            node = search.run(depth)
+    except RecursionError:  # exhaustive and recursive: meant for benchmark-sized problems
+        raise InvalidProblemError(
+            f"the problem is too deep for the fair exhaustive baseline ({compiled.n_hypotheses} "
+            "hypotheses): use planning.search.plan"
+        ) from None
+    stats = SearchStats(search.nodes, search.hits, 0, len(search.memo), time.perf_counter() - t0)
+    if node is None:
+        raise NoPlanError(f"no plan reaches the goal within {depth} actions per branch")
+    plan = build_plan(compiled, node)
+    ev = evaluate(plan, compiled)
+    plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
+    obj = _objective(ev, compiled.semantics, lam)
+    extra: dict[str, Any] = {}
+    names = {f.name for f in dataclasses.fields(PlanResult)}
+    if "unbounded_optimal" in names:  # the interface of issue 13 (planning.search)
+        extra["unbounded_optimal"] = search.support
+    if "depth" in names:
+        extra["depth"] = plan.depth if search.support else depth
+    return PlanResult(
+        plan,
+        ev.expected_cost,
+        ev.worst_case_cost,
+        ev.success_probability,
+        obj,
+        obj,
+        True,
+        compiled.semantics,
+        stats,
+        **extra,
+    )
+
+
+class _Search:
+    def __init__(self, c: CompiledProblem, lam: float | None, support: bool) -> None:
+        self.c, self.lam, self.support = c, lam, support
+        self.prob = c.semantics is Semantics.PROBABILISTIC
+        self.memo: dict[tuple[object, ...], tuple[float, _Node | None]] = {}
+        self.scans: dict[tuple[object, ...], _Scan] = {}
+        self.nodes = self.hits = 0
+
+    def run(self, depth: int | None) -> _Node | None:
+        return self.value(self.c.initial_known, self.c.prior, depth)[1]
+
+    def _wkey(self, w: FloatArray) -> object:
+        return _mask(w) if self.support else belief_key(0, w)[1]
+
+    def scan(self, j: int, w: FloatArray, wk: object) -> _Scan:
+        """Known state ``j`` under belief ``w``: shared by every belief node with weights ``w``."""
+        hit = self.scans.get((j, wk))
+        if hit is not None:
+            return hit
+        ks = self.c.known(j)
+        if ks.goal.holds(w):
+            sc = _Scan(_leaf_of(ks, w, self.lam), [], [])
+        else:
+            moves: list[tuple[float, int, GroundAction, int]] = []
+            changes: list[tuple[GroundAction, _Split]] = []
+            for ga in ks.actions:
+                if not all(t.holds(w) for t in ga.tests):
+                    continue
+                if self.support and (ga.outcomes.outcome_of is None or ga.transitions is not None):
+                    raise _NotSupport
+                outs = successors(w, ga, self.c.semantics)
+                keeps = ga.transitions is None or ga.transitions[outs[0][0]] is None
+                if len(outs) == 1 and keeps:
+                    o = outs[0][0]
+                    if ga.next_known[o] != j:
+                        moves.append((ga.cost, ga.next_known[o], ga, o))
+                else:
+                    changes.append((ga, outs))
+            sc = _Scan(None, moves, changes)
+        self.scans[(j, wk)] = sc
+        return sc
+
+    def routes(
+        self, k: int, w: FloatArray, wk: object, hops_left: int | None
+    ) -> list[tuple[float, int, int, tuple[tuple[GroundAction, int], ...]]]:
+        """Cheapest routes from ``k``: ``(cost, hops, end, moves)``.
+
+        Without a depth bound, the cheapest route to each known state (Bellman-Ford
+        by hops: the graphs have a handful of known states, and a hop count is
+        needed for the bounded case anyway). With ``hops_left``, every route that
+        is cheaper than all routes to the same state with fewer hops, up to that many.
+        """
+        best: dict[int, float] = {k: 0.0}
+        frontier: dict[int, tuple[float, tuple[tuple[GroundAction, int], ...]]] = {k: (0.0, ())}
+        out = [(0.0, 0, k, ())]
+        hops = 0
+        while frontier and (hops_left is None or hops < hops_left):
+            hops += 1
+            nxt: dict[int, tuple[float, tuple[tuple[GroundAction, int], ...]]] = {}
+            for j, (cj, path) in frontier.items():
+                for cost, dest, ga, o in self.scan(j, w, wk).moves:
+                    q = cj + cost
+                    if q < best.get(dest, _INF) - 1e-12 and q < nxt.get(dest, (_INF,))[0]:
+                        nxt[dest] = (q, (*path, (ga, o)))
+            for dest, (q, path) in nxt.items():
+                best[dest] = q
+                out.append((q, hops, dest, path))
+            frontier = nxt
+        if hops_left is None:  # only the cheapest route to each state
+            cheapest: dict[int, tuple[float, int, int, tuple[tuple[GroundAction, int], ...]]] = {}
+            for r in out:
+                cheapest[r[2]] = r
+            return list(cheapest.values())
+        return out
+
+    def value(self, k: int, w: FloatArray, d: int | None) -> tuple[float, _Node | None]:
+        wk = self._wkey(w)
+        key = (k, wk) if d is None else (k, wk, d)
+        hit = self.memo.get(key)
+        if hit is not None:
+            self.hits += 1
+            return hit
+        sc = self.scan(k, w, wk)
+        if sc.leaf is not None:
+            self.memo[key] = sc.leaf
+            return sc.leaf
+        if d == 0:
+            return (_INF, None) if self.lam is None else (self.lam, _GIVE_UP)
+        self.nodes += 1
+        best: tuple[float, _Node | None] = (
+            (_INF, None) if self.lam is None else (self.lam, _GIVE_UP)
+        )
+        for rc, hops, j, path in self.routes(k, w, wk, None if d is None else d - 1):
+            sc = self.scan(j, w, wk)
+            if sc.leaf is not None:
+                cands = [(rc + sc.leaf[0], sc.leaf[1])]
+            else:
+                cands = []
+                for ga, outs in sc.changes:
+                    total = 0.0
+                    kids = []
+                    for o, p, post in outs:
+                        v, node = self.value(
+                            ga.next_known[o], post, None if d is None else d - hops - 1
+                        )
+                        if node is None:
+                            total = _INF
+                            break
+                        total = total + p * v if self.prob else max(total, v)
+                        kids.append((o, node))
+                    if total < _INF:
+                        cands.append((rc + ga.cost + total, _Node(ga, tuple(kids))))
+            for q, node in cands:
+                if q < best[0] - 1e-9 * max(1.0, abs(q)):
+                    for ga, o in reversed(path):
+                        node = _Node(ga, ((o, node),))
+                    best = (q, node)
+        self.memo[key] = best
+        return best
