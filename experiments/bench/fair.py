@@ -62,6 +62,8 @@ __all__ = ["fair_plan"]
 _INF = float("inf")
 
 _Split = list[tuple[int, float, FloatArray]]
+_Path = tuple[tuple[GroundAction, int], ...]  # moves and their outcomes
+_Route = tuple[float, int, int, _Path]  # cost, hops, end known state, moves
 
 
 class _Scan(NamedTuple):
@@ -194,9 +196,7 @@ class _Search:
         self.scans[(j, wk)] = sc
         return sc
 
-    def routes(
-        self, k: int, w: FloatArray, wk: object, hops_left: int | None
-    ) -> list[tuple[float, int, int, tuple[tuple[GroundAction, int], ...]]]:
+    def routes(self, k: int, w: FloatArray, wk: object, hops_left: int | None) -> list[_Route]:
         """Cheapest routes from ``k``: ``(cost, hops, end, moves)``.
 
         Without a depth bound, the cheapest route to each known state (Bellman-Ford
@@ -205,12 +205,12 @@ class _Search:
         is cheaper than all routes to the same state with fewer hops, up to that many.
         """
         best: dict[int, float] = {k: 0.0}
-        frontier: dict[int, tuple[float, tuple[tuple[GroundAction, int], ...]]] = {k: (0.0, ())}
-        out = [(0.0, 0, k, ())]
+        frontier: dict[int, tuple[float, _Path]] = {k: (0.0, ())}
+        out: list[_Route] = [(0.0, 0, k, ())]
         hops = 0
         while frontier and (hops_left is None or hops < hops_left):
             hops += 1
-            nxt: dict[int, tuple[float, tuple[tuple[GroundAction, int], ...]]] = {}
+            nxt: dict[int, tuple[float, _Path]] = {}
             for j, (cj, path) in frontier.items():
                 for cost, dest, ga, o in self.scan(j, w, wk).moves:
                     q = cj + cost
@@ -221,7 +221,7 @@ class _Search:
                 out.append((q, hops, dest, path))
             frontier = nxt
         if hops_left is None:  # only the cheapest route to each state
-            cheapest: dict[int, tuple[float, int, int, tuple[tuple[GroundAction, int], ...]]] = {}
+            cheapest: dict[int, _Route] = {}
             for r in out:
                 cheapest[r[2]] = r
             return list(cheapest.values())
