@@ -61,7 +61,6 @@ __all__ = ["fair_plan"]
 
 _INF = float("inf")
 
-_Split = list[tuple[int, float, FloatArray]]
 _Path = tuple[tuple[GroundAction, int], ...]  # moves and their outcomes
 _Route = tuple[float, int, int, _Path]  # cost, hops, end known state, moves
 
@@ -71,7 +70,7 @@ class _Scan(NamedTuple):
 
     leaf: tuple[float, _Node] | None
     moves: list[tuple[float, int, GroundAction, int]]  # cost, next known state, action, outcome
-    changes: list[tuple[GroundAction, _Split]]
+    changes: list[tuple[GroundAction, list[tuple[int, float, Any]]]]
 
 
 class _NotSupport(Exception):
@@ -155,36 +154,94 @@ def fair_plan(
 
 
 class _Search:
+    """One search. A belief is an int bitmask of its support (``support``) or its weights.
+
+    In support mode the outcomes of a noise-free action are bit operations on
+    precomputed per-outcome masks instead of :func:`planning.progression.successors`'
+    numpy split: the same partition of the support (the outcome of each world
+    is ``outcome_of``), with the probability a ratio of prior masses; a belief's
+    weights (for goal tests and preconditions) are built once per support.
+    This is the "pure-Python bitsets" step the issue measured as about 10x.
+    """
+
     def __init__(self, c: CompiledProblem, lam: float | None, support: bool) -> None:
         self.c, self.lam, self.support = c, lam, support
         self.prob = c.semantics is Semantics.PROBABILISTIC
         self.memo: dict[tuple[object, ...], tuple[float, _Node | None]] = {}
-        self.scans: dict[tuple[object, ...], _Scan] = {}
+        self.scans: dict[tuple[int, object], _Scan] = {}
         self.nodes = self.hits = 0
+        self.prior = np.asarray(c.prior, dtype=np.float64)
+        self._w: dict[int, FloatArray] = {}
+        self._mass: dict[int, float] = {}
+        self._omasks: dict[int, tuple[tuple[int, int], ...]] = {}
 
     def run(self, depth: int | None) -> _Node | None:
-        return self.value(self.c.initial_known, self.c.prior, depth)[1]
+        b: Any = _mask(self.prior) if self.support else self.prior
+        return self.value(self.c.initial_known, b, depth)[1]
 
-    def _wkey(self, w: FloatArray) -> object:
-        return _mask(w) if self.support else belief_key(0, w)[1]
+    def key(self, b: Any) -> object:
+        return b if self.support else belief_key(0, b)[1]
 
-    def scan(self, j: int, w: FloatArray, wk: object) -> _Scan:
-        """Known state ``j`` under belief ``w``: shared by every belief node with weights ``w``."""
-        hit = self.scans.get((j, wk))
+    def weights(self, b: Any) -> FloatArray:
+        """The belief's weights (support mode: the prior restricted to the mask, normalized)."""
+        if not self.support:
+            return b  # type: ignore[no-any-return]
+        w = self._w.get(b)
+        if w is None:
+            bits = np.unpackbits(
+                np.frombuffer(b.to_bytes((len(self.prior) + 7) // 8, "little"), np.uint8),
+                count=len(self.prior),
+                bitorder="little",
+            ).astype(bool)
+            w = np.where(bits, self.prior, 0.0)
+            m = float(w.sum()) if self.prob else float(w.max())
+            w = w / m
+            self._w[b] = w
+            self._mass[b] = m
+        return w
+
+    def split(self, ga: GroundAction, b: Any) -> list[tuple[int, float, Any]]:
+        """The outcomes possible in belief ``b``: ``(outcome, weight, next belief)``."""
+        if not self.support:
+            return successors(b, ga, self.c.semantics)
+        if ga.outcomes.outcome_of is None or ga.transitions is not None:
+            raise _NotSupport
+        om = self._omasks.get(id(ga))
+        if om is None:
+            oo = ga.outcomes.outcome_of
+            om = tuple(
+                (int(o), _mask(oo == o))
+                for o in range(ga.outcomes.table.shape[0])
+                if (oo == o).any()
+            )
+            self._omasks[id(ga)] = om
+        self.weights(b)
+        out = []
+        for o, m in om:
+            sub = b & m
+            if sub == b:
+                return [(o, 1.0, b)]
+            if sub:
+                self.weights(sub)
+                out.append((o, self._mass[sub] / self._mass[b], sub))
+        return out
+
+    def scan(self, j: int, b: Any, bk: object) -> _Scan:
+        """Known state ``j`` in belief ``b``: shared by every belief node with that belief."""
+        hit = self.scans.get((j, bk))
         if hit is not None:
             return hit
         ks = self.c.known(j)
+        w = self.weights(b)
         if ks.goal.holds(w):
             sc = _Scan(_leaf_of(ks, w, self.lam), [], [])
         else:
             moves: list[tuple[float, int, GroundAction, int]] = []
-            changes: list[tuple[GroundAction, _Split]] = []
+            changes: list[tuple[GroundAction, list[tuple[int, float, Any]]]] = []
             for ga in ks.actions:
                 if not all(t.holds(w) for t in ga.tests):
                     continue
-                if self.support and (ga.outcomes.outcome_of is None or ga.transitions is not None):
-                    raise _NotSupport
-                outs = successors(w, ga, self.c.semantics)
+                outs = self.split(ga, b)
                 keeps = ga.transitions is None or ga.transitions[outs[0][0]] is None
                 if len(outs) == 1 and keeps:
                     o = outs[0][0]
@@ -193,10 +250,10 @@ class _Search:
                 else:
                     changes.append((ga, outs))
             sc = _Scan(None, moves, changes)
-        self.scans[(j, wk)] = sc
+        self.scans[(j, bk)] = sc
         return sc
 
-    def routes(self, k: int, w: FloatArray, wk: object, hops_left: int | None) -> list[_Route]:
+    def routes(self, k: int, b: Any, bk: object, hops_left: int | None) -> list[_Route]:
         """Cheapest routes from ``k``: ``(cost, hops, end, moves)``.
 
         Without a depth bound, the cheapest route to each known state (Bellman-Ford
@@ -212,7 +269,7 @@ class _Search:
             hops += 1
             nxt: dict[int, tuple[float, _Path]] = {}
             for j, (cj, path) in frontier.items():
-                for cost, dest, ga, o in self.scan(j, w, wk).moves:
+                for cost, dest, ga, o in self.scan(j, b, bk).moves:
                     q = cj + cost
                     if q < best.get(dest, _INF) - 1e-12 and q < nxt.get(dest, (_INF,))[0]:
                         nxt[dest] = (q, (*path, (ga, o)))
@@ -227,47 +284,49 @@ class _Search:
             return list(cheapest.values())
         return out
 
-    def value(self, k: int, w: FloatArray, d: int | None) -> tuple[float, _Node | None]:
-        wk = self._wkey(w)
-        key = (k, wk) if d is None else (k, wk, d)
+    def value(self, k: int, b: Any, d: int | None) -> tuple[float, _Node | None]:
+        bk = self.key(b)
+        key = (k, bk) if d is None else (k, bk, d)
         hit = self.memo.get(key)
         if hit is not None:
             self.hits += 1
             return hit
-        sc = self.scan(k, w, wk)
+        sc = self.scan(k, b, bk)
         if sc.leaf is not None:
             self.memo[key] = sc.leaf
             return sc.leaf
         if d == 0:
             return (_INF, None) if self.lam is None else (self.lam, _GIVE_UP)
         self.nodes += 1
-        best: tuple[float, _Node | None] = (
-            (_INF, None) if self.lam is None else (self.lam, _GIVE_UP)
-        )
-        for rc, hops, j, path in self.routes(k, w, wk, None if d is None else d - 1):
-            sc = self.scan(j, w, wk)
-            if sc.leaf is not None:
-                cands = [(rc + sc.leaf[0], sc.leaf[1])]
+        bq = _INF if self.lam is None else self.lam
+        bnode: _Node | None = None if self.lam is None else _GIVE_UP
+        for rc, hops, j, path in self.routes(k, b, bk, None if d is None else d - 1):
+            sj = self.scan(j, b, bk)
+            node: _Node | None = None
+            if sj.leaf is not None:
+                q = rc + sj.leaf[0]
+                if q < bq - 1e-9 * max(1.0, abs(q)):
+                    bq, node = q, sj.leaf[1]
             else:
-                cands = []
-                for ga, outs in sc.changes:
+                for ga, outs in sj.changes:
                     total = 0.0
                     kids = []
                     for o, p, post in outs:
-                        v, node = self.value(
+                        v, kid = self.value(
                             ga.next_known[o], post, None if d is None else d - hops - 1
                         )
-                        if node is None:
+                        if kid is None:
                             total = _INF
                             break
                         total = total + p * v if self.prob else max(total, v)
-                        kids.append((o, node))
-                    if total < _INF:
-                        cands.append((rc + ga.cost + total, _Node(ga, tuple(kids))))
-            for q, node in cands:
-                if q < best[0] - 1e-9 * max(1.0, abs(q)):
-                    for ga, o in reversed(path):
-                        node = _Node(ga, ((o, node),))
-                    best = (q, node)
+                        kids.append((o, kid))
+                    q = rc + ga.cost + total
+                    if q < bq - 1e-9 * max(1.0, abs(q)):  # a node only for a better plan
+                        bq, node = q, _Node(ga, tuple(kids))
+            if node is not None:
+                for ga, o in reversed(path):
+                    node = _Node(ga, ((o, node),))
+                bnode = node
+        best = (bq, bnode)
         self.memo[key] = best
         return best

@@ -1,4 +1,4 @@
-"""The benchmark's seeded instance families (F1-F5 of issue 7), built on `bench.instances`.
+"""The benchmark's instance families (F1-F5 of issue 7, T1 of issue 13), on `bench.instances`.
 
 Every instance is a ``ptl-problem`` for the shipped domain, plus an optional
 sensor model (:mod:`belief.sensor_model`) and the ``nec`` confidence.
@@ -17,6 +17,7 @@ import numpy as np
 
 from belief.sensor_model import Accuracy, SensorModel
 from belief.worlds import Semantics
+from experiments.bench import table1_problems
 from experiments.bench.instances import (
     anchoring_domain,
     case1_search_text,
@@ -51,8 +52,12 @@ class Instance:
     params : dict
         The generator's parameters (K, V, layout, seed, noise rates...).
     paper_scale : bool
-        At most 5 candidates with at most 4 places each, noise-free or odor
-        confusion only (issue 7's "paper scale").
+        At most 5 candidates with at most 5 places each (issue 13's "paper
+        scale": Table 1's largest shape is 4 candidates x 5 places), and the
+        problems the recovery loop solves in Table 1 (family T1).
+    domain : Domain or None
+        The domain the instance is written for, when not the shipped one (T1:
+        the recovery domain the loop planned in).
     """
 
     name: str
@@ -62,6 +67,7 @@ class Instance:
     confidence: float
     params: dict[str, object] = field(default_factory=dict)
     paper_scale: bool = False
+    domain: Domain | None = None
 
     @property
     def n_hypotheses(self) -> int:
@@ -71,7 +77,11 @@ class Instance:
     def compile(self, domain: Domain) -> CompiledProblem:
         """A fresh compiled problem (every planner gets its own, compilation is timed)."""
         return CompiledProblem(
-            domain, self.problem, Semantics.PROBABILISTIC, self.confidence, noise=self.noise
+            self.domain or domain,
+            self.problem,
+            Semantics.PROBABILISTIC,
+            self.confidence,
+            noise=self.noise,
         )
 
 
@@ -126,7 +136,7 @@ def instances(quick: bool, seed: int = 0, domain: Domain | None = None) -> Itera
         [(2, 3), (3, 3)]
         if quick
         else [(k, v) for k in (2, 3, 4, 5) for v in (3, 4)]
-        + [(6, 4), (7, 4), (8, 4), (8, 6), (8, 8)]
+        + [(4, 5), (5, 5), (6, 4), (7, 4), (8, 4), (8, 6), (8, 8)]
     )
     for k, v in f2:
         big = k * v + 1 > 21
@@ -142,7 +152,7 @@ def instances(quick: bool, seed: int = 0, domain: Domain | None = None) -> Itera
                     None,
                     1.0,
                     {"K": k, "V": v, "layout": lay, "seed": s, "hyps": "incautious"},
-                    k <= 5 and v <= 4,
+                    k <= 5 and v <= 5,
                 )
     for k, v in [(2, 3)] if quick else [(2, 3), (2, 4), (3, 3)]:
         for li, lay in enumerate(layouts[:1] if quick else layouts[:2]):
@@ -205,5 +215,14 @@ def instances(quick: bool, seed: int = 0, domain: Domain | None = None) -> Itera
             _mark_noise(fn, fp),
             NOISY_CONFIDENCE,
             {"K": k, "V": v, "layout": "unit", "fn": fn, "fp": fp},
-            False,
+            v <= 5,
+        )
+    # T1: the problems the recovery loop plans in Table 1 row b4 (experiments/bench/data)
+    t1_domain, t1 = table1_problems.load()
+    t1s = list(t1)
+    if quick:  # the smallest one
+        t1s = [min(t1s, key=lambda np_: len(np_[1].hypotheses))]
+    for name, prob in t1s:
+        yield Instance(
+            f"T1-{name}", "T1", prob, None, 1.0, {"layout": "simulator"}, True, t1_domain
         )

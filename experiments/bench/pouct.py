@@ -15,9 +15,15 @@ outcome tables the planner searches, so both solve the same model:
 The belief is updated exactly (Bayes' rule on the outcome table, then the
 transition: :func:`planning.progression.progress`), not with
 ``pomdp_py.update_histogram_belief`` (which keeps the old state space when the
-robot moves). Two rollout policies: pomdp_py's uniform random rollout over all
-actions (the default), and a domain-aware one that never anchors in rollouts
-(random sensing and moves only), which the planning notes found necessary.
+robot moves). Three rollout policies (:data:`ROLLOUTS`): pomdp_py's uniform
+random rollout over all actions (the default, ``random``); ``domain``, which
+never anchors in rollouts (random sensing and moves only), which the planning
+notes found necessary; and ``sense``, which senses and then anchors: it tracks
+the belief along the simulated history (exact Bayes from the root's belief),
+anchors the most probable conclusion once that reaches the problem's
+confidence or after :data:`SENSE_STEPS` rollout steps, and otherwise takes the
+action of most mutual information per cost here, or else the move to the place
+whose look has the most information per cost (move and look).
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from belief.observation import Observation
-from belief.worlds import Semantics
+from belief.worlds import Semantics, belief_key
 from experiments.bench.episodes import (
     WRONG_ANCHOR_PENALTY,
     Episode,
@@ -38,10 +44,15 @@ from experiments.bench.episodes import (
     anchor_correct,
     sample_step,
 )
-from planning.grounding import CompiledProblem
+from planning.grounding import CompiledProblem, GroundAction
 from planning.progression import progress
+from planning.search import _info
 
-__all__ = ["PouctRun", "available", "run_pouct"]
+__all__ = ["ROLLOUTS", "SENSE_STEPS", "PouctRun", "available", "run_pouct"]
+
+ROLLOUTS = ("random", "domain", "sense")
+SENSE_STEPS = 8
+"""The ``sense`` rollout anchors at this many simulated steps from the root at the latest."""
 
 
 def available() -> bool:
@@ -149,9 +160,17 @@ def _build(c: CompiledProblem, rollout: str) -> Any:
             return -c.known(state.known).by_name[action.label].cost
 
     class P(pomdp_py.RolloutPolicy):  # type: ignore[misc]
-        def __init__(self, no_anchor: bool) -> None:
-            self.no_anchor = no_anchor
+        def __init__(self, no_anchor: bool, sense: bool) -> None:
+            self.no_anchor, self.sense = no_anchor, sense
             self.known = c.initial_known
+            self.weights = c.prob_prior
+            self.root_len = 0  # the length of the real history at the root
+            self.beliefs: dict[tuple[Any, ...], tuple[int, np.ndarray]] = {}
+            self.choice: dict[tuple[int, bytes, bool], A] = {}  # by belief: shared by roots
+
+        def at_root(self, known: int, weights: np.ndarray, root_len: int) -> None:
+            self.known, self.weights, self.root_len = known, weights, root_len
+            self.beliefs = {(): (known, weights)}
 
         def get_all_actions(self, state: S | None = None, history: Any = None) -> list[A]:
             return acts(state.known if state is not None else self.known)
@@ -159,12 +178,78 @@ def _build(c: CompiledProblem, rollout: str) -> Any:
         def sample(self, state: S) -> A:
             return random.choice(self.get_all_actions(state))
 
+        def belief(self, suffix: tuple[Any, ...]) -> tuple[int, np.ndarray]:
+            hit = self.beliefs.get(suffix)
+            if hit is None:
+                k, w = self.belief(suffix[:-1])
+                a, z = suffix[-1]
+                ga = c.known(k).by_name[a.label]
+                o = outcome_of(ga, z.key[0], z.key[1])
+                w = progress(w, ga, o, Semantics.PROBABILISTIC)[1]
+                hit = (ga.next_known[o], w)
+                self.beliefs[suffix] = hit
+            return hit
+
+        def sensed(self, state: S, history: Any) -> A:
+            suffix = tuple(history)[self.root_len :]
+            k, w = self.belief(suffix)
+            ckey = (*belief_key(k, w), len(suffix) >= SENSE_STEPS)
+            a = self.choice.get(ckey)
+            if a is not None:
+                return a
+            acts(k)
+            best = max(decisions[k], key=lambda d: float(w[decision_mask(d)].sum()))
+            if (
+                float(w[decision_mask(best)].sum()) >= c.confidence - 1e-12
+                or len(suffix) >= SENSE_STEPS
+            ):
+                a = A(best)
+            else:
+                ks = c.known(k)
+                scored = [(_info(ga, w) / max(ga.cost, 1e-9), ga) for ga in ks.actions]
+                top = max(scored, key=lambda x: x[0], default=(0.0, None))
+                if top[1] is not None and top[0] > 1e-9:
+                    a = A(top[1].name)
+                else:  # the move to the place with the most informative look per cost
+                    moves = [
+                        (_info(g2, w) / max(ga.cost + g2.cost, 1e-9), ga)
+                        for ga in ks.actions
+                        if len(ga.next_known) == 1 and ga.next_known[0] != k
+                        for g2 in c.known(ga.next_known[0]).actions
+                    ]
+                    top = max(moves, key=lambda x: x[0], default=(0.0, None))
+                    a = A(top[1].name) if top[1] is not None and top[0] > 1e-9 else A(best)
+            self.choice[ckey] = a
+            return a
+
         def rollout(self, state: S, history: Any = None) -> A:
             acts(state.known)
+            if self.sense and not state.done:
+                return self.sensed(state, history)
             pool = sensing[state.known] if self.no_anchor and not state.done else acts(state.known)
             return random.choice(pool or acts(state.known))
 
-    policy = P(rollout == "domain")
+    masks: dict[tuple[str, ...], np.ndarray] = {}
+
+    def decision_mask(d: tuple[str, ...]) -> np.ndarray:
+        m = masks.get(d)
+        if m is None:
+            m = np.array([anchor_correct(c, i, d) for i in range(c.n_worlds)])
+            masks[d] = m
+        return m
+
+    index: dict[int, dict[tuple[Any, int], int]] = {}
+
+    def outcome_of(ga: GroundAction, obs: tuple[Observation, ...], known: int) -> int:
+        table = index.get(id(ga))
+        if table is None:
+            table = {(z, ga.next_known[o]): o for o, z in enumerate(ga.observations)}
+            index[id(ga)] = table
+        return table[(obs, known)]
+
+    if rollout not in ROLLOUTS:
+        raise ValueError(f"rollout must be one of {', '.join(ROLLOUTS)}, got {rollout!r}")
+    policy = P(rollout == "domain", rollout == "sense")
     return pomdp_py, S, Obs, T(), Z(), R(), policy
 
 
@@ -179,7 +264,7 @@ def run_pouct(
     max_depth: int | None = None,
     step_cap: int | None = None,
 ) -> PouctRun:
-    """Run POUCT (``rollout``: ``"random"`` or ``"domain"``) on each episode.
+    """Run POUCT (``rollout``: one of :data:`ROLLOUTS`) on each episode.
 
     Every decision gets ``budget_s`` seconds of simulation; the tree is kept
     along the executed branch (``POUCT.update``). The episode's world and
@@ -199,7 +284,6 @@ def run_pouct(
         k = c.initial_known
         w = c.prob_prior.copy()
         belief = pomdp_py.Histogram({S(i, k, (), False): float(w[i]) for i in np.flatnonzero(w)})
-        policy.known = k
         agent = pomdp_py.Agent(belief, policy, tm, zm, rm)
         planner = pomdp_py.POUCT(
             max_depth=depth,
@@ -214,6 +298,7 @@ def run_pouct(
             if steps >= cap:
                 cost += WRONG_ANCHOR_PENALTY
                 break
+            policy.at_root(k, w, len(agent.history))
             t0 = time.perf_counter()
             a = planner.plan(agent)
             dt = time.perf_counter() - t0
@@ -243,7 +328,6 @@ def run_pouct(
             except Exception:  # the observation was never simulated: start a fresh tree
                 agent.tree = None
             agent.set_belief(belief, prior=False)
-            policy.known = k
         results.append(EpisodeResult(cost, ok, steps))
         etimes.append(etime)
     return PouctRun(results, dtimes, etimes, float(np.mean(sims)) if sims else 0.0)

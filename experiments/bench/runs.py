@@ -1,4 +1,10 @@
-"""Timed runs of the offline planners on one instance (ours, the reference, the greedy index)."""
+"""Timed runs of the offline planners on one instance.
+
+Ours (exact and anytime), the fair exhaustive baseline (:mod:`experiments.bench.fair`), the
+reference (:mod:`planning.reference`) and the greedy index. A baseline that reaches its
+time limit gets status ``timeout``, ``time_s`` = the limit and ``censored`` true: every
+ratio counts it at its limit, as a lower bound.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 from experiments.bench.episodes import WRONG_ANCHOR_PENALTY, penalized_cost
+from experiments.bench.fair import fair_plan
 from experiments.bench.families import Instance
 from experiments.bench.greedy import greedy_index_plan
 from experiments.watchdog import TrialTimeout as Timeout
@@ -19,14 +26,25 @@ from planning.grounding import CompiledProblem
 from planning.reference import reference_plan
 from planning.search import PlanResult, solve
 
-__all__ = ["Timeout", "offline_rows", "time_limit"]
+__all__ = ["Timeout", "offline_rows", "proof", "time_limit"]
 
 Row = dict[str, Any]
 
 
+def proof(r: PlanResult) -> tuple[bool | None, int | None]:
+    """``(unbounded_optimal, depth)`` of a result (issue 13's interface of ``planning.search``).
+
+    ``None`` for a field the result does not have (the planner before that interface).
+    """
+    return getattr(r, "unbounded_optimal", None), getattr(r, "depth", None)
+
+
 def _result_row(r: PlanResult, elapsed: float, status: str, penalized: bool) -> Row:
     pen = penalized_cost(r)
+    unbounded, depth = proof(r)
     return {
+        "unbounded_optimal": unbounded,
+        "depth_bound": depth,
         "status": status,
         "expected_cost": r.expected_cost,
         "success_probability": r.success_probability,
@@ -53,7 +71,7 @@ def _timed(
             c = make()
             r = fn(c)
     except Timeout:
-        return {"status": "timeout", "time_s": time.perf_counter() - t0}, None
+        return {"status": "timeout", "time_s": limit, "censored": True}, None
     except BudgetExceeded:
         return {"status": "budget-no-plan", "time_s": time.perf_counter() - t0}, None
     except NoPlanError:
@@ -70,6 +88,8 @@ def offline_rows(
     anytime_budget: float,
     ref_cap: float,
     ref_max_hyps: int,
+    fair_cap: float,
+    fair_max_hyps: int,
     repeats: int = 1,
 ) -> tuple[list[Row], PlanResult | None]:
     """Rows for ours (exact, anytime), the reference and the greedy index; and our plan.
@@ -79,7 +99,8 @@ def offline_rows(
     ``ours-anytime`` is the planner with ``anytime_budget``: the plan found and
     its own lower bound (when ``anytime_budget == exact_cap`` the two rows come
     from one run). The reference runs only up to ``ref_max_hyps`` hypotheses,
-    within ``ref_cap`` seconds. ``repeats`` > 1 times ours several times and
+    within ``ref_cap`` seconds, the fair exhaustive baseline up to ``fair_max_hyps``
+    within ``fair_cap``. ``repeats`` > 1 times ours several times and
     keeps the median.
 
     Noisy instances are planned with the failure cost
@@ -137,6 +158,13 @@ def offline_rows(
     else:
         rrow = {"status": "not-run", "time_s": math.nan}
     rows.append({"planner": "reference", **rrow})
+    if inst.n_hypotheses <= fair_max_hyps:
+        frow, _ = _timed(
+            lambda c: fair_plan(c, failure_cost=fc), make, fair_cap, lambda r: "optimal", noisy
+        )
+    else:
+        frow = {"status": "not-run", "time_s": math.nan}
+    rows.append({"planner": "fair-exhaustive", **frow})
     grow, _ = _timed(
         lambda c: greedy_index_plan(c, max_depth=4 * c.n_worlds + 8),
         make,
