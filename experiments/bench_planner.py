@@ -30,8 +30,9 @@ import argparse
 import json
 import math
 import platform
+import statistics
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -52,11 +53,13 @@ from experiments.bench.instances import anchoring_domain
 from experiments.bench.runs import offline_rows
 from experiments.runner import atomic_write_text, save_figure, write_csv
 from planning.cli import ExitCode, exit_codes_help
-from planning.search import PlanResult
+from planning.search import PlanResult, solve
 
 __all__ = ["main"]
 
 Row = dict[str, Any]
+
+EXPLORATIONS = [1.0, 3.0, 10.0, 30.0, 100.0, 300.0]
 
 FULL: dict[str, Any] = {
     "exact_cap": 10.0,
@@ -66,30 +69,28 @@ FULL: dict[str, Any] = {
     # noisy instances (failure cost): the reference timed out at 5 s on all 30 with 7-11
     # hypotheses in the 2026-12-14 run (150 s of the 30 minutes)
     "ref_max_hyps_noisy": 6,
-    # (slot, candidate instance names, budgets, rollouts, episodes). At 0.1 s the domain
-    # rollout comes within a few units of our cost and 50 episodes leave the paired
-    # difference inside its 95% interval (measured: 3.3 +- 4.3 and 2.3 +- 4.4), so those
-    # slots run 200 episodes (the interval halves); 0.5 s episodes cost 3-4 s each.
-    "pouct": [
-        ("paper example", ["paper-example"], [0.1], ["random", "domain"], 200),
-        ("paper example, 0.5 s", ["paper-example"], [0.5], ["random", "domain"], 50),
-        ("paper example, 3 s", ["paper-example"], [3.0], ["domain"], 5),
-        ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], ["random", "domain"], 200),
-        (
-            "F3 K=4",
-            ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"],
-            [0.1],
-            ["random", "domain"],
-            50,
-        ),
-        (
-            "noisy F1",
-            ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"],
-            [0.1],
-            ["random", "domain"],
-            50,
-        ),
-    ],
+    "fair_cap": 10.0,
+    "fair_max_hyps": 26,
+    "fair_max_hyps_noisy": 6,
+    # POUCT: every rollout x exploration constant is tuned on `tune_episodes` episodes of
+    # their own; the best (lowest mean penalized cost) runs on the slot's episodes, the ones
+    # our plan runs on (common random numbers). Slots: (slot, candidate instance names,
+    # budgets per decision, episodes, large). `large`: exact planning is out of reach, our
+    # side is the anytime plan with POUCT's mean time per episode as its budget.
+    # docs/benchmark.md, "Sizing", has the arithmetic of the time this takes.
+    "pouct": {
+        "rollouts": ["random", "domain", "sense"],
+        "explorations": EXPLORATIONS,
+        "tune_episodes": 10,
+        "slots": [
+            ("paper example", ["paper-example"], [0.1], 100, False),
+            ("paper example, 0.5 s", ["paper-example"], [0.5], 30, False),
+            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 100, False),
+            ("F3 K=4", ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"], [0.1], 50, False),
+            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 50, False),
+            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 30, True),
+        ],
+    },
 }
 QUICK: dict[str, Any] = {
     "exact_cap": 2.0,
@@ -97,7 +98,15 @@ QUICK: dict[str, Any] = {
     "ref_cap": 2.0,
     "ref_max_hyps": 7,
     "ref_max_hyps_noisy": 6,
-    "pouct": [("paper example", ["paper-example"], [0.05], ["random", "domain"], 4)],
+    "fair_cap": 2.0,
+    "fair_max_hyps": 10,
+    "fair_max_hyps_noisy": 4,
+    "pouct": {
+        "rollouts": ["random", "domain", "sense"],
+        "explorations": [3.0],
+        "tune_episodes": 2,
+        "slots": [("paper example", ["paper-example"], [0.05], 4, False)],
+    },
 }
 
 
@@ -121,13 +130,13 @@ def _params(inst: Instance) -> Row:
 
 
 def _fill_gaps(rows: list[Row]) -> None:
-    """Optimum per instance (reference, else ours proved), else the best lower bound; gaps."""
+    """Optimum per instance (reference, fair baseline, ours proved), else the best lower bound."""
     by: dict[str, list[Row]] = {}
     for r in rows:
         by.setdefault(r["instance"], []).append(r)
     for group in by.values():
         opt = math.nan
-        for planner in ("reference", "ours-exact"):
+        for planner in ("reference", "fair-exhaustive", "ours-exact"):
             for r in group:
                 if r["planner"] == planner and r.get("status") == "optimal":
                     opt = float(r["objective"])
@@ -158,12 +167,53 @@ def _num(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
+def _pouct_run(
+    c: Any, eps: list[Any], budget: float, rollout: str, exploration: float, seed: int
+) -> tuple[Row, list[Any]]:
+    """One POUCT configuration on ``eps``: its row (without the instance) and its episodes."""
+    t0 = time.perf_counter()
+    run = pouct.run_pouct(
+        c,
+        eps,
+        budget_s=budget,
+        rollout=rollout,
+        seed=seed,
+        exploration=exploration,
+        step_cap=2 * c.n_hypotheses + 5,
+    )
+    m, hw = mean_ci([r.cost for r in run.results])
+    row: Row = {
+        "planner": f"pouct-{rollout}",
+        "exploration": exploration,
+        "status": "online",
+        "budget_s": budget,
+        "episodes": len(eps),
+        "mc_cost": m,
+        "mc_cost_ci95": hw,
+        "penalized_cost": m,
+        "success_probability": float(np.mean([r.success for r in run.results])),
+        "decision_time_mean_s": float(np.mean(run.decision_times)),
+        "decision_time_p95_s": float(np.percentile(run.decision_times, 95)),
+        "episode_time_mean_s": float(np.mean(run.episode_times)),
+        "time_s": float(np.mean(run.episode_times)),
+        "decisions_mean": float(np.mean([r.steps for r in run.results])),
+        "sims_per_decision": run.sims_per_decision,
+        "wall_s": time.perf_counter() - t0,
+    }
+    return row, run.results
+
+
 def _pouct_rows(
     cfg: dict[str, Any],
     plans: dict[str, tuple[Instance, PlanResult | None]],
     seed: int,
     progress: bool = False,
 ) -> tuple[list[Row], list[str]]:
+    """POUCT tuned per budget (rollouts x exploration constants), the best against ours.
+
+    Rows of phase ``tune`` (every configuration on the tuning episodes) and ``best`` (the
+    best one on the slot's episodes, paired with our plan on the same episodes).
+    """
     from tqdm.auto import tqdm
 
     notes: list[str] = []
@@ -171,159 +221,269 @@ def _pouct_rows(
     if not pouct.available():
         notes.append("pomdp_py is not installed: POUCT was not run (pip install pomdp-py==1.3.5.1)")
         return rows, notes
+    pc = cfg["pouct"]
+    grid = [(ro, ex) for ro in pc["rollouts"] for ex in pc["explorations"]]
     domain = anchoring_domain()
-    runs = sum(len(budgets) * len(rollouts) for _, _, budgets, rollouts, _ in cfg["pouct"])
+    runs = sum(len(budgets) * (len(grid) + 1) for _, _, budgets, _, _ in pc["slots"])
     bar = tqdm(total=runs, unit="POUCT run", disable=not progress)
-    for slot, names, budgets, rollouts, n_eps in cfg["pouct"]:
+    for slot, names, budgets, n_eps, large in pc["slots"]:
         chosen = next((n for n in names if n in plans and plans[n][1] is not None), None)
         if chosen is None:
             chosen = next((n for n in names if n in plans), None)
         if chosen is None:
-            bar.update(len(budgets) * len(rollouts))
+            bar.update(len(budgets) * (len(grid) + 1))
             continue
         if chosen != names[0]:
             notes.append(f"POUCT slot '{slot}': {names[0]} has no plan of ours, used {chosen}")
         inst, ours = plans[chosen]
         c = inst.compile(domain)
+        tune_eps = sample_episodes(c, pc["tune_episodes"], seed + 1)  # not the scored ones
         eps = sample_episodes(c, n_eps, seed)
-        ours_runs = [run_plan(c, ours.plan, e) for e in eps] if ours is not None else []
-        ours_pen = penalized_cost(ours) if ours is not None else math.nan
+        base = {**_params(inst), "slot": slot}
         for budget in budgets:
-            for ro in rollouts:
-                t0 = time.perf_counter()
-                run = pouct.run_pouct(
-                    c, eps, budget_s=budget, rollout=ro, seed=seed, step_cap=2 * c.n_hypotheses + 5
-                )
-                costs = [r.cost for r in run.results]
-                m, hw = mean_ci(costs)
-                row: Row = {
-                    **_params(inst),
-                    "planner": f"pouct-{ro}",
-                    "slot": slot,
-                    "status": "online",
-                    "budget_s": budget,
-                    "episodes": len(eps),
-                    "mc_cost": m,
-                    "mc_cost_ci95": hw,
-                    "penalized_cost": m,
-                    "success_probability": float(np.mean([r.success for r in run.results])),
-                    "decision_time_mean_s": float(np.mean(run.decision_times)),
-                    "decision_time_p95_s": float(np.percentile(run.decision_times, 95)),
-                    "episode_time_mean_s": float(np.mean(run.episode_times)),
-                    "time_s": float(np.mean(run.episode_times)),
-                    "decisions_mean": float(np.mean([r.steps for r in run.results])),
-                    "sims_per_decision": run.sims_per_decision,
-                    "wall_s": time.perf_counter() - t0,
-                    "ours_penalized_cost": ours_pen,
-                }
-                if ours_runs:
-                    om, ohw = mean_ci([r.cost for r in ours_runs])
-                    d = [a.cost - b.cost for a, b in zip(run.results, ours_runs, strict=True)]
-                    dm, dhw = mean_ci(d)
-                    row.update(
-                        ours_mc_cost=om,
-                        ours_mc_cost_ci95=ohw,
-                        paired_diff=dm,
-                        paired_diff_ci95=dhw,
-                        pouct_worse_outside_ci=bool(dm - dhw > 0),
-                        cost_ratio=m / ours_pen if ours_pen > 0 else math.nan,
-                    )
-                rows.append(row)
+            best: tuple[float, str, float] | None = None
+            for ro, ex in grid:
+                row, _ = _pouct_run(c, tune_eps, budget, ro, ex, seed)
+                rows.append({**base, **row, "phase": "tune"})
+                if best is None or row["mc_cost"] < best[0]:
+                    best = (row["mc_cost"], ro, ex)
                 bar.update()
+            assert best is not None
+            row, results = _pouct_run(c, eps, budget, best[1], best[2], seed)
+            ours_plan = ours
+            if large:  # our anytime plan, with POUCT's time per episode as its budget
+                fc = WRONG_ANCHOR_PENALTY if inst.noise is not None else None
+                ours_plan = solve(
+                    inst.compile(domain), time_budget=row["episode_time_mean_s"], failure_cost=fc
+                )
+                row["ours_budget_s"] = row["episode_time_mean_s"]
+            row = {**base, **row, "phase": "best"}
+            if ours_plan is not None:
+                ours_pen = penalized_cost(ours_plan)
+                ours_runs = [run_plan(c, ours_plan.plan, e) for e in eps]
+                om, ohw = mean_ci([r.cost for r in ours_runs])
+                d = [a.cost - b.cost for a, b in zip(results, ours_runs, strict=True)]
+                dm, dhw = mean_ci(d)
+                row.update(
+                    ours_penalized_cost=ours_pen,
+                    ours_mc_cost=om,
+                    ours_mc_cost_ci95=ohw,
+                    paired_diff=dm,
+                    paired_diff_ci95=dhw,
+                    pouct_worse_outside_ci=bool(dm - dhw > 0),
+                    cost_ratio=row["mc_cost"] / ours_pen if ours_pen > 0 else math.nan,
+                )
+            rows.append(row)
+            bar.update()
     bar.close()
     return rows, notes
 
 
-def _headline(rows: list[Row], prows: list[Row], paper_time: float, paper_cost: float) -> Row:
+def _censored_ratios(
+    rows: list[Row], base: str, keep: Callable[[Row], bool]
+) -> tuple[list[float], int]:
+    """``base`` time / ours-exact time over every kept instance that ``base`` ran on.
+
+    A ``base`` that timed out counts at its limit (``censored``: the ratio is a lower
+    bound); returns the ratios and how many are censored.
+    """
+    by = {(r["instance"], r["planner"]): r for r in rows}
+    out: list[float] = []
+    censored = 0
+    for r in rows:
+        if r["planner"] != "ours-exact" or not keep(r) or not _num(r.get("time_s")):
+            continue
+        q = by.get((r["instance"], base))
+        if q is None or q.get("status") == "not-run" or not _num(q.get("time_s")):
+            continue
+        out.append(float(q["time_s"]) / max(float(r["time_s"]), 1e-9))
+        censored += bool(q.get("censored"))
+    return out, censored
+
+
+def _same_optimum(rows: list[Row], base: str) -> tuple[bool, int]:
+    """Whether ours-exact and ``base`` agree (1e-6 relative) wherever both are optimal."""
+    by = {(r["instance"], r["planner"]): r for r in rows}
+    same, n = True, 0
+    for r in rows:
+        q = by.get((r["instance"], base))
+        if r["planner"] != "ours-exact" or r["status"] != "optimal" or q is None:
+            continue
+        if q.get("status") != "optimal":
+            continue
+        a, b = float(q["objective"]), float(r["objective"])
+        same &= abs(a - b) <= 1e-6 * max(1.0, abs(a))
+        n += 1
+    return same, n
+
+
+def _p95(xs: Sequence[float]) -> float:
+    return float(np.percentile(xs, 95)) if xs else math.nan
+
+
+def _headline(
+    rows: list[Row], prows: list[Row], paper_time: float, paper_cost: float, cli_wall: float
+) -> tuple[Row, Row]:
+    """The issue's twelve headline numbers, and the other numbers (``details``)."""
     ours = [r for r in rows if r["planner"] == "ours-exact"]
     paper = [r for r in ours if r["paper_scale"]]
-    ptimes = [float(r["time_s"]) for r in paper]
-    # gaps over the paper-scale instances that have a plan (a timeout counts as infinite);
-    # "no-plan" (none exists within the depth bound, proved by the search) is counted apart
-    pgaps = [
-        float(r.get("gap", math.inf)) if r["status"] == "optimal" else math.inf
-        for r in paper
-        if r["status"] not in ("no-plan",)
-    ]
+    nf = [float(r["time_s"]) for r in paper if not r["noisy"]]
+    noisy = [r for r in paper if r["noisy"]]
     within = [
         int(r["hypotheses"]) for r in ours if r["status"] == "optimal" and float(r["time_s"]) <= 1.0
     ]
-    ref = {r["instance"]: r for r in rows if r["planner"] == "reference"}
-    speed = []
-    same_opt = True
-    for r in ours:
-        q = ref.get(r["instance"])
-        if q is None or q.get("status") != "optimal" or r["status"] != "optimal":
-            continue
-        speed.append(float(q["time_s"]) / float(r["time_s"]))
-        a, b = float(q["objective"]), float(r["objective"])
-        same_opt &= abs(a - b) <= 1e-6 * max(1.0, abs(a))
-    anyt = [
-        r
-        for r in rows
-        if r["planner"] == "ours-anytime" and r["hypotheses"] > 16 and _num(r.get("gap_own_lb"))
-    ]
-    big = [r for r in rows if r["planner"] == "ours-anytime" and r["hypotheses"] > 16]
-    ratios = [float(r["cost_ratio"]) for r in prows if _num(r.get("cost_ratio"))]
-    return {
+
+    def mid(r: Row) -> bool:
+        return not r["noisy"] and 13 <= int(r["hypotheses"]) <= 21
+
+    fair, fair_cens = _censored_ratios(rows, "fair-exhaustive", mid)
+    fair_all, fair_all_cens = _censored_ratios(rows, "fair-exhaustive", lambda r: True)
+    ref, ref_cens = _censored_ratios(rows, "reference", lambda r: True)
+    ref_nf, _ = _censored_ratios(rows, "reference", lambda r: not r["noisy"])
+    same_fair, n_fair = _same_optimum(rows, "fair-exhaustive")
+    same_ref, n_ref = _same_optimum(rows, "reference")
+    anyt = [r for r in rows if r["planner"] == "ours-anytime" and 17 <= int(r["hypotheses"]) <= 65]
+    ok2 = [r for r in anyt if _num(r.get("gap_own_lb")) and float(r["gap_own_lb"]) <= 0.02]
+    best = [r for r in prows if r.get("phase") == "best" and "paired_diff" in r]
+    t1 = [float(r["time_s"]) for r in ours if r["family"] == "T1"]
+    head = {
         "paper_example_time_s": paper_time,
         "paper_example_expected_cost": paper_cost,
-        "paper_scale_instances": len(paper),
-        "paper_scale_solved_optimally": sum(r["status"] == "optimal" for r in paper),
-        "paper_scale_no_plan_within_depth": sum(r["status"] == "no-plan" for r in paper),
-        "paper_scale_p95_time_s": float(np.percentile(ptimes, 95)) if ptimes else math.nan,
-        "paper_scale_max_time_s": max(ptimes) if ptimes else math.nan,
-        "paper_scale_max_gap": max(pgaps) if pgaps else math.nan,
+        "paper_scale_noise_free_p95_s": _p95(nf),
+        "paper_scale_noisy_p95_s": _p95([float(r["time_s"]) for r in noisy]),
+        "paper_scale_noisy_unbounded_optimal_share": (
+            sum(r.get("unbounded_optimal") is True for r in noisy) / len(noisy)
+            if noisy
+            else math.nan
+        ),
+        "speedup_vs_fair_exhaustive_median": float(np.median(fair)) if fair else math.nan,
+        "same_optimum_as_fair_exhaustive": bool(same_fair),
         "largest_exact_hypotheses_within_1s": max(within) if within else 0,
-        "speedup_vs_reference": float(np.median(speed)) if speed else math.nan,
-        "speedup_instances": len(speed),
-        "same_optimum_as_reference": bool(same_opt),
-        "anytime_instances_over_16_hypotheses": len(big),
-        "anytime_max_gap_own_lb": max((float(r["gap_own_lb"]) for r in anyt), default=math.nan),
-        "anytime_within_5pct": sum(float(r["gap_own_lb"]) <= 0.05 for r in anyt),
-        "pouct_cost_ratio": float(np.median(ratios)) if ratios else math.nan,
-        "pouct_configurations": len(prows),
-        "pouct_worse_outside_ci": sum(bool(r.get("pouct_worse_outside_ci")) for r in prows),
+        "anytime_within_2pct_share": len(ok2) / len(anyt) if anyt else math.nan,
+        "pouct_tuned_worse_outside_ci_share": (
+            sum(bool(r["pouct_worse_outside_ci"]) for r in best) / len(best) if best else math.nan
+        ),
+        "table1_max_planning_s": max(t1) if t1 else math.nan,
+        "cli_paper_example_wall_s": cli_wall,
+    }
+    details = {
+        "speedup_vs_fair_exhaustive_instances": len(fair),
+        "speedup_vs_fair_exhaustive_censored": fair_cens,
+        "speedup_vs_fair_exhaustive_median_all": float(np.median(fair_all))
+        if fair_all
+        else math.nan,
+        "speedup_vs_fair_exhaustive_all_instances": len(fair_all),
+        "speedup_vs_fair_exhaustive_all_censored": fair_all_cens,
+        "same_optimum_as_fair_exhaustive_instances": n_fair,
+        "speedup_vs_reference_median": float(np.median(ref)) if ref else math.nan,
+        "speedup_vs_reference_noise_free_median": float(np.median(ref_nf)) if ref_nf else math.nan,
+        "speedup_vs_reference_instances": len(ref),
+        "speedup_vs_reference_censored": ref_cens,
+        "same_optimum_as_reference": bool(same_ref),
+        "same_optimum_as_reference_instances": n_ref,
+        "paper_scale_instances": len(paper),
+        "paper_scale_noisy_instances": len(noisy),
+        "paper_scale_solved_optimally": sum(r["status"] == "optimal" for r in paper),
+        "paper_scale_noise_free_max_s": max(nf) if nf else math.nan,
+        "anytime_instances_17_65": len(anyt),
+        "anytime_max_gap_own_lb": max(
+            (float(r["gap_own_lb"]) for r in anyt if _num(r.get("gap_own_lb"))),
+            default=math.nan,
+        ),
+        "table1_instances": len(t1),
+        "table1_median_planning_s": float(np.median(t1)) if t1 else math.nan,
+        "pouct_budgets_compared": len(best),
+        "pouct_cost_ratio_median": float(
+            np.median([r["cost_ratio"] for r in best if _num(r.get("cost_ratio"))])
+        )
+        if best
+        else math.nan,
         "wrong_anchor_penalty": WRONG_ANCHOR_PENALTY,
     }
+    return head, details
 
 
 def _targets(h: Row) -> list[tuple[str, str, bool]]:
+    """The issue's targets (the full run, single-threaded, 2 cores), each met or not."""
+
+    def ok(key: str, test: Callable[[float], bool]) -> bool:
+        return _num(h[key]) and bool(test(float(h[key])))
+
     return [
         (
-            "paper scale: every instance optimal, p95 <= 0.1 s",
-            f"{h['paper_scale_solved_optimally']}/{h['paper_scale_instances']} optimal, "
-            f"p95 {h['paper_scale_p95_time_s']:.3f} s",
-            h["paper_scale_solved_optimally"] == h["paper_scale_instances"]
-            and h["paper_scale_p95_time_s"] <= 0.1,
+            "paper example <= 20 ms with the paper's plan (expected cost 4.5)",
+            f"{h['paper_example_time_s']:.4f} s, expected cost {h['paper_example_expected_cost']}",
+            ok("paper_example_time_s", lambda x: x <= 0.020)
+            and ok("paper_example_expected_cost", lambda x: abs(x - 4.5) <= 1e-9),
         ),
         (
-            ">= 20x faster than the reference (median, same optimum)",
-            f"{h['speedup_vs_reference']:.1f}x over {h['speedup_instances']} instances",
-            _num(h["speedup_vs_reference"])
-            and h["speedup_vs_reference"] >= 20
-            and h["same_optimum_as_reference"],
+            "paper-scale noise-free p95 <= 0.05 s",
+            f"{h['paper_scale_noise_free_p95_s']:.3f} s",
+            ok("paper_scale_noise_free_p95_s", lambda x: x <= 0.05),
         ),
         (
-            "exact optimum for 25+ hypotheses within 1 s",
+            "paper-scale noisy p95 <= 0.5 s, every plan proved optimal for unbounded depth",
+            f"{h['paper_scale_noisy_p95_s']:.3f} s, "
+            f"{_fmt(h['paper_scale_noisy_unbounded_optimal_share'])} proved",
+            ok("paper_scale_noisy_p95_s", lambda x: x <= 0.5)
+            and ok("paper_scale_noisy_unbounded_optimal_share", lambda x: x == 1.0),
+        ),
+        (
+            ">= 10x faster than the fair exhaustive baseline at 13-21 hypotheses (median)",
+            f"{h['speedup_vs_fair_exhaustive_median']:.1f}x, same optimum: "
+            f"{_fmt(h['same_optimum_as_fair_exhaustive'])}",
+            ok("speedup_vs_fair_exhaustive_median", lambda x: x >= 10)
+            and h["same_optimum_as_fair_exhaustive"],
+        ),
+        (
+            "exact plans for 50+ hypotheses within 1 s",
             f"largest: {h['largest_exact_hypotheses_within_1s']} hypotheses",
-            h["largest_exact_hypotheses_within_1s"] >= 25,
+            h["largest_exact_hypotheses_within_1s"] >= 50,
         ),
         (
-            "anytime within 5% of its own lower bound in 10 s (17-65 hypotheses)",
-            f"{h['anytime_within_5pct']}/{h['anytime_instances_over_16_hypotheses']} within 5%, "
-            f"max gap {h['anytime_max_gap_own_lb']:.1%}",
-            h["anytime_instances_over_16_hypotheses"] > 0
-            and h["anytime_within_5pct"] == h["anytime_instances_over_16_hypotheses"],
+            "anytime within 2% of its own bound on every 17-65-hypothesis instance in 10 s",
+            f"share {_fmt(h['anytime_within_2pct_share'])}",
+            ok("anytime_within_2pct_share", lambda x: x == 1.0),
         ),
         (
-            "lower expected cost than POUCT at every budget, outside the 95% intervals",
-            f"{h['pouct_worse_outside_ci']}/{h['pouct_configurations']} configurations, "
-            f"median cost ratio {h['pouct_cost_ratio']:.2f}",
-            h["pouct_configurations"] > 0
-            and h["pouct_worse_outside_ci"] == h["pouct_configurations"],
+            "tuned POUCT worse outside the 95% interval at every budget",
+            f"share {_fmt(h['pouct_tuned_worse_outside_ci_share'])}",
+            ok("pouct_tuned_worse_outside_ci_share", lambda x: x == 1.0),
+        ),
+        (
+            "Table 1's worst planning time <= 0.2 s",
+            f"{h['table1_max_planning_s']:.3f} s",
+            ok("table1_max_planning_s", lambda x: x <= 0.2),
+        ),
+        (
+            "the CLI on the paper's example <= 0.5 s as a whole process",
+            f"{h['cli_paper_example_wall_s']:.3f} s",
+            ok("cli_paper_example_wall_s", lambda x: x <= 0.5),
         ),
     ]
+
+
+def cli_wall_time(repeats: int = 5) -> float:
+    """Median wall time of ``python -m planning plan`` on the paper's example, start-up included."""
+    import subprocess
+    import sys
+    from importlib import resources
+
+    root = resources.files("planning")
+    cmd = [
+        sys.executable,
+        "-m",
+        "planning",
+        "plan",
+        str(root / "domains" / "anchoring.ptl"),
+        str(root / "problems" / "mark_example.ptl"),
+    ]
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
 
 
 def _fmt(x: Any, nd: int = 3) -> str:
@@ -344,7 +504,13 @@ def _family_table(rows: list[Row]) -> list[str]:
     body = []
     fams = sorted({r["family"] for r in rows})
     for fam in fams:
-        for planner in ("ours-exact", "ours-anytime", "reference", "greedy-index"):
+        for planner in (
+            "ours-exact",
+            "ours-anytime",
+            "fair-exhaustive",
+            "reference",
+            "greedy-index",
+        ):
             g = [r for r in rows if r["family"] == fam and r["planner"] == planner]
             run = [r for r in g if r.get("status") != "not-run"]
             if not run:
@@ -439,7 +605,12 @@ def _figures(rows: list[Row], out: Path) -> list[str]:
 
     names = []
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for planner, mk in (("ours-exact", "o"), ("reference", "s"), ("greedy-index", "^")):
+    for planner, mk in (
+        ("ours-exact", "o"),
+        ("fair-exhaustive", "D"),
+        ("reference", "s"),
+        ("greedy-index", "^"),
+    ):
         g = [r for r in rows if r["planner"] == planner and _num(r.get("expected_cost"))]
         if planner == "ours-exact":
             g = [r for r in g if r["status"] == "optimal"]
@@ -451,8 +622,8 @@ def _figures(rows: list[Row], out: Path) -> list[str]:
             alpha=0.6,
             s=18,
         )
-    for planner in ("pouct-random", "pouct-domain"):
-        g = [r for r in rows if r["planner"] == planner]
+    for planner in ("pouct-random", "pouct-domain", "pouct-sense"):
+        g = [r for r in rows if r["planner"] == planner and r.get("phase") == "best"]
         ax.scatter(
             [r["hypotheses"] for r in g],
             [r["episode_time_mean_s"] for r in g],
@@ -532,6 +703,10 @@ def _main(args: argparse.Namespace) -> int:
             anytime_budget=cfg["anytime_budget"],
             ref_cap=cfg["ref_cap"],
             ref_max_hyps=cfg["ref_max_hyps"] if inst.noise is None else cfg["ref_max_hyps_noisy"],
+            fair_cap=cfg["fair_cap"],
+            fair_max_hyps=cfg["fair_max_hyps"]
+            if inst.noise is None
+            else cfg["fair_max_hyps_noisy"],
             repeats=5 if inst.family == "paper" else 1,
         )
         plans[inst.name] = (inst, res)
@@ -550,17 +725,21 @@ def _main(args: argparse.Namespace) -> int:
     )
     all_rows = rows + prows
     write_csv(out / "results.csv", all_rows)
-    head = _headline(rows, prows, paper_time, paper_cost)
+    head, details = _headline(rows, prows, paper_time, paper_cost, cli_wall_time())
     targets = _targets(head)
     figs = _figures(all_rows, out)
     elapsed = time.perf_counter() - t_start
     config = {k: v for k, v in cfg.items() if k != "pouct"}
-    config["pouct"] = [
-        {"slot": s, "instances": n, "budgets_s": b, "rollouts": r, "episodes": e}
-        for s, n, b, r, e in cfg["pouct"]
-    ]
+    config["pouct"] = {
+        **{k: v for k, v in cfg["pouct"].items() if k != "slots"},
+        "slots": [
+            {"slot": s, "instances": n, "budgets_s": b, "episodes": e, "large": lg}
+            for s, n, b, e, lg in cfg["pouct"]["slots"]
+        ],
+    }
     summary = {
         "headline": head,
+        "details": details,
         "targets": [{"target": t, "measured": m, "met": bool(ok)} for t, m, ok in targets],
         "config": {
             **config,
@@ -603,26 +782,30 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
     cmd = "python -m experiments.bench_planner" + (" --quick" if args.quick else "")
     cmd += f" --seed {args.seed} --out {args.out}"
     lines = [
-        "# Planner benchmark (issue 7)",
+        "# Planner benchmark (issue 13)",
         "",
         f"Command: `{cmd}`. {s['instances']} instances, {s['rows']} rows, "
         f"{s['total_seconds']:.0f} s in total ({s['offline_seconds']:.0f} s offline planners), "
         "single thread, wall clock.",
         "",
         f"Caps: ours exact {cfg['exact_cap']} s (status `timeout` beyond), anytime budget "
-        f"{cfg['anytime_budget']} s, reference {cfg['ref_cap']} s and only up to "
-        f"{cfg['ref_max_hyps']} hypotheses ({cfg['ref_max_hyps_noisy']} on noisy ones), "
-        "greedy index 30 s. Noisy instances use "
-        f"`nec` with confidence {cfg['noisy_confidence']} (and the depth bound 2n+2) and "
-        f"are planned (ours and the reference) with the failure cost "
-        f"{cfg['wrong_anchor_penalty']:g}: their objective is the penalized cost "
-        "E[cost] + penalty * (1 - P(success)), the one POUCT is scored on, and a branch "
-        "that cannot reach the confidence may close as `:fail`. Noise-free instances keep "
-        "the paper's objective, the expected cost of a plan that always decides.",
+        f"{cfg['anytime_budget']} s, fair exhaustive baseline {cfg['fair_cap']} s up to "
+        f"{cfg['fair_max_hyps']} hypotheses ({cfg['fair_max_hyps_noisy']} noisy), reference "
+        f"{cfg['ref_cap']} s up to {cfg['ref_max_hyps']} hypotheses "
+        f"({cfg['ref_max_hyps_noisy']} noisy), greedy index 30 s. A baseline that reaches "
+        "its cap counts at its cap in every ratio (`censored`: the ratio is a lower bound). "
+        f"Noisy instances use `nec` with confidence {cfg['noisy_confidence']} and the failure "
+        f"cost {cfg['wrong_anchor_penalty']:g} (objective E[cost] + penalty * (1 - P(success)), "
+        "the one POUCT is scored on); noise-free ones the expected cost of a plan that always "
+        "decides.",
         "",
         "## Headline",
         "",
         *_table(["metric", "value"], [[k, v] for k, v in h.items()]),
+        "",
+        "## Other numbers",
+        "",
+        *_table(["metric", "value"], [[k, v] for k, v in s["details"].items()]),
         "",
         "## Targets",
         "",
@@ -634,49 +817,70 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         "## Offline planners per family",
         "",
         "Gap: objective (expected cost; penalized cost on noisy instances) relative to the "
-        "optimum (reference, else ours when proved), "
+        "optimum (reference, fair baseline, else ours when proved), "
         "else to the best lower bound. `optimal` counts proved optima.",
         "",
         *_family_table(rows),
         "",
-        "## POUCT (pomdp_py) against our plan, same episodes (common random numbers)",
+        "## POUCT (pomdp_py), tuned, against our plan, same episodes (common random numbers)",
+        "",
+        "Per budget, the configuration (rollout, exploration constant) of lowest mean cost "
+        "on the tuning episodes, run on the scored episodes:",
         "",
     ]
+    best = [r for r in prows if r.get("phase") == "best"]
     body = [
         [
             r["slot"],
             r["instance"],
             r["planner"],
+            r["exploration"],
             r["budget_s"],
             r["episodes"],
             f"{r['mc_cost']:.2f} ± {r['mc_cost_ci95']:.2f}",
             r["success_probability"],
             r.get("ours_penalized_cost", math.nan),
             f"{r.get('paired_diff', math.nan):.2f} ± {r.get('paired_diff_ci95', math.nan):.2f}",
-            r.get("cost_ratio", math.nan),
-            r["decision_time_mean_s"],
+            r.get("pouct_worse_outside_ci", "-"),
             r["episode_time_mean_s"],
             r["sims_per_decision"],
         ]
-        for r in prows
+        for r in best
     ]
     lines += _table(
         [
             "slot",
             "instance",
-            "planner",
+            "best",
+            "exploration",
             "budget s",
             "episodes",
             "cost (95%)",
             "success",
             "ours (exact)",
             "POUCT - ours (95%)",
-            "ratio",
-            "s/decision",
+            "worse outside CI",
             "s/episode",
             "sims",
         ],
         body,
+    )
+    lines += ["", "Tuning (every configuration, tuning episodes):", ""]
+    lines += _table(
+        ["slot", "budget s", "rollout", "exploration", "cost (95%)", "success", "sims"],
+        [
+            [
+                r["slot"],
+                r["budget_s"],
+                r["planner"],
+                r["exploration"],
+                f"{r['mc_cost']:.2f} ± {r['mc_cost_ci95']:.2f}",
+                r["success_probability"],
+                r["sims_per_decision"],
+            ]
+            for r in prows
+            if r.get("phase") == "tune"
+        ],
     )
     lines += ["", "POUCT configuration: " + json.dumps(cfg["pouct"]), ""]
     for n in s["notes"]:

@@ -285,6 +285,7 @@ class _Search:
         return out
 
     def value(self, k: int, b: Any, d: int | None) -> tuple[float, _Node | None]:
+        """The optimum from known state ``k`` in belief ``b`` with ``d`` actions left (or any)."""
         bk = self.key(b)
         key = (k, bk) if d is None else (k, bk, d)
         hit = self.memo.get(key)
@@ -301,32 +302,43 @@ class _Search:
         bq = _INF if self.lam is None else self.lam
         bnode: _Node | None = None if self.lam is None else _GIVE_UP
         for rc, hops, j, path in self.routes(k, b, bk, None if d is None else d - 1):
-            sj = self.scan(j, b, bk)
-            node: _Node | None = None
-            if sj.leaf is not None:
-                q = rc + sj.leaf[0]
-                if q < bq - 1e-9 * max(1.0, abs(q)):
-                    bq, node = q, sj.leaf[1]
-            else:
-                for ga, outs in sj.changes:
-                    total = 0.0
-                    kids = []
-                    for o, p, post in outs:
-                        v, kid = self.value(
-                            ga.next_known[o], post, None if d is None else d - hops - 1
-                        )
-                        if kid is None:
-                            total = _INF
-                            break
-                        total = total + p * v if self.prob else max(total, v)
-                        kids.append((o, kid))
-                    q = rc + ga.cost + total
-                    if q < bq - 1e-9 * max(1.0, abs(q)):  # a node only for a better plan
-                        bq, node = q, _Node(ga, tuple(kids))
-            if node is not None:
+            v, node = self.here(j, b, bk, None if d is None else d - hops)
+            q = rc + v
+            if node is not None and q < bq - 1e-9 * max(1.0, abs(q)):
                 for ga, o in reversed(path):
                     node = _Node(ga, ((o, node),))
-                bnode = node
+                bq, bnode = q, node
+        best = (bq, bnode)
+        self.memo[key] = best
+        return best
+
+    def here(self, j: int, b: Any, bk: object, d: int | None) -> tuple[float, _Node | None]:
+        """The best end of a macro at ``j``: decide, or an action that changes the belief.
+
+        It does not depend on where the route started, so every belief node with the
+        same belief shares it (memoized on ``j``, the belief and the depth left).
+        """
+        key = ("here", j, bk) if d is None else ("here", j, bk, d)
+        hit = self.memo.get(key)
+        if hit is not None:
+            return hit
+        sj = self.scan(j, b, bk)
+        if sj.leaf is not None:
+            return sj.leaf
+        bq, bnode = _INF, None
+        for ga, outs in sj.changes:
+            total = 0.0
+            kids = []
+            for o, p, post in outs:
+                v, kid = self.value(ga.next_known[o], post, None if d is None else d - 1)
+                if kid is None:
+                    total = _INF
+                    break
+                total = total + p * v if self.prob else max(total, v)
+                kids.append((o, kid))
+            q = ga.cost + total
+            if q < bq - 1e-9 * max(1.0, abs(q)):  # a node only for a better plan
+                bq, bnode = q, _Node(ga, tuple(kids))
         best = (bq, bnode)
         self.memo[key] = best
         return best

@@ -100,7 +100,8 @@ def offline_rows(
     its own lower bound (when ``anytime_budget == exact_cap`` the two rows come
     from one run). The reference runs only up to ``ref_max_hyps`` hypotheses,
     within ``ref_cap`` seconds, the fair exhaustive baseline up to ``fair_max_hyps``
-    within ``fair_cap``. ``repeats`` > 1 times ours several times and
+    within ``fair_cap`` (on noisy instances at the depth bound our search reports, whose
+    optimum ours is then). ``repeats`` > 1 times ours several times and
     keeps the median.
 
     Noisy instances are planned with the failure cost
@@ -159,8 +160,14 @@ def offline_rows(
         rrow = {"status": "not-run", "time_s": math.nan}
     rows.append({"planner": "reference", **rrow})
     if inst.n_hypotheses <= fair_max_hyps:
+        # noisy: the optimum depends on the depth bound; search the one our plan reports
+        fdepth = proof(res)[1] if (noisy and res is not None) else None
         frow, _ = _timed(
-            lambda c: fair_plan(c, failure_cost=fc), make, fair_cap, lambda r: "optimal", noisy
+            lambda c: fair_plan(c, max_depth=fdepth, failure_cost=fc),
+            make,
+            fair_cap,
+            lambda r: "optimal",
+            noisy,
         )
     else:
         frow = {"status": "not-run", "time_s": math.nan}

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +18,16 @@ from planning.search import solve
 HEADLINE_KEYS = {
     "paper_example_time_s",
     "paper_example_expected_cost",
-    "paper_scale_p95_time_s",
-    "paper_scale_max_gap",
+    "paper_scale_noise_free_p95_s",
+    "paper_scale_noisy_p95_s",
+    "paper_scale_noisy_unbounded_optimal_share",
+    "speedup_vs_fair_exhaustive_median",
+    "same_optimum_as_fair_exhaustive",
     "largest_exact_hypotheses_within_1s",
-    "speedup_vs_reference",
-    "pouct_cost_ratio",
+    "anytime_within_2pct_share",
+    "pouct_tuned_worse_outside_ci_share",
+    "table1_max_planning_s",
+    "cli_paper_example_wall_s",
 }
 
 
@@ -41,15 +47,27 @@ def test_quick_writes_results_summary_and_figures(quick_run: Path) -> None:
     for name in ("results.csv", "summary.md", "summary.json"):
         assert (quick_run / name).is_file()
     summary = json.loads((quick_run / "summary.json").read_text())
-    assert set(summary["headline"]) >= HEADLINE_KEYS
+    assert set(summary["headline"]) == HEADLINE_KEYS
+    assert summary["headline"]["same_optimum_as_fair_exhaustive"] is True
+    assert summary["headline"]["cli_paper_example_wall_s"] > 0
+    assert summary["details"]["same_optimum_as_fair_exhaustive_instances"] >= 5
+    assert summary["details"]["table1_instances"] == 1
     assert summary["headline"]["paper_example_expected_cost"] == pytest.approx(4.5)
     for fig in summary["figures"]:
         assert (quick_run / fig).stat().st_size > 0
     assert {t["target"] for t in summary["targets"]}
     rows = _rows(quick_run)
     planners = {r["planner"] for r in rows}
-    assert {"ours-exact", "ours-anytime", "reference", "greedy-index"} <= planners
-    assert {"pouct-random", "pouct-domain"} <= planners
+    assert {
+        "ours-exact",
+        "ours-anytime",
+        "reference",
+        "fair-exhaustive",
+        "greedy-index",
+    } <= planners
+    assert {"pouct-random", "pouct-domain", "pouct-sense"} <= planners
+    assert sum(r.get("phase") == "best" for r in rows) == 1
+    assert any(r["family"] == "T1" for r in rows)
     text = (quick_run / "summary.md").read_text()
     assert "## Targets" in text
 
@@ -66,6 +84,35 @@ def test_quick_agrees_with_reference(quick_run: Path) -> None:
         g = by[(inst, "greedy-index")]
         if g["expected_cost"]:
             assert float(g["expected_cost"]) >= float(r["expected_cost"]) - 1e-9
+
+
+def test_quick_fair_baseline_agrees_with_reference(quick_run: Path) -> None:
+    by = {(r["instance"], r["planner"]): r for r in _rows(quick_run)}
+    both = 0
+    for (inst, planner), r in by.items():
+        f = by.get((inst, "fair-exhaustive"))
+        if planner != "reference" or r["status"] != "optimal" or f is None:
+            continue
+        if f["status"] == "optimal":
+            assert float(f["objective"]) == pytest.approx(float(r["objective"]), rel=1e-6)
+            both += 1
+    assert both >= 5
+
+
+def test_censored_ratios_count_a_timeout_at_its_limit() -> None:
+    def row(inst: str, planner: str, t: float, **kw: object) -> dict[str, object]:
+        return {"instance": inst, "planner": planner, "time_s": t, "status": "optimal", **kw}
+
+    rows = [
+        row("a", "ours-exact", 0.5),
+        row("a", "fair-exhaustive", 5.0),
+        row("b", "ours-exact", 1.0),
+        row("b", "fair-exhaustive", 10.0, status="timeout", censored=True),
+        row("c", "ours-exact", 1.0),
+        row("c", "fair-exhaustive", math.nan, status="not-run"),
+    ]
+    ratios, censored = bench_planner._censored_ratios(rows, "fair-exhaustive", lambda r: True)
+    assert sorted(ratios) == [10.0, 10.0] and censored == 1
 
 
 def test_instances_are_seeded() -> None:
