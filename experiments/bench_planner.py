@@ -725,7 +725,8 @@ def _main(args: argparse.Namespace) -> int:
     )
     all_rows = rows + prows
     write_csv(out / "results.csv", all_rows)
-    head, details = _headline(rows, prows, paper_time, paper_cost, cli_wall_time())
+    cli_wall = cli_wall_time(1 if args.quick else 5)
+    head, details = _headline(rows, prows, paper_time, paper_cost, cli_wall)
     targets = _targets(head)
     figs = _figures(all_rows, out)
     elapsed = time.perf_counter() - t_start

@@ -44,7 +44,7 @@ import numpy as np
 from belief.worlds import FloatArray, Semantics, belief_key
 from planning.errors import InvalidProblemError, NoPlanError
 from planning.grounding import CompiledProblem, GroundAction
-from planning.plan import evaluate
+from planning.plan import ConditionalPlan, PlanEvaluation, evaluate
 from planning.progression import successors
 from planning.search import (
     _GIVE_UP,
@@ -57,7 +57,7 @@ from planning.search import (
     check_failure_cost,
 )
 
-__all__ = ["fair_plan"]
+__all__ = ["fair_plan", "plan_result"]
 
 _INF = float("inf")
 
@@ -133,21 +133,43 @@ def fair_plan(
     ev = evaluate(plan, compiled)
     plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
     obj = _objective(ev, compiled.semantics, lam)
-    extra: dict[str, Any] = {}
+    return plan_result(
+        plan, ev, obj, obj, True, compiled.semantics, stats, search.support,
+        plan.depth if search.support else depth,
+    )  # fmt: skip
+
+
+def plan_result(
+    plan: ConditionalPlan,
+    ev: PlanEvaluation,
+    objective: float,
+    lower_bound: float,
+    optimal: bool,
+    semantics: Semantics,
+    stats: SearchStats,
+    unbounded_optimal: bool,
+    depth: int,
+) -> PlanResult:
+    """A :class:`planning.search.PlanResult` from a benchmark planner.
+
+    ``unbounded_optimal`` and ``depth`` are the fields issue 13 adds to it; they
+    are passed when the class has them (one place to change once it does).
+    """
     names = {f.name for f in dataclasses.fields(PlanResult)}
-    if "unbounded_optimal" in names:  # the interface of issue 13 (planning.search)
-        extra["unbounded_optimal"] = search.support
+    extra: dict[str, Any] = {}
+    if "unbounded_optimal" in names:
+        extra["unbounded_optimal"] = unbounded_optimal
     if "depth" in names:
-        extra["depth"] = plan.depth if search.support else depth
+        extra["depth"] = depth
     return PlanResult(
         plan,
         ev.expected_cost,
         ev.worst_case_cost,
         ev.success_probability,
-        obj,
-        obj,
-        True,
-        compiled.semantics,
+        objective,
+        lower_bound,
+        optimal,
+        semantics,
         stats,
         **extra,
     )

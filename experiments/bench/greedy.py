@@ -17,6 +17,7 @@ from __future__ import annotations
 import time
 
 from belief.worlds import FloatArray, belief_key
+from experiments.bench.fair import plan_result
 from planning.errors import NoPlanError
 from planning.grounding import CompiledProblem, GroundAction
 from planning.plan import evaluate
@@ -106,14 +107,6 @@ def greedy_index_plan(compiled: CompiledProblem, max_depth: int | None = None) -
     ev = evaluate(plan, c)
     stats = SearchStats(count[0], 0, 0, len(memo), time.perf_counter() - t0)
     plan = plan.with_metrics(ev.expected_cost, ev.success_probability)
-    return PlanResult(
-        plan,
-        ev.expected_cost,
-        ev.worst_case_cost,
-        ev.success_probability,
-        ev.expected_cost,
-        ev.expected_cost,
-        False,
-        sem,
-        stats,
+    return plan_result(
+        plan, ev, ev.expected_cost, ev.expected_cost, False, sem, stats, False, depth0
     )
