@@ -69,26 +69,27 @@ FULL: dict[str, Any] = {
     # noisy instances (failure cost): the reference timed out at 5 s on all 30 with 7-11
     # hypotheses in the 2026-12-14 run (150 s of the 30 minutes)
     "ref_max_hyps_noisy": 6,
-    "fair_cap": 10.0,
-    "fair_max_hyps": 26,
+    # the fair baseline times out on most noise-free instances above 13 hypotheses (measured
+    # 0.6-3.8 s at 13): every such run costs its cap, about 140 runs (docs/benchmark.md, Sizing)
+    "fair_cap": 4.0,
+    "fair_max_hyps": 21,
     "fair_max_hyps_noisy": 6,
-    # POUCT: every rollout x exploration constant is tuned on `tune_episodes` episodes of
-    # their own; the best (lowest mean penalized cost) runs on the slot's episodes, the ones
-    # our plan runs on (common random numbers). Slots: (slot, candidate instance names,
-    # budgets per decision, episodes, large). `large`: exact planning is out of reach, our
-    # side is the anytime plan with POUCT's mean time per episode as its budget.
-    # docs/benchmark.md, "Sizing", has the arithmetic of the time this takes.
+    # POUCT: every rollout x exploration constant is tuned on the slot's tuning episodes
+    # (their own seed); the best (lowest mean penalized cost) runs on the slot's scored
+    # episodes, the ones our plan runs on (common random numbers). Slots: (slot, candidate
+    # instance names, budgets per decision, tuning episodes, scored episodes, large).
+    # `large`: exact planning is out of reach, our side is the anytime plan with POUCT's mean
+    # time per episode as its budget. docs/benchmark.md, "Sizing", has the arithmetic.
     "pouct": {
         "rollouts": ["random", "domain", "sense"],
         "explorations": EXPLORATIONS,
-        "tune_episodes": 10,
         "slots": [
-            ("paper example", ["paper-example"], [0.1], 100, False),
-            ("paper example, 0.5 s", ["paper-example"], [0.5], 30, False),
-            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 100, False),
-            ("F3 K=4", ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"], [0.1], 50, False),
-            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 50, False),
-            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 30, True),
+            ("paper example", ["paper-example"], [0.1], 6, 100, False),
+            ("paper example, 0.5 s", ["paper-example"], [0.5], 3, 30, False),
+            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 6, 100, False),
+            ("F3 K=4", ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"], [0.1], 6, 50, False),
+            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 6, 50, False),
+            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 3, 20, True),
         ],
     },
 }
@@ -104,8 +105,7 @@ QUICK: dict[str, Any] = {
     "pouct": {
         "rollouts": ["random", "domain", "sense"],
         "explorations": [3.0],
-        "tune_episodes": 2,
-        "slots": [("paper example", ["paper-example"], [0.05], 4, False)],
+        "slots": [("paper example", ["paper-example"], [0.05], 2, 4, False)],
     },
 }
 
@@ -224,9 +224,9 @@ def _pouct_rows(
     pc = cfg["pouct"]
     grid = [(ro, ex) for ro in pc["rollouts"] for ex in pc["explorations"]]
     domain = anchoring_domain()
-    runs = sum(len(budgets) * (len(grid) + 1) for _, _, budgets, _, _ in pc["slots"])
+    runs = sum(len(slot[2]) * (len(grid) + 1) for slot in pc["slots"])
     bar = tqdm(total=runs, unit="POUCT run", disable=not progress)
-    for slot, names, budgets, n_eps, large in pc["slots"]:
+    for slot, names, budgets, n_tune, n_eps, large in pc["slots"]:
         chosen = next((n for n in names if n in plans and plans[n][1] is not None), None)
         if chosen is None:
             chosen = next((n for n in names if n in plans), None)
@@ -237,7 +237,7 @@ def _pouct_rows(
             notes.append(f"POUCT slot '{slot}': {names[0]} has no plan of ours, used {chosen}")
         inst, ours = plans[chosen]
         c = inst.compile(domain)
-        tune_eps = sample_episodes(c, pc["tune_episodes"], seed + 1)  # not the scored ones
+        tune_eps = sample_episodes(c, n_tune, seed + 1)  # not the scored ones
         eps = sample_episodes(c, n_eps, seed)
         base = {**_params(inst), "slot": slot}
         for budget in budgets:
@@ -734,8 +734,15 @@ def _main(args: argparse.Namespace) -> int:
     config["pouct"] = {
         **{k: v for k, v in cfg["pouct"].items() if k != "slots"},
         "slots": [
-            {"slot": s, "instances": n, "budgets_s": b, "episodes": e, "large": lg}
-            for s, n, b, e, lg in cfg["pouct"]["slots"]
+            {
+                "slot": s,
+                "instances": n,
+                "budgets_s": b,
+                "tuning_episodes": t,
+                "episodes": e,
+                "large": lg,
+            }
+            for s, n, b, t, e, lg in cfg["pouct"]["slots"]
         ],
     }
     summary = {
