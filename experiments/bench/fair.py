@@ -196,6 +196,16 @@ class _Search:
         self._w: dict[int, FloatArray] = {}
         self._mass: dict[int, float] = {}
         self._omasks: dict[int, tuple[tuple[int, int], ...]] = {}
+        n = len(self.prior)
+        self._chunks: list[list[float]] = []
+        for lo in range(0, n, 8):
+            part = self.prior[lo : lo + 8]
+            subsets = [
+                [float(part[i]) for i in range(len(part)) if byte >> i & 1] for byte in range(256)
+            ]
+            self._chunks.append(
+                [(float(sum(x)) if self.prob else max(x, default=0.0)) for x in subsets]
+            )
 
     def run(self, depth: int | None) -> _Node | None:
         b: Any = _mask(self.prior) if self.support else self.prior
@@ -211,25 +221,35 @@ class _Search:
         w = self._w.get(b)
         if w is None:
             bits = np.unpackbits(
-                np.frombuffer(b.to_bytes((len(self.prior) + 7) // 8, "little"), np.uint8),
+                np.frombuffer(b.to_bytes(len(self._chunks), "little"), np.uint8),
                 count=len(self.prior),
                 bitorder="little",
             ).astype(bool)
-            w = np.where(bits, self.prior, 0.0)
-            m = float(w.sum()) if self.prob else float(w.max())
-            w = w / m
+            w = np.where(bits, self.prior, 0.0) / self.mass(b)
             self._w[b] = w
-            self._mass[b] = m
         return w
+
+    def mass(self, b: int) -> float:
+        """The prior mass (possibilistic: the maximum) of a support, by bytes of the mask.
+
+        A table per byte of the mask (sum or maximum of the prior over its 256 subsets)
+        makes it a few lookups, with no array built for a support no test needs.
+        """
+        m = self._mass.get(b)
+        if m is None:
+            parts = [t[(b >> (8 * i)) & 0xFF] for i, t in enumerate(self._chunks)]
+            m = float(sum(parts)) if self.prob else float(max(parts))
+            self._mass[b] = m
+        return m
 
     def split(self, ga: GroundAction, b: Any) -> list[tuple[int, float, Any]]:
         """The outcomes possible in belief ``b``: ``(outcome, weight, next belief)``."""
         if not self.support:
             return successors(b, ga, self.c.semantics)
-        if ga.outcomes.outcome_of is None or ga.transitions is not None:
-            raise _NotSupport
         om = self._omasks.get(id(ga))
         if om is None:
+            if ga.outcomes.outcome_of is None or ga.transitions is not None:
+                raise _NotSupport
             oo = ga.outcomes.outcome_of
             om = tuple(
                 (int(o), _mask(oo == o))
@@ -237,15 +257,16 @@ class _Search:
                 if (oo == o).any()
             )
             self._omasks[id(ga)] = om
-        self.weights(b)
+        if len(om) == 1:
+            return [(om[0][0], 1.0, b)]
         out = []
+        total = self.mass(b)
         for o, m in om:
             sub = b & m
             if sub == b:
                 return [(o, 1.0, b)]
             if sub:
-                self.weights(sub)
-                out.append((o, self._mass[sub] / self._mass[b], sub))
+                out.append((o, self.mass(sub) / total, sub))
         return out
 
     def scan(self, j: int, b: Any, bk: object) -> _Scan:
