@@ -77,6 +77,20 @@ class _NotSupport(Exception):
     """A belief is not determined by its support: search again keyed on rounded weights."""
 
 
+class _NotStatic(Exception):
+    """Some move depends on the belief, or the goal on the place: routes per belief."""
+
+
+def _static_move(ga: GroundAction, k: int) -> bool:
+    """A move of every belief: one outcome in every world, no precondition, no hidden effect."""
+    return (
+        ga.outcomes.table.shape[0] == 1
+        and not ga.tests
+        and ga.transitions is None
+        and ga.next_known[0] != k
+    )
+
+
 def _mask(w: FloatArray) -> int:
     return int.from_bytes(np.packbits(w > 0, bitorder="little").tobytes(), "little")
 
@@ -114,13 +128,17 @@ def fair_plan(
         raise InvalidProblemError(f"max_depth must be an integer >= 0, got {max_depth!r}")
     t0 = time.perf_counter()
     depth = max_depth if max_depth is not None else 2 * compiled.n_hypotheses + 2
-    search = _Search(compiled, lam, support=not compiled.has_hidden_effects)
+    # the fastest mode first; a mode whose assumption fails restarts in the next one
+    modes = [(True, True), (True, False)] if not compiled.has_hidden_effects else []
+    modes.append((False, False))
     try:
-        try:
-            node = search.run(None if search.support else depth)
-        except _NotSupport:
-            search = _Search(compiled, lam, support=False)
-            node = search.run(depth)
+        for support, static in modes:
+            search = _Search(compiled, lam, support, static)
+            try:
+                node = search.run(None if support else depth)
+                break
+            except (_NotStatic, _NotSupport):
+                continue
     except RecursionError:  # exhaustive and recursive: meant for benchmark-sized problems
         raise InvalidProblemError(
             f"the problem is too deep for the fair exhaustive baseline ({compiled.n_hypotheses} "
@@ -186,8 +204,14 @@ class _Search:
     This is the "pure-Python bitsets" step the issue measured as about 10x.
     """
 
-    def __init__(self, c: CompiledProblem, lam: float | None, support: bool) -> None:
-        self.c, self.lam, self.support = c, lam, support
+    def __init__(
+        self, c: CompiledProblem, lam: float | None, support: bool, static: bool = False
+    ) -> None:
+        self.c, self.lam, self.support, self.static = c, lam, support, static
+        self._routes: dict[int, list[_Route]] = {}
+        self._moves: dict[int, list[tuple[float, int, GroundAction, int]]] = {}
+        self._others: dict[int, list[GroundAction]] = {}
+        self.goal: dict[object, bool] = {}  # static: whether the goal holds, per belief
         self.prob = c.semantics is Semantics.PROBABILISTIC
         self.memo: dict[tuple[object, ...], tuple[float, _Node | None]] = {}
         self.scans: dict[tuple[int, object], _Scan] = {}
@@ -276,12 +300,15 @@ class _Search:
             return hit
         ks = self.c.known(j)
         w = self.weights(b)
-        if ks.goal.holds(w):
+        goal = ks.goal.holds(w)
+        if self.static and self.goal.setdefault(bk, goal) != goal:  # it depends on the place
+            raise _NotStatic
+        if goal:
             sc = _Scan(_leaf_of(ks, w, self.lam), [], [])
         else:
             moves: list[tuple[float, int, GroundAction, int]] = []
             changes: list[tuple[GroundAction, list[tuple[int, float, Any]]]] = []
-            for ga in ks.actions:
+            for ga in self.others(j):
                 if not all(t.holds(w) for t in ga.tests):
                     continue
                 outs = self.split(ga, b)
@@ -289,6 +316,8 @@ class _Search:
                 if len(outs) == 1 and keeps:
                     o = outs[0][0]
                     if ga.next_known[o] != j:
+                        if self.static:  # a move that depends on the belief
+                            raise _NotStatic
                         moves.append((ga.cost, ga.next_known[o], ga, o))
                 else:
                     changes.append((ga, outs))
@@ -304,6 +333,10 @@ class _Search:
         needed for the bounded case anyway). With ``hops_left``, every route that
         is cheaper than all routes to the same state with fewer hops, up to that many.
         """
+        if self.static:
+            hit = self._routes.get(k)
+            if hit is not None:
+                return hit
         best: dict[int, float] = {k: 0.0}
         frontier: dict[int, tuple[float, _Path]] = {k: (0.0, ())}
         out: list[_Route] = [(0.0, 0, k, ())]
@@ -312,7 +345,7 @@ class _Search:
             hops += 1
             nxt: dict[int, tuple[float, _Path]] = {}
             for j, (cj, path) in frontier.items():
-                for cost, dest, ga, o in self.scan(j, b, bk).moves:
+                for cost, dest, ga, o in self.moves(j, b, bk):
                     q = cj + cost
                     if q < best.get(dest, _INF) - 1e-12 and q < nxt.get(dest, (_INF,))[0]:
                         nxt[dest] = (q, (*path, (ga, o)))
@@ -324,8 +357,30 @@ class _Search:
             cheapest: dict[int, _Route] = {}
             for r in out:
                 cheapest[r[2]] = r
-            return list(cheapest.values())
+            out = list(cheapest.values())
+            if self.static:
+                self._routes[k] = out
         return out
+
+    def others(self, j: int) -> list[GroundAction]:
+        """The actions of ``j`` that a scan looks at (static: all but the route table's moves)."""
+        hit = self._others.get(j)
+        if hit is None:
+            acts = self.c.known(j).actions
+            hit = [ga for ga in acts if not (self.static and _static_move(ga, j))]
+            self._others[j] = hit
+        return hit
+
+    def moves(self, j: int, b: Any, bk: object) -> list[tuple[float, int, GroundAction, int]]:
+        """The moves from ``j`` in belief ``b`` (static: the same in every belief)."""
+        if not self.static:
+            return self.scan(j, b, bk).moves
+        hit = self._moves.get(j)
+        if hit is None:
+            hit = [(ga.cost, ga.next_known[0], ga, 0) for ga in self.c.known(j).actions
+                   if _static_move(ga, j)]  # fmt: skip
+            self._moves[j] = hit
+        return hit
 
     def value(self, k: int, b: Any, d: int | None) -> tuple[float, _Node | None]:
         """The optimum from known state ``k`` in belief ``b`` with ``d`` actions left (or any)."""
