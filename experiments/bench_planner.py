@@ -70,7 +70,7 @@ FULL: dict[str, Any] = {
     # hypotheses in the 2026-12-14 run (150 s of the 30 minutes)
     "ref_max_hyps_noisy": 6,
     # the fair baseline times out on most noise-free instances above 13 hypotheses (measured
-    # 0.6-3.8 s at 13): every such run costs its cap, about 140 runs (docs/benchmark.md, Sizing)
+    # 1.6-3.0 s at 13): every such run costs its cap, about 140 runs (docs/benchmark.md, Sizing)
     "fair_cap": 4.0,
     "fair_max_hyps": 21,
     "fair_max_hyps_noisy": 6,
