@@ -130,13 +130,13 @@ def _params(inst: Instance) -> Row:
 
 
 def _fill_gaps(rows: list[Row]) -> None:
-    """Optimum per instance (reference, fair baseline, ours proved), else the best lower bound."""
+    """Optimum per instance (fair baseline, ours proved, reference), else the best lower bound."""
     by: dict[str, list[Row]] = {}
     for r in rows:
         by.setdefault(r["instance"], []).append(r)
     for group in by.values():
         opt = math.nan
-        for planner in ("reference", "fair-exhaustive", "ours-exact"):
+        for planner in ("fair-exhaustive", "ours-exact", "reference"):
             for r in group:
                 if r["planner"] == planner and r.get("status") == "optimal":
                     opt = float(r["objective"])
