@@ -43,7 +43,7 @@ import numpy as np
 
 from belief.worlds import FloatArray, Semantics, belief_key
 from planning.errors import InvalidProblemError, NoPlanError
-from planning.grounding import CompiledProblem, GroundAction
+from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.plan import ConditionalPlan, PlanEvaluation, evaluate
 from planning.progression import successors
 from planning.search import (
@@ -53,6 +53,7 @@ from planning.search import (
     _leaf_of,
     _Node,
     _objective,
+    _wrong,
     build_plan,
     check_failure_cost,
 )
@@ -66,9 +67,10 @@ _Route = tuple[float, int, int, _Path]  # cost, hops, end known state, moves
 
 
 class _Scan(NamedTuple):
-    """One known state under one belief: its goal leaf, its moves, its belief-changing actions."""
+    """One known state under one belief: closing it now, its moves, its belief-changing actions."""
 
-    leaf: tuple[float, _Node] | None
+    now: tuple[float, _Node | None]  # a goal leaf, or giving up (with a failure cost)
+    final: bool  # closing now ends it (nothing else can be cheaper)
     moves: list[tuple[float, int, GroundAction, int]]  # cost, next known state, action, outcome
     changes: list[tuple[GroundAction, list[tuple[int, float, Any]]]]
 
@@ -211,7 +213,7 @@ class _Search:
         self._routes: dict[int, list[_Route]] = {}
         self._moves: dict[int, list[tuple[float, int, GroundAction, int]]] = {}
         self._others: dict[int, list[GroundAction]] = {}
-        self.goal: dict[object, bool] = {}  # static: whether the goal holds, per belief
+        self.goal: dict[object, tuple[bool, bool]] = {}  # static: how a belief closes
         self.prob = c.semantics is Semantics.PROBABILISTIC
         self.memo: dict[tuple[object, ...], tuple[float, _Node | None]] = {}
         self.scans: dict[tuple[int, object], _Scan] = {}
@@ -300,11 +302,12 @@ class _Search:
             return hit
         ks = self.c.known(j)
         w = self.weights(b)
-        goal = ks.goal.holds(w)
+        now, final = self.close(ks, w)
+        goal = (now[1] is not None and not now[1].give_up, final)
         if self.static and self.goal.setdefault(bk, goal) != goal:  # it depends on the place
             raise _NotStatic
-        if goal:
-            sc = _Scan(_leaf_of(ks, w, self.lam), [], [])
+        if final:
+            sc = _Scan(now, True, [], [])
         else:
             moves: list[tuple[float, int, GroundAction, int]] = []
             changes: list[tuple[GroundAction, list[tuple[int, float, Any]]]] = []
@@ -321,7 +324,7 @@ class _Search:
                         moves.append((ga.cost, ga.next_known[o], ga, o))
                 else:
                     changes.append((ga, outs))
-            sc = _Scan(None, moves, changes)
+            sc = _Scan(now, False, moves, changes)
         self.scans[(j, bk)] = sc
         return sc
 
@@ -362,6 +365,22 @@ class _Search:
                 self._routes[k] = out
         return out
 
+    def close(self, ks: KnownState, w: FloatArray) -> tuple[tuple[float, _Node | None], bool]:
+        """Closing a belief now, and whether that ends it: :mod:`planning.reference`'s rule.
+
+        A goal leaf ends the branch, except with a failure cost, where a leaf that may
+        be wrong can still be improved on by observing more, and giving up (the failure
+        cost) is always possible.
+        """
+        if ks.goal.holds(w):
+            leaf = _leaf_of(ks, w, self.lam)
+            if self.lam is None:
+                return leaf, True
+            if self.lam < leaf[0]:
+                return (self.lam, _GIVE_UP), False
+            return leaf, _wrong(ks.goal.content(w), w) <= 0.0
+        return ((_INF, None) if self.lam is None else (self.lam, _GIVE_UP)), False
+
     def others(self, j: int) -> list[GroundAction]:
         """The actions of ``j`` that a scan looks at (static: all but the route table's moves)."""
         hit = self._others.get(j)
@@ -391,14 +410,10 @@ class _Search:
             self.hits += 1
             return hit
         sc = self.scan(k, b, bk)
-        if sc.leaf is not None:
-            self.memo[key] = sc.leaf
-            return sc.leaf
-        if d == 0:
-            return (_INF, None) if self.lam is None else (self.lam, _GIVE_UP)
+        if sc.final or d == 0:
+            return sc.now
         self.nodes += 1
-        bq = _INF if self.lam is None else self.lam
-        bnode: _Node | None = None if self.lam is None else _GIVE_UP
+        bq, bnode = sc.now
         for rc, hops, j, path in self.routes(k, b, bk, None if d is None else d - 1):
             v, node = self.here(j, b, bk, None if d is None else d - hops)
             q = rc + v
@@ -421,9 +436,9 @@ class _Search:
         if hit is not None:
             return hit
         sj = self.scan(j, b, bk)
-        if sj.leaf is not None:
-            return sj.leaf
-        bq, bnode = _INF, None
+        if sj.final:
+            return sj.now
+        bq, bnode = sj.now
         for ga, outs in sj.changes:
             total = 0.0
             kids = []
