@@ -26,7 +26,8 @@ careful implementer would write:
   depth in actions, as :mod:`planning.reference` counts it.
 - No bounds, no pruning, no control rules; the objective is that of
   :mod:`planning.search` (expected cost, worst case in the possibilistic
-  semantics, or with ``failure_cost`` the penalized cost). Ties go to
+  semantics, or with ``failure_cost`` the penalized cost), and a belief
+  closes as in :mod:`planning.reference` (:meth:`_Search.close`). Ties go to
   whatever is found first (the value is what is compared).
 
 Every macro is expanded into its moves in the returned plan, which
