@@ -36,7 +36,6 @@ Every macro is expanded into its moves in the returned plan, which
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from typing import Any, NamedTuple
 
@@ -171,17 +170,7 @@ def plan_result(
     unbounded_optimal: bool,
     depth: int,
 ) -> PlanResult:
-    """A :class:`planning.search.PlanResult` from a benchmark planner.
-
-    ``unbounded_optimal`` and ``depth`` are the fields issue 13 adds to it; they
-    are passed when the class has them (one place to change once it does).
-    """
-    names = {f.name for f in dataclasses.fields(PlanResult)}
-    extra: dict[str, Any] = {}
-    if "unbounded_optimal" in names:
-        extra["unbounded_optimal"] = unbounded_optimal
-    if "depth" in names:
-        extra["depth"] = depth
+    """A :class:`planning.search.PlanResult` from a benchmark planner (fair, greedy)."""
     return PlanResult(
         plan,
         ev.expected_cost,
@@ -192,7 +181,8 @@ def plan_result(
         optimal,
         semantics,
         stats,
-        **extra,
+        unbounded_optimal=unbounded_optimal,
+        depth=depth,
     )
 
 

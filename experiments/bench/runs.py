@@ -31,12 +31,9 @@ __all__ = ["Timeout", "offline_rows", "proof", "time_limit"]
 Row = dict[str, Any]
 
 
-def proof(r: PlanResult) -> tuple[bool | None, int | None]:
-    """``(unbounded_optimal, depth)`` of a result (issue 13's interface of ``planning.search``).
-
-    ``None`` for a field the result does not have (the planner before that interface).
-    """
-    return getattr(r, "unbounded_optimal", None), getattr(r, "depth", None)
+def proof(r: PlanResult) -> tuple[bool, int | None]:
+    """``(unbounded_optimal, depth)`` of a result: proved for every depth, and the depth bound."""
+    return r.unbounded_optimal, r.depth
 
 
 def _result_row(r: PlanResult, elapsed: float, status: str, penalized: bool) -> Row:
