@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -80,18 +81,27 @@ def test_ctrl_c_is_one_line_130_and_the_same_command_resumes(tmp_path: Path) -> 
     args = ["--quick", "--workers", "2", "--no-progress", "--out", str(stopped)]
     cmd = [sys.executable, "-m", "experiments", "faults", *args]
     env = {**os.environ, "PYTHONHASHSEED": "0"}
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-        start_new_session=True,  # its own process group, which the "terminal" signals
-    )  # fmt: skip
-    deadline = time.monotonic() + 60.0
-    while _lines(stopped / "trials.jsonl") == 0 and proc.poll() is None:
-        assert time.monotonic() < deadline, "the run recorded nothing within 60 s"
-        time.sleep(0.01)
-    assert proc.poll() is None, "the run ended before it could be interrupted"
-    os.killpg(proc.pid, signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
+    for _attempt in range(3):
+        proc = subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+            start_new_session=True,  # its own process group, which the "terminal" signals
+        )  # fmt: skip
+        deadline = time.monotonic() + 60.0
+        while _lines(stopped / "trials.jsonl") == 0 and proc.poll() is None:
+            assert time.monotonic() < deadline, "the run recorded nothing within 60 s"
+            time.sleep(0.01)
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+        os.killpg(proc.pid, signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+        # Seen twice on 2026-12-21 under load (the full suite beside other jobs): the run
+        # completed, exit 0 with "wrote" and nothing on stderr, as if the signal came too late
+        # (during the interpreter's exit, which ignores it: the likely cause, not proved) or
+        # was lost. Either way there was no interruption to test: start again, from nothing.
+        if proc.returncode == 0 and not err and "wrote" in out:
+            shutil.rmtree(stopped)
+            continue
+        break
+    assert proc.returncode == 130, (proc.returncode, out, err)
     kept = _lines(stopped / "trials.jsonl")
     assert 0 < kept < n_trials
     assert err == (
