@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -71,6 +70,16 @@ def test_sigkill_at_random_moments_then_resume_gives_identical_files(tmp_path: P
     assert not list(killed.glob(".*.tmp"))  # atomic writes leave no temporary files
 
 
+def _ctrl_c_as_in_a_terminal() -> None:
+    """In the child: Ctrl-C at its default, as a command typed in a terminal has it.
+
+    A test suite started in the background of a non-interactive shell (``make test &``) has
+    SIGINT ignored, and an ignored signal stays ignored across exec: the run would finish
+    undisturbed (exit 0; seen twice on 2026-12-21 before this was understood).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_is_one_line_130_and_the_same_command_resumes(tmp_path: Path) -> None:
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it, on a pool of two
     workers): one line saying what is kept, exit code 130, nothing half-written; the same
@@ -81,27 +90,19 @@ def test_ctrl_c_is_one_line_130_and_the_same_command_resumes(tmp_path: Path) -> 
     args = ["--quick", "--workers", "2", "--no-progress", "--out", str(stopped)]
     cmd = [sys.executable, "-m", "experiments", "faults", *args]
     env = {**os.environ, "PYTHONHASHSEED": "0"}
-    for _attempt in range(3):
-        proc = subprocess.Popen(
-            cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-            start_new_session=True,  # its own process group, which the "terminal" signals
-        )  # fmt: skip
-        deadline = time.monotonic() + 60.0
-        while _lines(stopped / "trials.jsonl") == 0 and proc.poll() is None:
-            assert time.monotonic() < deadline, "the run recorded nothing within 60 s"
-            time.sleep(0.01)
-        assert proc.poll() is None, "the run ended before it could be interrupted"
-        os.killpg(proc.pid, signal.SIGINT)
-        out, err = proc.communicate(timeout=60)
-        # Seen twice on 2026-12-21 under load (the full suite beside other jobs): the run
-        # completed, exit 0 with "wrote" and nothing on stderr, as if the signal came too late
-        # (during the interpreter's exit, which ignores it: the likely cause, not proved) or
-        # was lost. Either way there was no interruption to test: start again, from nothing.
-        if proc.returncode == 0 and not err and "wrote" in out:
-            shutil.rmtree(stopped)
-            continue
-        break
-    assert proc.returncode == 130, (proc.returncode, out, err)
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        start_new_session=True,  # its own process group, which the "terminal" signals
+        preexec_fn=_ctrl_c_as_in_a_terminal,
+    )  # fmt: skip
+    deadline = time.monotonic() + 60.0
+    while _lines(stopped / "trials.jsonl") == 0 and proc.poll() is None:
+        assert time.monotonic() < deadline, "the run recorded nothing within 60 s"
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run ended before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
     kept = _lines(stopped / "trials.jsonl")
     assert 0 < kept < n_trials
     assert err == (
