@@ -25,15 +25,13 @@ from planning.grounding import CompiledProblem
 from planning.plan import evaluate
 from planning.progression import successors
 from planning.search import (
-    _GIVE_UP,
     PlanResult,
     SearchStats,
-    _leaf_of,
     _Node,
     _objective,
-    _wrong,
     build_plan,
     check_failure_cost,
+    close_now,
 )
 
 __all__ = ["reference_plan"]
@@ -69,22 +67,11 @@ def reference_plan(
     prob = compiled.semantics is Semantics.PROBABILISTIC
     counter = [0]
 
-    def close(k: int, w: FloatArray) -> tuple[tuple[float, _Node | None], bool]:
-        """Closing the belief now (a goal leaf, or giving up), and whether that ends it."""
-        ks = compiled.known(k)
-        if ks.goal.holds(w):
-            leaf = _leaf_of(ks, w, lam)
-            if lam is None:
-                return leaf, True
-            if lam < leaf[0]:
-                return (lam, _GIVE_UP), False
-            return leaf, _wrong(ks.goal.content(w), w) <= 0.0
-        return ((_INF, None) if lam is None else (lam, _GIVE_UP)), False
-
     def value(k: int, w: FloatArray, d: int) -> tuple[float, _Node | None]:
         ks = compiled.known(k)
-        now, final = close(k, w)
-        if final or d == 0:
+        shut = close_now(ks, w, lam)
+        now: tuple[float, _Node | None] = (_INF, None) if shut is None else shut[:2]
+        if (shut is not None and shut[2]) or d == 0:
             return now
         key = (*belief_key(k, w), d)
         hit = memo.get(key)

@@ -74,6 +74,7 @@ __all__ = [
     "PlanResult",
     "Planner",
     "SearchStats",
+    "close_now",
     "plan",
     "solve",
     "threshold_plan",
@@ -167,6 +168,28 @@ def _leaf_of(ks: KnownState, w: FloatArray, failure_cost: float | None) -> tuple
     if failure_cost is not None:
         v += failure_cost * _wrong(ks.goal.content(w), w)
     return v, _Node(None, (), decs)
+
+
+def close_now(
+    ks: KnownState, w: FloatArray, failure_cost: float | None
+) -> tuple[float, _Node, bool] | None:
+    """The cheapest way to close belief ``w`` in ``ks`` now, and whether nothing can beat it.
+
+    Without a failure cost a branch closes exactly when the goal holds. With
+    one it may also give up (for the failure cost), and a goal leaf is one
+    option among going on observing: only a leaf that cannot be wrong ends
+    the branch (costs are never negative). None: the branch cannot close here.
+    The one rule of every planner here (the search, :mod:`planning.reference`,
+    the benchmark's fair baseline).
+    """
+    if ks.goal.holds(w):
+        v, node = _leaf_of(ks, w, failure_cost)
+        if failure_cost is None:
+            return v, node, True
+        if failure_cost < v:
+            return failure_cost, _GIVE_UP, False
+        return v, node, _wrong(ks.goal.content(w), w) <= 0.0
+    return None if failure_cost is None else (failure_cost, _GIVE_UP, False)
 
 
 def _objective(ev: PlanEvaluation, semantics: Semantics, failure_cost: float | None) -> float:
@@ -479,22 +502,8 @@ class Planner:
         return _leaf_of(self.c.known(k), w, self.failure_cost)
 
     def _closing(self, k: int, w: FloatArray) -> tuple[float, _Node, bool] | None:
-        """The cheapest way to close belief ``(k, w)`` now, and whether nothing can beat it.
-
-        Without a failure cost a branch closes exactly when the goal holds. With
-        one it may also give up (for the failure cost), and a goal leaf is one
-        option among going on observing: only a leaf that cannot be wrong ends
-        the branch (costs are never negative).
-        """
-        lam = self.failure_cost
-        if self.c.known(k).goal.holds(w):
-            v, node = self._leaf(k, w)
-            if lam is None:
-                return v, node, True
-            if lam < v:
-                return lam, _GIVE_UP, False
-            return v, node, _wrong(self.c.known(k).goal.content(w), w) <= 0.0
-        return None if lam is None else (lam, _GIVE_UP, False)
+        """The cheapest way to close belief ``(k, w)`` now (:func:`close_now`)."""
+        return close_now(self.c.known(k), w, self.failure_cost)
 
     def _tick(self) -> None:
         self.nodes += 1

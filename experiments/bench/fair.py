@@ -47,15 +47,13 @@ from planning.grounding import CompiledProblem, GroundAction, KnownState
 from planning.plan import ConditionalPlan, PlanEvaluation, evaluate
 from planning.progression import successors
 from planning.search import (
-    _GIVE_UP,
     PlanResult,
     SearchStats,
-    _leaf_of,
     _Node,
     _objective,
-    _wrong,
     build_plan,
     check_failure_cost,
+    close_now,
 )
 
 __all__ = ["fair_plan", "plan_result"]
@@ -357,20 +355,9 @@ class _Search:
         return out
 
     def close(self, ks: KnownState, w: FloatArray) -> tuple[tuple[float, _Node | None], bool]:
-        """Closing a belief now, and whether that ends it: :mod:`planning.reference`'s rule.
-
-        A goal leaf ends the branch, except with a failure cost, where a leaf that may
-        be wrong can still be improved on by observing more, and giving up (the failure
-        cost) is always possible.
-        """
-        if ks.goal.holds(w):
-            leaf = _leaf_of(ks, w, self.lam)
-            if self.lam is None:
-                return leaf, True
-            if self.lam < leaf[0]:
-                return (self.lam, _GIVE_UP), False
-            return leaf, _wrong(ks.goal.content(w), w) <= 0.0
-        return ((_INF, None) if self.lam is None else (self.lam, _GIVE_UP)), False
+        """Closing a belief now, and whether that ends it (:func:`planning.search.close_now`)."""
+        shut = close_now(ks, w, self.lam)
+        return ((_INF, None), False) if shut is None else (shut[:2], shut[2])
 
     def others(self, j: int) -> list[GroundAction]:
         """The actions of ``j`` that a scan looks at (static: all but the route table's moves)."""
