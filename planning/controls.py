@@ -20,7 +20,8 @@ by one ground ``X`` from ``k`` to ``k2`` costing no more. Then replacing the
 pair by the single action leaves the belief, the known state and the rule's
 history (the last action is an ``X`` either way) as they were, at no more
 cost, so every plan has a counterpart of no more cost that the rule keeps.
-Checked over the known states reachable from the initial one. A rule of any
+Checked over the known states reachable from the initial one (at most
+:data:`planning.heuristics.MAX_KNOWN_STATES`). A rule of any
 other shape cannot be proved here and is dropped too.
 """
 
@@ -30,21 +31,26 @@ from planning.budgets import NEVER, Deadline
 from planning.domain import ControlRule
 from planning.formulas import Const, is_var
 from planning.grounding import CompiledProblem, GroundAction
+from planning.heuristics import MAX_KNOWN_STATES, reachable_known
 
-__all__ = ["MAX_CHECKED_KNOWN_STATES", "proved_controls"]
-
-MAX_CHECKED_KNOWN_STATES = 2000
-"""Past this many reachable known states a rule is not proved (and so not applied)."""
+__all__ = ["proved_controls"]
 
 
 def proved_controls(
-    c: CompiledProblem, deadline: Deadline = NEVER
+    c: CompiledProblem,
+    deadline: Deadline = NEVER,
+    known: tuple[list[int], bool] | None = None,
 ) -> tuple[frozenset[str], dict[str, str]]:
-    """The names of the rules proved sound on ``c``, and why each other rule is dropped."""
+    """The names of the rules proved sound on ``c``, and why each other rule is dropped.
+
+    ``known``: the reachable known states and whether that is all of them, when already
+    walked (:func:`planning.heuristics.reachable_known`, as :class:`~planning.heuristics.Bounds`
+    keeps them); else they are walked here.
+    """
     kept: set[str] = set()
     dropped: dict[str, str] = {}
     for rule in c.domain.controls:
-        why = _why_unsound(c, rule, deadline)
+        why = _why_unsound(c, rule, deadline, known)
         if why is None:
             kept.add(rule.name)
         else:
@@ -77,32 +83,28 @@ def _pure(ga: GroundAction) -> bool:
     )
 
 
-def _why_unsound(c: CompiledProblem, rule: ControlRule, deadline: Deadline) -> str | None:
+def _why_unsound(
+    c: CompiledProblem,
+    rule: ControlRule,
+    deadline: Deadline,
+    known: tuple[list[int], bool] | None,
+) -> str | None:
     if not _shape(rule):
         return "its shape is not one the planner can prove sound (no two X in a row)"
     name = rule.action
+    reachable, complete = known if known is not None else reachable_known(c, deadline)
+    if not complete:
+        return f"more than {MAX_KNOWN_STATES} known states to check"
     moves: dict[int, dict[int, float]] = {}  # known state -> next known state -> cheapest X
-    order = [c.initial_known]
-    seen = {c.initial_known}
-    i = 0
-    while i < len(order):
-        if len(order) > MAX_CHECKED_KNOWN_STATES:
-            return f"more than {MAX_CHECKED_KNOWN_STATES} known states to check"
+    for k in reachable:
         deadline.check()
-        k = order[i]
-        i += 1
-        ks = c.known(k)
         out: dict[int, float] = {}
-        for ga in (*ks.actions, *ks.decisions):
+        for ga in (*c.known(k).actions, *c.known(k).decisions):
             if ga.name[0] == name and len(ga.name) - 1 == len(rule.args):
                 if not _pure(ga):
                     return f"({' '.join(ga.name)}) does more than move the known state"
                 nk = ga.next_known[0]
                 out[nk] = min(out.get(nk, ga.cost), ga.cost)
-            for nk in ga.next_known:
-                if nk not in seen:
-                    seen.add(nk)
-                    order.append(nk)
         moves[k] = out
     for k, first in moves.items():
         deadline.check()

@@ -62,7 +62,7 @@ from planning.budgets import NEVER, Deadline
 from planning.conditions import monotone
 from planning.grounding import CompiledProblem
 
-__all__ = ["Bounds", "sidney"]
+__all__ = ["Bounds", "reachable_known", "sidney"]
 
 _INF = float("inf")
 MAX_KNOWN_STATES = 2000
@@ -120,6 +120,27 @@ def sidney(jobs: list[tuple[int, float, float]], into: list[float], p_rest: floa
     return value + p_rest * now
 
 
+def reachable_known(c: CompiledProblem, deadline: Deadline = NEVER) -> tuple[list[int], bool]:
+    """The known states reachable from the initial one (breadth first), and whether all are.
+
+    At most :data:`MAX_KNOWN_STATES` are explored (one checked step each); ``False``
+    when more remain. Every action counts, decisions included, whatever the belief.
+    """
+    order = [c.initial_known]
+    seen = {c.initial_known}
+    i = 0
+    while i < len(order) and len(order) <= MAX_KNOWN_STATES:
+        deadline.check()
+        k = order[i]
+        i += 1
+        for ga in (*c.known(k).actions, *c.known(k).decisions):
+            for nk in ga.next_known:
+                if nk not in seen:
+                    seen.add(nk)
+                    order.append(nk)
+    return order[:i], i >= len(order)
+
+
 class Bounds:
     """Lower bounds for one compiled problem (built once, cached per known state).
 
@@ -154,22 +175,15 @@ class Bounds:
     # --------------------------------------------------------- known-state graph
     def _explore(self) -> None:
         c = self.c
-        order = [c.initial_known]
-        seen = {c.initial_known}
-        i = 0
-        edges: list[tuple[int, int, float]] = []
-        while i < len(order) and len(order) <= MAX_KNOWN_STATES:
-            self.deadline.check()
-            k = order[i]
-            i += 1
-            for ga in (*c.known(k).actions, *c.known(k).decisions):
-                for nk in ga.next_known:
-                    if nk != k:
-                        edges.append((k, nk, ga.cost))
-                    if nk not in seen:
-                        seen.add(nk)
-                        order.append(nk)
-        self.complete = i >= len(order)
+        explored, self.complete = reachable_known(c, self.deadline)
+        self.reachable = explored
+        edges = [
+            (k, nk, ga.cost)
+            for k in explored
+            for ga in (*c.known(k).actions, *c.known(k).decisions)
+            for nk in ga.next_known
+            if nk != k
+        ]
         n = c.n_known
         d = np.full((n, n), _INF)
         np.fill_diagonal(d, 0.0)
@@ -183,7 +197,7 @@ class Bounds:
         # worlds apart (classes 0..n-1): see the module docstring for why the bounds then hold.
         sense = [
             ga
-            for k in order[:i]
+            for k in explored
             for ga in c.known(k).actions
             if ga.sensing or ga.transitions is not None
         ]

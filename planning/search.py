@@ -444,7 +444,10 @@ class Planner:
                 clairvoyant = use_bounds and not compiled.has_hidden_effects
                 self.bounds = Bounds(compiled, clairvoyant=clairvoyant, deadline=self.deadline)
                 if self.use_control:  # only the rules proved sound on this problem
-                    self.controls, self.dropped_controls = proved_controls(compiled, self.deadline)
+                    known = (self.bounds.reachable, self.bounds.complete)  # walked already
+                    self.controls, self.dropped_controls = proved_controls(
+                        compiled, self.deadline, known
+                    )
                     self.use_control = bool(self.controls)
             except Stopped:
                 self._stopped_early = True  # run() says the budget ran out
