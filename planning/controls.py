@@ -30,7 +30,7 @@ from __future__ import annotations
 from planning.budgets import NEVER, Deadline
 from planning.domain import ControlRule
 from planning.formulas import Const, is_var
-from planning.grounding import CompiledProblem, GroundAction
+from planning.grounding import CompiledProblem
 from planning.heuristics import MAX_KNOWN_STATES, reachable_known
 
 __all__ = ["proved_controls"]
@@ -72,17 +72,6 @@ def _shape(rule: ControlRule) -> bool:
     )
 
 
-def _pure(ga: GroundAction) -> bool:
-    """One certain outcome that observes nothing and changes no hidden fluent, no test."""
-    return (
-        len(ga.next_known) == 1
-        and len(ga.observations) == 1
-        and not ga.observations[0]
-        and ga.transitions is None
-        and not ga.tests
-    )
-
-
 def _why_unsound(
     c: CompiledProblem,
     rule: ControlRule,
@@ -101,7 +90,7 @@ def _why_unsound(
         out: dict[int, float] = {}
         for ga in (*c.known(k).actions, *c.known(k).decisions):
             if ga.name[0] == name and len(ga.name) - 1 == len(rule.args):
-                if not _pure(ga):
+                if not ga.pure_move:
                     return f"({' '.join(ga.name)}) does more than move the known state"
                 nk = ga.next_known[0]
                 out[nk] = min(out.get(nk, ga.cost), ga.cost)

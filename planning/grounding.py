@@ -194,6 +194,21 @@ class GroundAction:
         """True when some worlds give different outcome distributions."""
         return bool(self.classes.max(initial=0) > 0)
 
+    @property
+    def pure_move(self) -> bool:
+        """Whether this action only moves the known state.
+
+        One certain outcome, no observation, no hidden effect, no belief
+        precondition: it applies, and does the same, in every belief.
+        """
+        return (
+            len(self.next_known) == 1
+            and len(self.observations) == 1
+            and not self.observations[0]
+            and self.transitions is None
+            and not self.tests
+        )
+
     def text(self) -> str:
         """The action as printed in plans: ``(look-at pi2)``."""
         return "(" + " ".join(self.name) + ")"
@@ -338,6 +353,18 @@ class CompiledProblem:
         self.goal_uses_known = any(
             lit.fluent in self.known_dynamic for lit in iter_literals(problem.goal)
         )
+        self.decisions_use_known = any(
+            a.cost.fluent in self.known_dynamic
+            or any(
+                lit.fluent in self.known_dynamic
+                for f in (*(g.formula for g in a.precond), a.fail_when)
+                for lit in iter_literals(f)
+            )
+            for a in self.domain.actions
+            if a.decision
+        )
+        """Whether a decision's precondition, failure condition or cost reads a known fluent
+        that actions change (``robot-at``): then where the robot is can matter to deciding."""
 
     def _close(self, max_worlds: int) -> None:
         """Add to the table every world that effects on hidden fluents can reach (weight 0).

@@ -30,7 +30,14 @@ through :mod:`planning.progression` (likelihood, then the transition of
 effects on hidden fluents). Actions that cannot change the belief (one
 possible outcome, same known state, no hidden effect that moves weight) are
 pruned; the domain's control rules (:class:`planning.domain.ControlRule`)
-prune more.
+prune more, where they are proved sound (:mod:`planning.controls`).
+Without a depth bound the ways on from a belief are macro moves: the
+cheapest route of pure moves to a known state, then one action there
+(:class:`Planner`'s ``macros``); a known state's actions are only computed
+when the search reaches it in bound order (:meth:`Planner._ways`), so no
+belief between two moves is ever searched, and no control rule on moves is
+needed. Same optimum (a run of moves leaves the belief as it was), 1.1-3x
+fewer expanded beliefs on the benchmark's mark problems.
 An anytime mode stops at a node or time budget and returns the best plan
 found with a lower bound on the optimum.
 
@@ -47,6 +54,8 @@ plan always exists.
 
 from __future__ import annotations
 
+import heapq
+import itertools
 import time
 from collections.abc import Callable, Generator
 from dataclasses import dataclass, replace
@@ -111,9 +120,13 @@ def check_failure_cost(value: object, semantics: Semantics) -> float | None:
 
 
 class _Node:
-    """A solved belief: the chosen action and its children, or a leaf with decisions."""
+    """A solved belief: the chosen action and its children, or a leaf with decisions.
 
-    __slots__ = ("action", "children", "decisions", "give_up", "height")
+    ``route``: the pure moves taken before ``action`` (a macro move, see
+    :meth:`Planner._ways`); ``height`` counts every action, the route's too.
+    """
+
+    __slots__ = ("action", "children", "decisions", "give_up", "height", "route")
 
     def __init__(
         self,
@@ -121,13 +134,17 @@ class _Node:
         children: tuple[tuple[int, _Node], ...] = (),
         decisions: tuple[GroundAction, ...] = (),
         give_up: bool = False,
+        route: tuple[GroundAction, ...] = (),
     ) -> None:
         self.action = action
         self.children = children
         self.decisions = decisions
         self.give_up = give_up
+        self.route = route
         self.height: int = (
-            0 if action is None else 1 + max((c.height for _, c in children), default=0)
+            0
+            if action is None
+            else 1 + len(route) + max((c.height for _, c in children), default=0)
         )
 
 
@@ -269,7 +286,12 @@ def _drive(first: _Step[_T], enter: Callable[..., _T | _Step[_T]]) -> _T:
 
 
 _Kid = tuple[float, int, int, FloatArray, float]  # probability, outcome, known, posterior, bound
-_Cand = tuple[float, int, GroundAction, list[_Kid]]  # bound on Q, rank, action, children
+# bound on Q, rank, action, children, the moves before the action, the cost of both
+_Cand = tuple[float, int, GroundAction, list[_Kid], tuple[GroundAction, ...], float]
+_Route = tuple[int, float, tuple[GroundAction, ...]]  # to a known state: its cost, the moves
+_RANKS = 1 << 32  # a macro's rank: its first action's, then its last action's
+# a heap entry: bound, rank, tie-break, an action (a candidate) or a known state to open
+_Way = tuple[float, int, int, _Cand | None, _Route | None]
 
 
 @dataclass(frozen=True, slots=True)
@@ -317,7 +339,9 @@ class PlanResult:
     dropped_controls : tuple of (str, str)
         The domain's control rules not applied, because they could not be
         proved sound on this problem, each with the reason
-        (:mod:`planning.controls`).
+        (:mod:`planning.controls`). With macro moves (:class:`Planner`'s
+        ``macros``) the rules proved sound are not applied either: they are
+        not needed.
     """
 
     plan: ConditionalPlan
@@ -355,6 +379,21 @@ class Planner:
     use_bounds : bool
         Use the admissible lower bounds and the greedy upper bound (turn off
         to measure their effect; the result is the same).
+    macros : bool
+        Without ``max_depth``, search in *stages*: each is one action that is
+        not a pure move (:attr:`planning.grounding.GroundAction.pure_move`),
+        reached along the cheapest route of pure moves from where the robot is
+        (a macro move). Every plan has a counterpart of no more cost made of
+        such stages (a run of pure moves leaves the belief as it was, so the
+        cheapest route to the same known state does as well), so the optimum
+        is the same; the search skips the beliefs between moves and control
+        rules on moves are not needed (none is applied). The depth bound still
+        counts every action, a route's moves too: within it, only plans that
+        move along cheapest routes are searched, so a pass's plan is the
+        optimum among those (a shorter, dearer route that alone fits the depth
+        is not tried); the proof for every depth is unchanged. Used only
+        when neither the goal nor a decision reads a known fluent that actions
+        change (else moving could itself matter).
     node_budget, time_budget : optional
         Anytime mode: stop after this many expanded beliefs / seconds. The
         time budget counts from the planner's creation (building its bounds
@@ -388,6 +427,7 @@ class Planner:
         max_depth: int | None = None,
         use_control: bool = True,
         use_bounds: bool = True,
+        macros: bool = True,
         node_budget: int | None = None,
         time_budget: float | None = None,
         step_budget: int | None = None,
@@ -417,6 +457,14 @@ class Planner:
         self.unbounded_lower = 0.0  # a lower bound on the optimum at every depth
         self._frontier = False  # inside _frontier_bound
         self._frontier_memo: dict[tuple[int, bytes, _Hist | None], _Entry] = {}
+        self.macros = (
+            macros
+            and self.deepen
+            and not compiled.goal_uses_known
+            and not compiled.decisions_use_known
+        )
+        self._routes: dict[int, list[_Route]] = {}
+        self._seq = itertools.count()  # ties in the heap of ways on: first pushed first
         self.use_control = use_control and bool(compiled.domain.controls)
         self.controls: frozenset[str] = frozenset()  # the rules proved sound and applied
         self.dropped_controls: dict[str, str] = {}  # the others, and why
@@ -448,7 +496,9 @@ class Planner:
                     self.controls, self.dropped_controls = proved_controls(
                         compiled, self.deadline, known
                     )
-                    self.use_control = bool(self.controls)
+                    # with macro moves the rules proved sound are not needed: a stage never
+                    # makes two moves where one costs no more (the proof of planning.controls)
+                    self.use_control = bool(self.controls) and not self.macros
             except Stopped:
                 self._stopped_early = True  # run() says the budget ran out
                 self.bounds = Bounds.__new__(Bounds)
@@ -579,16 +629,16 @@ class Planner:
 
         ``close``: the way to close it now (:meth:`_closing`), if any.
         """
-        cands = self._candidates(k, w, wkey)
-        if self.use_control:
-            cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
+        ways = self._ways(k, w, wkey, hist)
+        seen = False  # some way on exists (or a pruned known state's may)
         best, best_node, best_rank, cut_any = _INF, None, -1, False
         # the least lower bound over the ways on (closing now among them), when none beats alpha
         backed = _INF if close is None else close[0]
         if close is not None and close[0] < alpha:
             # closing now (giving up, deciding) comes first: an action must be strictly cheaper
             best, best_node, best_rank = close[0], close[1], -1
-        for qlb, rank, ga, kids in cands:
+        while ways:
+            qlb, rank, _, cand, group = heapq.heappop(ways)
             if best_node is None:
                 bound = alpha
             else:
@@ -597,7 +647,20 @@ class Planner:
             if qlb >= bound:
                 self.pruned += 1
                 backed = min(backed, qlb)
+                seen = True
                 continue
+            if cand is None:  # a known state that pure moves reach: its actions, now
+                assert group is not None
+                self._open(ways, group, qlb, w, wkey)
+                continue
+            seen = True
+            _, _, ga, kids, route, cost = cand
+            below = depth - 1 - len(route)  # the depth left after the route and the action
+            if below < 0:
+                cut_any = True  # the depth bound decides: this way is too long for it
+                if not self._frontier:
+                    continue
+                below = 0  # the frontier values it at its children's bound (still a lower bound)
             split = len(kids) > 1
             nh = self._next_hist(hist, ga, split) if self.use_control else hist
             ps = [x[0] for x in kids]
@@ -606,11 +669,11 @@ class Planner:
             ok = True
             for i, (p, o, nk, post, _) in enumerate(kids):
                 if self.sem is Semantics.PROBABILISTIC:
-                    rest = self._combine(ga.cost, ps, vs) - p * vs[i]
+                    rest = self._combine(cost, ps, vs) - p * vs[i]
                     child_alpha = (bound - rest) / p
                 else:
-                    child_alpha = bound - ga.cost
-                v, sub, cut = yield (nk, post, depth - 1, child_alpha, nh)
+                    child_alpha = bound - cost
+                v, sub, cut = yield (nk, post, below, child_alpha, nh)
                 cut_any |= cut
                 if sub is None or v >= child_alpha:
                     ok = False
@@ -619,26 +682,88 @@ class Planner:
                 vs[i] = v
                 nodes.append((o, sub))
             if not ok:
-                backed = min(backed, self._combine(ga.cost, ps, vs))
+                backed = min(backed, self._combine(cost, ps, vs))
                 continue
-            q = self._combine(ga.cost, ps, vs)
+            q = self._combine(cost, ps, vs)
             backed = min(backed, q)
             if q < bound:
                 nodes.sort(key=lambda x: x[0])
-                best, best_node, best_rank = q, _Node(ga, tuple(nodes)), rank
+                best, best_node, best_rank = q, _Node(ga, tuple(nodes), route=route), rank
         if best_node is None:
             # Every candidate is proved to cost at least alpha; keeping the least of their
             # backed-up bounds (not alpha itself) lets the next, higher-alpha pass prune here.
-            lb = max(alpha, backed) if cands else (_INF if close is None else close[0])
+            lb = max(alpha, backed) if seen else (_INF if close is None else close[0])
             self.memo[mkey] = _Entry(lb, None, depth, cut_any)
             return lb, None, cut_any
         self.memo[mkey] = _Entry(best, best_node, depth, cut_any)
         return best, best_node, cut_any
 
-    def _candidates(self, k: int, w: FloatArray, wkey: bytes) -> list[_Cand]:
-        """Applicable actions that can change the belief, with their children, best bound first.
+    def _ways(self, k: int, w: FloatArray, wkey: bytes, hist: _Hist) -> list[_Way]:
+        """The ways on from belief ``(k, w)`` as a heap, least lower bound first.
 
-        Cached per belief: iterative passes and other histories re-expand the same beliefs.
+        Without macro moves, the applicable actions that can change the belief
+        and that no control rule forbids (:meth:`_here`). With them
+        (:class:`Planner`'s ``macros``), every known state that pure moves
+        reach, after the cheapest route there (:meth:`_routes_from`), at the
+        route's cost plus that belief's bound: its actions are only computed
+        (:meth:`_open`) when the search reaches it, so a place that cannot pay
+        costs one bound, as a move did.
+        """
+        if not self.macros:
+            cands = self._here(k, w, wkey)
+            if self.use_control:
+                cands = [x for x in cands if not (x[2].controls and self._forbidden(x[2], hist, w))]
+            return [(c[0], c[1], i, c, None) for i, c in enumerate(cands)]  # sorted: a heap
+        ways: list[_Way] = []
+        for i, (k2, rc, route) in enumerate(self._routes_from(k)):
+            lb = rc if k2 == k else rc + self._h(k2, w, wkey)
+            ways.append((lb, route[0].rank * _RANKS if route else 0, -1 - i, None, (k2, rc, route)))
+        heapq.heapify(ways)
+        return ways
+
+    def _open(self, ways: list[_Way], group: _Route, lb: float, w: FloatArray, wkey: bytes) -> None:
+        """Push the actions of a known state ``group`` reaches, after its route, onto ``ways``."""
+        k2, rc, route = group
+        first = route[0].rank * _RANKS if route else 0
+        for qlb, rank, ga, kids, _, cost in self._here(k2, w, wkey):
+            macro = (max(lb, qlb + rc), first + rank, ga, kids, route, cost + rc)
+            heapq.heappush(ways, (macro[0], macro[1], next(self._seq), macro, None))
+
+    def _routes_from(self, k: int) -> list[_Route]:
+        """The known states that pure moves reach from ``k`` (``k`` first), cheapest routes.
+
+        Dijkstra by hand (a heap): ties between routes of equal cost go to the
+        fewest moves, then to the moves' declaration order, so that plans are
+        deterministic (scipy's shortest paths do not say which of equal routes
+        they keep).
+        """
+        hit = self._routes.get(k)
+        if hit is not None:
+            return hit
+        done: dict[int, _Route] = {}
+        heap: list[tuple[float, int, tuple[int, ...], int, tuple[GroundAction, ...]]] = [
+            (0.0, 0, (), k, ())
+        ]
+        while heap:
+            cost, n, ranks, at, route = heapq.heappop(heap)
+            if at in done:
+                continue
+            done[at] = (at, cost, route)
+            self.deadline.check()
+            for ga in self.c.known(at).actions:
+                nk = ga.next_known[0]
+                if ga.pure_move and nk not in done:
+                    heapq.heappush(
+                        heap, (cost + ga.cost, n + 1, (*ranks, ga.rank), nk, (*route, ga))
+                    )
+        out = list(done.values())
+        self._routes[k] = out
+        return out
+
+    def _here(self, k: int, w: FloatArray, wkey: bytes) -> list[_Cand]:
+        """The applicable actions at ``k`` that can change the belief, best bound first.
+
+        With their children; pure moves are left out with macro moves. Cached per belief.
         """
         ck = (k, wkey)
         hit = self._cands.get(ck)
@@ -648,6 +773,8 @@ class Planner:
         size = len(wkey) + 100
         for ga in self.c.known(k).actions:
             self.deadline.check()  # one action's children and their bounds: a step that can be long
+            if self.macros and ga.pure_move:
+                continue
             if ga.tests and not all(t.holds(w) for t in ga.tests):
                 continue
             outs = successors(w, ga, self.sem)
@@ -661,7 +788,7 @@ class Planner:
                 size += post.nbytes + 150
             kids.sort(key=lambda x: -x[0])
             qlb = self._combine(ga.cost, [x[0] for x in kids], [x[4] for x in kids])
-            cands.append((qlb, ga.rank, ga, kids))
+            cands.append((qlb, ga.rank, ga, kids, (), ga.cost))
         cands.sort(key=lambda x: (x[0], x[1]))
         self._cbytes += size
         if self._cbytes > _CACHE_BYTES:  # a pure cache: emptying it changes no result
@@ -981,7 +1108,12 @@ def _build(c: CompiledProblem, root: _Node, pw0: FloatArray) -> ConditionalPlan:
 
     def open_(node: _Node, pw: FloatArray) -> ConditionalPlan | None:
         actions: list[tuple[str, ...]] = []
-        while node.action is not None and len(node.children) == 1:
+        while True:
+            for move in node.route:  # a macro move's route: one certain outcome each
+                actions.append(move.name)
+                pw = progress(pw, move, 0, prob)[1]
+            if node.action is None or len(node.children) != 1:
+                break
             ga = node.action
             o, child = node.children[0]
             actions.append(ga.name)

@@ -52,7 +52,7 @@ def test_non_metric_distances_drop_the_rule_and_plan_the_optimum(domain):
     ref = reference_plan(CompiledProblem(domain, problem))
     assert res.expected_cost == pytest.approx(ref.expected_cost)
     # what the rule would have cost: forced by hand, it is worse
-    forced = Planner(CompiledProblem(domain, problem))
+    forced = Planner(CompiledProblem(domain, problem), macros=False)  # macros need no rule
     forced.controls, forced.use_control = frozenset({"no-double-move"}), True
     assert forced.run().expected_cost > ref.expected_cost + 1e-6
 

@@ -66,8 +66,9 @@ def test_control_rules_change_effort_not_the_optimum():
     d = inst.anchoring_domain()
     rng = np.random.default_rng(3)
     p = inst.problem(inst.mark_search_text(2, 3, rng, prior="random", unit=False), d)
-    on = Planner(CompiledProblem(d, p), use_bounds=False).run()
-    off = Planner(CompiledProblem(d, p), use_bounds=False, use_control=False).run()
+    # without macro moves, which make the rule unnecessary (tests/planning/test_macros.py)
+    on = Planner(CompiledProblem(d, p), use_bounds=False, macros=False).run()
+    off = Planner(CompiledProblem(d, p), use_bounds=False, use_control=False, macros=False).run()
     assert on.plan == off.plan
     assert on.expected_cost == pytest.approx(off.expected_cost)
     assert on.stats.nodes != off.stats.nodes
