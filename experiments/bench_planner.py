@@ -74,22 +74,22 @@ FULL: dict[str, Any] = {
     "fair_cap": 4.0,
     "fair_max_hyps": 21,
     "fair_max_hyps_noisy": 6,
-    # POUCT: every rollout x exploration constant is tuned on the slot's tuning episodes
-    # (their own seed); the best (lowest mean penalized cost) runs on the slot's scored
-    # episodes, the ones our plan runs on (common random numbers). Slots: (slot, candidate
-    # instance names, budgets per decision, tuning episodes, scored episodes, large).
-    # `large`: exact planning is out of reach, our side is the anytime plan with POUCT's mean
-    # time per episode as its budget. docs/benchmark.md, "Sizing", has the arithmetic.
+    # POUCT, in two stages: every rollout x exploration constant on the slot's tuning episodes
+    # (their own seed), then the `finalists` of lowest tuning mean on the slot's scored
+    # episodes, the ones our plan runs on (common random numbers); the finalist of lowest
+    # scored mean is compared with ours. Slots: (slot, candidate instance names, budgets per
+    # decision, tuning episodes, scored episodes, large). `large`: exact planning is out of
+    # reach, our side is the anytime plan with POUCT's mean time per episode as its budget.
+    # docs/benchmark.md, "Sizing", has the arithmetic and why two earlier slots went.
     "pouct": {
         "rollouts": ["random", "domain", "sense"],
         "explorations": EXPLORATIONS,
+        "finalists": 3,
         "slots": [
-            ("paper example", ["paper-example"], [0.1], 6, 100, False),
-            ("paper example, 0.5 s", ["paper-example"], [0.5], 3, 30, False),
-            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 6, 100, False),
-            ("F3 K=4", ["F3-odor-4-acc0.95-unit", "F3-odor-4-acc1-unit"], [0.1], 6, 50, False),
-            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 6, 50, False),
-            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 3, 20, True),
+            ("paper example", ["paper-example"], [0.1], 20, 60, False),
+            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 12, 40, False),
+            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 20, 50, False),
+            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 6, 20, True),
         ],
     },
 }
@@ -105,6 +105,7 @@ QUICK: dict[str, Any] = {
     "pouct": {
         "rollouts": ["random", "domain", "sense"],
         "explorations": [3.0],
+        "finalists": 2,
         "slots": [("paper example", ["paper-example"], [0.05], 2, 4, False)],
     },
 }
@@ -211,8 +212,13 @@ def _pouct_rows(
 ) -> tuple[list[Row], list[str]]:
     """POUCT tuned per budget (rollouts x exploration constants), the best against ours.
 
-    Rows of phase ``tune`` (every configuration on the tuning episodes) and ``best`` (the
-    best one on the slot's episodes, paired with our plan on the same episodes).
+    Two stages, the second one on the scored episodes. Rows of phase ``tune``: every
+    configuration on the slot's tuning episodes (their own episode and POUCT seeds). The
+    ``finalists`` configurations of lowest tuning mean then run on the scored episodes (the
+    ones our plan runs on, common random numbers), each paired with our plan: the one of
+    lowest scored mean is phase ``best``, the others phase ``final``. Choosing among the
+    finalists on the scored episodes biases the best one's mean down, towards POUCT: the
+    conservative side for a claim that our plan is cheaper.
     """
     from tqdm.auto import tqdm
 
@@ -223,15 +229,20 @@ def _pouct_rows(
         return rows, notes
     pc = cfg["pouct"]
     grid = [(ro, ex) for ro in pc["rollouts"] for ex in pc["explorations"]]
+    n_final = min(int(pc["finalists"]), len(grid))
     domain = anchoring_domain()
-    runs = sum(len(slot[2]) * (len(grid) + 1) for slot in pc["slots"])
-    bar = tqdm(total=runs, unit="POUCT run", disable=not progress)
+    per_budget = len(grid) + n_final
+    bar = tqdm(
+        total=sum(len(s[2]) * per_budget for s in pc["slots"]),
+        unit="POUCT run",
+        disable=not progress,
+    )
     for slot, names, budgets, n_tune, n_eps, large in pc["slots"]:
         chosen = next((n for n in names if n in plans and plans[n][1] is not None), None)
         if chosen is None:
             chosen = next((n for n in names if n in plans), None)
         if chosen is None:
-            bar.update(len(budgets) * (len(grid) + 1))
+            bar.update(len(budgets) * per_budget)
             continue
         if chosen != names[0]:
             notes.append(f"POUCT slot '{slot}': {names[0]} has no plan of ours, used {chosen}")
@@ -241,42 +252,55 @@ def _pouct_rows(
         eps = sample_episodes(c, n_eps, seed)
         base = {**_params(inst), "slot": slot}
         for budget in budgets:
-            best: tuple[float, str, float] | None = None
+            tuned: list[tuple[float, str, float]] = []
             for ro, ex in grid:
-                row, _ = _pouct_run(c, tune_eps, budget, ro, ex, seed)
+                row, _ = _pouct_run(c, tune_eps, budget, ro, ex, seed + 1)
                 rows.append({**base, **row, "phase": "tune"})
-                if best is None or row["mc_cost"] < best[0]:
-                    best = (row["mc_cost"], ro, ex)
+                tuned.append((row["mc_cost"], ro, ex))
                 bar.update()
-            assert best is not None
-            row, results = _pouct_run(c, eps, budget, best[1], best[2], seed)
+            # stable sort: ties keep the grid's order
+            ranked = sorted(range(len(grid)), key=lambda i: tuned[i][0])[:n_final]
+            finals: list[tuple[Row, list[Any]]] = []
+            for rank, i in enumerate(ranked, 1):
+                row, results = _pouct_run(c, eps, budget, tuned[i][1], tuned[i][2], seed)
+                row.update(tune_rank=rank, tune_mc_cost=tuned[i][0])
+                finals.append((row, results))
+                bar.update()
+            best = min(range(len(finals)), key=lambda j: finals[j][0]["mc_cost"])
             ours_plan = ours
-            if large:  # our anytime plan, with POUCT's time per episode as its budget
+            extra: Row = {}
+            if large:  # our anytime plan, with the best POUCT's time per episode as its budget
                 fc = WRONG_ANCHOR_PENALTY if inst.noise is not None else None
-                ours_plan = solve(
-                    inst.compile(domain), time_budget=row["episode_time_mean_s"], failure_cost=fc
-                )
-                row["ours_budget_s"] = row["episode_time_mean_s"]
-            row = {**base, **row, "phase": "best"}
-            if ours_plan is not None:
-                ours_pen = penalized_cost(ours_plan)
-                ours_runs = [run_plan(c, ours_plan.plan, e) for e in eps]
-                om, ohw = mean_ci([r.cost for r in ours_runs])
-                d = [a.cost - b.cost for a, b in zip(results, ours_runs, strict=True)]
-                dm, dhw = mean_ci(d)
-                row.update(
-                    ours_penalized_cost=ours_pen,
-                    ours_mc_cost=om,
-                    ours_mc_cost_ci95=ohw,
-                    paired_diff=dm,
-                    paired_diff_ci95=dhw,
-                    pouct_worse_outside_ci=bool(dm - dhw > 0),
-                    cost_ratio=row["mc_cost"] / ours_pen if ours_pen > 0 else math.nan,
-                )
-            rows.append(row)
-            bar.update()
+                spent = finals[best][0]["episode_time_mean_s"]
+                ours_plan = solve(inst.compile(domain), time_budget=spent, failure_cost=fc)
+                extra["ours_budget_s"] = spent
+            ours_runs = (
+                [run_plan(c, ours_plan.plan, e) for e in eps] if ours_plan is not None else None
+            )
+            for j, (row, results) in enumerate(finals):
+                row = {**base, **row, **extra, "phase": "best" if j == best else "final"}
+                if ours_plan is not None and ours_runs is not None:
+                    row.update(
+                        _paired(row["mc_cost"], results, penalized_cost(ours_plan), ours_runs)
+                    )
+                rows.append(row)
     bar.close()
     return rows, notes
+
+
+def _paired(pouct_mean: float, results: list[Any], ours_pen: float, ours_runs: list[Any]) -> Row:
+    """POUCT against our plan on the same episodes: the paired difference POUCT - ours."""
+    om, ohw = mean_ci([r.cost for r in ours_runs])
+    dm, dhw = mean_ci([a.cost - b.cost for a, b in zip(results, ours_runs, strict=True)])
+    return {
+        "ours_penalized_cost": ours_pen,
+        "ours_mc_cost": om,
+        "ours_mc_cost_ci95": ohw,
+        "paired_diff": dm,
+        "paired_diff_ci95": dhw,
+        "pouct_worse_outside_ci": bool(dm - dhw > 0),
+        "cost_ratio": pouct_mean / ours_pen if ours_pen > 0 else math.nan,
+    }
 
 
 def _censored_ratios(
@@ -832,17 +856,22 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         "",
         "## POUCT (pomdp_py), tuned, against our plan, same episodes (common random numbers)",
         "",
-        "Per budget, the configuration (rollout, exploration constant) of lowest mean cost "
-        "on the tuning episodes, run on the scored episodes:",
+        f"Per budget, the {cfg['pouct']['finalists']} configurations (rollout, exploration "
+        "constant) of lowest mean cost on the tuning episodes (`tune rank`), run on the scored "
+        "episodes; `best` is the one of lowest mean cost there (choosing on the scored "
+        "episodes favours POUCT), the others are `final`. The headline counts the `best` rows:",
         "",
     ]
-    best = [r for r in prows if r.get("phase") == "best"]
+    best = [r for r in prows if r.get("phase") in ("best", "final")]
     body = [
         [
             r["slot"],
             r["instance"],
+            r["phase"],
             r["planner"],
             r["exploration"],
+            r["tune_rank"],
+            f"{r['tune_mc_cost']:.2f}",
             r["budget_s"],
             r["episodes"],
             f"{r['mc_cost']:.2f} ± {r['mc_cost_ci95']:.2f}",
@@ -859,8 +888,11 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         [
             "slot",
             "instance",
-            "best",
+            "phase",
+            "rollout",
             "exploration",
+            "tune rank",
+            "tuning cost",
             "budget s",
             "episodes",
             "cost (95%)",
@@ -875,13 +907,14 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
     )
     lines += ["", "Tuning (every configuration, tuning episodes):", ""]
     lines += _table(
-        ["slot", "budget s", "rollout", "exploration", "cost (95%)", "success", "sims"],
+        ["slot", "budget s", "rollout", "exploration", "episodes", "cost (95%)", "success", "sims"],
         [
             [
                 r["slot"],
                 r["budget_s"],
                 r["planner"],
                 r["exploration"],
+                r["episodes"],
                 f"{r['mc_cost']:.2f} ± {r['mc_cost_ci95']:.2f}",
                 r["success_probability"],
                 r["sims_per_decision"],

@@ -180,3 +180,33 @@ def test_time_limit_survives_an_alarm_inside_a_gc_callback():
         gc.callbacks.remove(slow_callback)
     assert spun
     assert time.perf_counter() - t0 < 2.0
+
+
+def test_quick_pouct_finalists_are_the_best_tuned_and_the_best_is_chosen_on_scored(
+    quick_run: Path,
+) -> None:
+    summary = json.loads((quick_run / "summary.json").read_text())
+    pc = summary["config"]["pouct"]
+    (slot,) = pc["slots"]
+    rows = [r for r in _rows(quick_run) if r["planner"].startswith("pouct")]
+    tune = [r for r in rows if r["phase"] == "tune"]
+    finals = sorted(
+        (r for r in rows if r["phase"] in ("final", "best")), key=lambda r: int(r["tune_rank"])
+    )
+    assert len(tune) == len(pc["rollouts"]) * len(pc["explorations"])
+    assert {int(r["episodes"]) for r in tune} == {slot["tuning_episodes"]}
+    assert len(finals) == pc["finalists"] >= 2
+    # the finalists are the configurations of lowest tuning mean, in that order (ties: grid order)
+    ranked = sorted(tune, key=lambda r: float(r["mc_cost"]))[: pc["finalists"]]
+    assert [(r["planner"], r["exploration"]) for r in finals] == [
+        (r["planner"], r["exploration"]) for r in ranked
+    ]
+    for f, t in zip(finals, ranked, strict=True):
+        assert float(f["tune_mc_cost"]) == pytest.approx(float(t["mc_cost"]))
+        assert int(f["episodes"]) == slot["episodes"]
+        assert f["paired_diff"] and f["ours_mc_cost"]
+    (best,) = [r for r in finals if r["phase"] == "best"]
+    assert float(best["mc_cost"]) == min(float(r["mc_cost"]) for r in finals)
+    share = summary["headline"]["pouct_tuned_worse_outside_ci_share"]
+    assert share == float(best["pouct_worse_outside_ci"] == "True")
+    assert summary["details"]["pouct_budgets_compared"] == 1
