@@ -13,8 +13,9 @@ on each: this library's planner (exact, and anytime with a time budget), the
 reference exhaustive memoized expectimin (:mod:`planning.reference`, the
 optimum where it finishes), the greedy probability-per-cost index
 (:mod:`experiments.bench.greedy`), and on a representative subset pomdp_py
-POUCT with its default random rollout and a domain-aware rollout
-(:mod:`experiments.bench.pouct`), over common random-number episodes.
+POUCT with three rollouts (:mod:`experiments.bench.pouct`), tuned in two
+stages (every configuration on tuning episodes, the best few on the scored
+ones), over common random-number episodes.
 
 Offline plans are evaluated exactly by walking the plan tree
 (:func:`planning.plan.evaluate`); online planners by Monte Carlo with a 95%
@@ -86,9 +87,9 @@ FULL: dict[str, Any] = {
         "explorations": EXPLORATIONS,
         "finalists": 3,
         "slots": [
-            ("paper example", ["paper-example"], [0.1], 20, 60, False),
+            ("paper example", ["paper-example"], [0.1], 20, 50, False),
             ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 12, 40, False),
-            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 20, 50, False),
+            ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 20, 40, False),
             ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 6, 20, True),
         ],
     },
@@ -679,7 +680,7 @@ def _parser() -> argparse.ArgumentParser:
         "instances (mark search, relational ambiguity, e-nose with odour confusion, case 1, "
         "camera-noise sweeps; unit, Euclidean and corridor layouts), single-threaded: this "
         "library's planner (exact and anytime), the exhaustive reference, a greedy index, and "
-        "pomdp_py's POUCT on a subset. The full run takes about 26 minutes; it writes "
+        "pomdp_py's POUCT on a subset. The full run takes about 48 minutes; it writes "
         "results.csv, summary.md, summary.json and two figures to --out.",
         epilog=exit_codes_help(),
     )
