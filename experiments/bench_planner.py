@@ -76,8 +76,8 @@ FULL: dict[str, Any] = {
     "fair_max_hyps": 21,
     "fair_max_hyps_noisy": 6,
     # POUCT, in two stages: every rollout x exploration constant on the slot's tuning episodes
-    # (their own seed), then the `finalists` of lowest tuning mean on the slot's scored
-    # episodes, the ones our plan runs on (common random numbers); the finalist of lowest
+    # (their own seed), then the `finalists` (the best tuned of each rollout) on the slot's
+    # scored episodes, the ones our plan runs on (common random numbers); the finalist of lowest
     # scored mean is compared with ours. Slots: (slot, candidate instance names, budgets per
     # decision, tuning episodes, scored episodes, large). `large`: exact planning is out of
     # reach, our side is the anytime plan with POUCT's mean time per episode as its budget.
@@ -88,9 +88,9 @@ FULL: dict[str, Any] = {
         "finalists": 3,
         "slots": [
             ("paper example", ["paper-example"], [0.1], 20, 50, False),
-            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 12, 40, False),
+            ("F2 K=3", ["F2-mark-3x3-unit-s1"], [0.1], 16, 40, False),
             ("noisy F1", ["F5-mark-1x3-fn0.2-fp0", "F5-mark-1x3-fn0.1-fp0"], [0.1], 20, 40, False),
-            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 6, 20, True),
+            ("F2 8x4 (33 hyp.)", ["F2-mark-8x4-unit-s1"], [0.1], 8, 20, True),
         ],
     },
 }
@@ -215,11 +215,11 @@ def _pouct_rows(
 
     Two stages, the second one on the scored episodes. Rows of phase ``tune``: every
     configuration on the slot's tuning episodes (their own episode and POUCT seeds). The
-    ``finalists`` configurations of lowest tuning mean then run on the scored episodes (the
-    ones our plan runs on, common random numbers), each paired with our plan: the one of
-    lowest scored mean is phase ``best``, the others phase ``final``. Choosing among the
-    finalists on the scored episodes biases the best one's mean down, towards POUCT: the
-    conservative side for a claim that our plan is cheaper.
+    ``finalists`` (:func:`experiments.bench.pouct.finalists`: the best tuned of each rollout)
+    then run on the scored episodes (the ones our plan runs on, common random numbers), each
+    paired with our plan: the one of lowest scored mean is phase ``best``, the others phase
+    ``final``. Choosing among the finalists on the scored episodes biases the best one's mean
+    down, towards POUCT: the conservative side for a claim that our plan is cheaper.
     """
     from tqdm.auto import tqdm
 
@@ -259,8 +259,7 @@ def _pouct_rows(
                 rows.append({**base, **row, "phase": "tune"})
                 tuned.append((row["mc_cost"], ro, ex))
                 bar.update()
-            # stable sort: ties keep the grid's order
-            ranked = sorted(range(len(grid)), key=lambda i: tuned[i][0])[:n_final]
+            ranked = pouct.finalists([(m, ro) for m, ro, _ in tuned], n_final)
             finals: list[tuple[Row, list[Any]]] = []
             for rank, i in enumerate(ranked, 1):
                 row, results = _pouct_run(c, eps, budget, tuned[i][1], tuned[i][2], seed)
@@ -857,8 +856,9 @@ def _summary_md(s: Row, rows: list[Row], prows: list[Row], args: argparse.Namesp
         "",
         "## POUCT (pomdp_py), tuned, against our plan, same episodes (common random numbers)",
         "",
-        f"Per budget, the {cfg['pouct']['finalists']} configurations (rollout, exploration "
-        "constant) of lowest mean cost on the tuning episodes (`tune rank`), run on the scored "
+        f"Per budget, {cfg['pouct']['finalists']} finalists (the configuration, rollout and "
+        "exploration constant, of lowest mean cost on the tuning episodes of each rollout: "
+        "`tune rank`), run on the scored "
         "episodes; `best` is the one of lowest mean cost there (choosing on the scored "
         "episodes favours POUCT), the others are `final`. The headline counts the `best` rows:",
         "",

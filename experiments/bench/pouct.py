@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import random
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,7 +49,7 @@ from planning.grounding import CompiledProblem, GroundAction
 from planning.progression import progress
 from planning.search import _info
 
-__all__ = ["ROLLOUTS", "SENSE_STEPS", "PouctRun", "available", "run_pouct"]
+__all__ = ["ROLLOUTS", "SENSE_STEPS", "PouctRun", "available", "finalists", "run_pouct"]
 
 ROLLOUTS = ("random", "domain", "sense")
 SENSE_STEPS = 8
@@ -62,6 +63,28 @@ def available() -> bool:
     except ImportError:
         return False
     return True
+
+
+def finalists(tuned: Sequence[tuple[float, str]], k: int) -> list[int]:
+    """Indices of the ``k`` configurations to run on the scored episodes, best first.
+
+    ``tuned`` holds each configuration's (tuning mean cost, rollout). The best of each
+    rollout comes first (in the order of their tuning means), then the second best of each,
+    and so on; ties keep ``tuned``'s order. Taking the k best over all instead would let
+    configurations that behave alike crowd out the rest: on the noisy F1 slot the three best
+    of 18 on 20 tuning episodes were three that anchor at once (25.0-25.1 +- 19.5, every
+    configuration within its neighbours' interval), and no sensing one reached the scored
+    episodes.
+    """
+    if k < 1:
+        raise ValueError(f"the number of finalists must be at least 1, got {k}")
+    ranks: dict[str, list[int]] = {}
+    for i in sorted(range(len(tuned)), key=lambda i: tuned[i][0]):
+        ranks.setdefault(tuned[i][1], []).append(i)
+    order: list[int] = []
+    for r in range(max((len(v) for v in ranks.values()), default=0)):
+        order += sorted((v[r] for v in ranks.values() if r < len(v)), key=lambda i: tuned[i][0])
+    return order[:k]
 
 
 @dataclass(frozen=True)

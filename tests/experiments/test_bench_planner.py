@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from experiments import bench_planner
+from experiments.bench import pouct
 from experiments.bench.episodes import run_plan, sample_episodes
 from experiments.bench.families import instances, paper_example
 from experiments.bench.greedy import greedy_index_plan
@@ -196,8 +197,9 @@ def test_quick_pouct_finalists_are_the_best_tuned_and_the_best_is_chosen_on_scor
     assert len(tune) == len(pc["rollouts"]) * len(pc["explorations"])
     assert {int(r["episodes"]) for r in tune} == {slot["tuning_episodes"]}
     assert len(finals) == pc["finalists"] >= 2
-    # the finalists are the configurations of lowest tuning mean, in that order (ties: grid order)
-    ranked = sorted(tune, key=lambda r: float(r["mc_cost"]))[: pc["finalists"]]
+    # the finalists are those of pouct.finalists on the tuning means, in that order
+    keys = [(float(r["mc_cost"]), r["planner"]) for r in tune]
+    ranked = [tune[i] for i in pouct.finalists(keys, pc["finalists"])]
     assert [(r["planner"], r["exploration"]) for r in finals] == [
         (r["planner"], r["exploration"]) for r in ranked
     ]
@@ -210,3 +212,22 @@ def test_quick_pouct_finalists_are_the_best_tuned_and_the_best_is_chosen_on_scor
     share = summary["headline"]["pouct_tuned_worse_outside_ci_share"]
     assert share == float(best["pouct_worse_outside_ci"] == "True")
     assert summary["details"]["pouct_budgets_compared"] == 1
+
+
+def test_pouct_finalists_take_the_best_of_each_rollout_first() -> None:
+    tuned = [
+        (25.0, "random"),
+        (25.0, "random"),
+        (26.0, "random"),
+        (30.0, "domain"),
+        (27.0, "domain"),
+        (25.5, "sense"),
+        (40.0, "sense"),
+    ]
+    # three alike random configurations are the best three over all; one goes to the finals
+    assert pouct.finalists(tuned, 3) == [0, 5, 4]
+    assert pouct.finalists(tuned, 5) == [0, 5, 4, 1, 3]
+    assert pouct.finalists(tuned, 1) == [0]
+    assert pouct.finalists(tuned, 99) == [0, 5, 4, 1, 3, 6, 2]
+    with pytest.raises(ValueError, match="finalists must be at least 1, got 0"):
+        pouct.finalists(tuned, 0)
