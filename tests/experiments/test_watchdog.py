@@ -278,19 +278,37 @@ def _check_blocked(rows: list[dict[str, object]], limit: float) -> None:
         assert r["reason"] == f"hang: no result after {limit:g} s"
 
 
+def _fine_limit(rows: list[dict[str, object]]) -> float:
+    """The hang limit for a run whose fault-free trials took as long as ``rows`` just did.
+
+    Ten times the slowest of them, from 3 s to 60 s. A forked worker starts in
+    milliseconds (it inherits this process's imports); the time goes into the trial
+    itself, which takes 0.07 s on an idle machine but 0.6-1.2 s under a load of 8 on
+    two cores (a fixed 3 s was hit in full-suite runs under load). Ten times covers a
+    load that grows fivefold in the seconds between the measurement and the timed
+    run, on top of the twofold spread seen at one load.
+    """
+    slowest = max(float(r["timing"]["wall_s"]) for r in rows)  # type: ignore[index]
+    return round(min(max(10.0 * slowest, 3.0), 60.0), 1)
+
+
 @pytest.mark.open3d
 def test_a_blocking_sensor_is_a_hang_on_a_process_pool(tmp_path: Path) -> None:
     """The injector's own never-returning sensor (no monkeypatch): the parent kills the
-    worker past the limit, records a hang, and the trials after it run on new workers."""
+    worker past the limit, records a hang, and the trials after it run on new workers.
+    The limit comes from the fault-free trials run just before on new workers of the
+    same pool, so that under load a hang is still the blocked sensor, not a slow trial."""
     from experiments import faults
 
     fine = _blocking_sensor_trials("none")
-    # this process imports everything first, so that the forked workers start warm and a
-    # fault-free a2 trial takes well under the limit: a hang is the blocked sensor
+    # this process imports everything first, so that the forked workers start warm
     assert faults.run_fault_trial(fine[0])["outcome"] == "correct"
     with make_executor(workers=2) as pool:
-        rows = _run_faults(tmp_path, pool, [*_blocking_sensor_trials("sensor-block"), *fine], 3.0)
-    _check_blocked(rows[:2], 3.0)
+        warm = _run_faults(tmp_path / "warm", pool, fine, 120.0)
+        assert [r["outcome"] for r in warm] == ["correct", "correct"]
+        limit = _fine_limit(warm)
+        rows = _run_faults(tmp_path, pool, [*_blocking_sensor_trials("sensor-block"), *fine], limit)
+    _check_blocked(rows[:2], limit)
     assert [r["outcome"] for r in rows[2:]] == ["correct", "correct"]
 
 
