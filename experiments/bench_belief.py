@@ -30,8 +30,6 @@ The table is printed and written atomically to ``DIR/bench_belief.md`` and
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import math
 import statistics
 import time
@@ -50,8 +48,6 @@ from belief.hypotheses import formulate
 from belief.hypothesis_set import HypothesisSet, Viewpoints
 from belief.sensor_models import ObservationModel, mark_detector
 from experiments import cli
-from experiments.runner import atomic_write_text
-from planning.cli import ExitCode, exit_codes_help
 
 __all__ = ["main", "run"]
 
@@ -302,19 +298,14 @@ FILES = ("bench_belief.md", "bench_belief.csv")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the gtsam belief record against its compiled dense numpy form: "
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the gtsam belief record against its compiled dense numpy form: "
         "build, update and the planner's hypothetical update for 2 to 50 candidates and 1 to 3 "
         "symbols, and the paper's latent-mark model; prints the table and writes it to --out.",
-        epilog=exit_codes_help(),
+        Path("results/bench_belief"),
+        quick="tiny sizes, for the tests (default: the full sizes)",
     )
-    cli.add_out_option(p, Path("results/bench_belief"))
-    p.add_argument(
-        "--quick", action="store_true", help="tiny sizes, for the tests (default: the full sizes)"
-    )
-    cli.add_progress_option(p)
-    return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -332,17 +323,11 @@ def _main(args: argparse.Namespace) -> int:
             [2, 5, 10, 20, 50], [1, 2, 3], reps=5, latent=[2, 5, 10, 20, 50], progress=progress
         )
     md = markdown(rows)
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({c: r[c] for c in COLUMNS})
     title = "# Belief benchmark: gtsam record vs dense numpy (times: median)\n\n"
-    atomic_write_text(out / FILES[0], title + md + "\n")
-    atomic_write_text(out / FILES[1], buf.getvalue())
     print(md)
-    print(cli.wrote(out, FILES))
-    return ExitCode.OK
+    return cli.write_results(
+        out, {FILES[0]: title + md + "\n", FILES[1]: cli.table_csv(rows, COLUMNS)}
+    )
 
 
 if __name__ == "__main__":

@@ -32,9 +32,7 @@ The table is printed and written atomically to ``DIR/bench_bound.md`` and
 from __future__ import annotations
 
 import argparse
-import csv
 import functools
-import io
 import math
 import statistics
 import time
@@ -49,9 +47,7 @@ from experiments import cli
 from experiments.bench.episodes import WRONG_ANCHOR_PENALTY
 from experiments.bench.families import Instance, instances
 from experiments.bench.instances import anchoring_domain, mark_search_text, problem
-from experiments.runner import atomic_write_text
 from planning import _bounds_numpy
-from planning.cli import ExitCode, exit_codes_help
 from planning.domain import Domain
 from planning.grounding import CompiledProblem
 from planning.heuristics import Bounds
@@ -226,26 +222,25 @@ PROG = "python -m experiments.bench_bound"
 FILES = ("bench_bound.md", "bench_bound.csv")
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the planner's admissible bound (bitsets) against the numpy "
-        "evaluation it replaced, on the beliefs the planner bounds, and the whole exact search "
-        "with each; prints the table and writes it to --out.",
-        epilog=exit_codes_help(),
-    )
-    cli.add_out_option(p, Path("results/bench_bound"))
-    p.add_argument(
-        "--quick", action="store_true", help="three small instances, for the tests (default: all)"
-    )
+def _options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--repeats",
         type=functools.partial(cli.bounded_count, maximum=100),
         default=3,
         help="timed runs per instance and implementation, the median kept (default: 3)",
     )
-    cli.add_progress_option(p)
-    return p
+
+
+def _parser() -> argparse.ArgumentParser:
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the planner's admissible bound (bitsets) against the numpy "
+        "evaluation it replaced, on the beliefs the planner bounds, and the whole exact search "
+        "with each; prints the table and writes it to --out.",
+        Path("results/bench_bound"),
+        quick="three small instances, for the tests (default: all)",
+        options=_options,
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -258,17 +253,11 @@ def _main(args: argparse.Namespace) -> int:
     names = QUICK if args.quick else FULL
     rows = run(names, args.repeats, extra=not args.quick, progress=not args.no_progress)
     md = markdown(rows)
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({c: r[c] for c in COLUMNS})
     title = "# The planner's bound: bitsets vs numpy (times: median, one run)\n\n"
-    atomic_write_text(out / FILES[0], title + md + "\n")
-    atomic_write_text(out / FILES[1], buf.getvalue())
     print(md)
-    print(cli.wrote(out, FILES))
-    return ExitCode.OK
+    return cli.write_results(
+        out, {FILES[0]: title + md + "\n", FILES[1]: cli.table_csv(rows, COLUMNS)}
+    )
 
 
 if __name__ == "__main__":

@@ -27,15 +27,12 @@ import multiprocessing as mp
 import pickle
 import resource
 import signal
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from experiments import cli
-from experiments.runner import atomic_write_text
-from planning.cli import ExitCode, exit_codes_help
 from planning.options import check_seconds
 
 __all__ = ["main"]
@@ -128,18 +125,9 @@ PROG = "python -m experiments.bench_budgets"
 FILE = "bench_budgets.md"
 
 
-def _parser() -> argparse.ArgumentParser:
+def _options(p: argparse.ArgumentParser) -> None:
     from planning.recovery.loop import DEFAULT_TIME_BUDGET
 
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the planner's time budgets on a crowd of identical candidates "
-        "(3 n + 1 hypotheses): plan() with each budget in a fresh process, and the recovery "
-        "loop in both modes with its budget per plan; prints one row per call as it ends "
-        "(wall time, its ratio to the budget, the peak memory added, the outcome) and writes "
-        "the table to --out.",
-        epilog=exit_codes_help(),
-    )
     p.add_argument("--n", type=_positive_int, default=200, help="candidates (default 200)")
     p.add_argument(
         "--budgets",
@@ -166,9 +154,19 @@ def _parser() -> argparse.ArgumentParser:
         help=f"the loop's time budget per plan (default: the recovery loop's own, "
         f"{DEFAULT_TIME_BUDGET:g} s)",
     )
-    cli.add_out_option(p, Path("results/bench_budgets"))
-    cli.add_progress_option(p)
-    return p
+
+
+def _parser() -> argparse.ArgumentParser:
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the planner's time budgets on a crowd of identical candidates "
+        "(3 n + 1 hypotheses): plan() with each budget in a fresh process, and the recovery "
+        "loop in both modes with its budget per plan; prints one row per call as it ends "
+        "(wall time, its ratio to the budget, the peak memory added, the outcome) and writes "
+        "the table to --out.",
+        Path("results/bench_budgets"),
+        options=_options,
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -217,10 +215,8 @@ def _main(args: argparse.Namespace) -> int:
         for mode in modes:
             wall, mem, what = _run(_loop_child, (args.n, mode, loop_budget), 1800.0)
             row(f"Recovery.find, {mode} mode (per plan)", loop_budget, wall, mem, what)
-    atomic_write_text(out / FILE, "\n".join([title, "", *lines]) + "\n")
-    print(cli.wrote(out, [FILE]))
-    return ExitCode.OK
+    return cli.write_results(out, {FILE: "\n".join([title, "", *lines]) + "\n"})
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -27,8 +27,6 @@ and ``DIR/bench_localization.csv``.
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import math
 import statistics
 import time
@@ -42,8 +40,6 @@ from anchoring._markdown import markdown_table
 from belief.landmarks import near_degree
 from belief.localization import PoseGraph
 from experiments import cli
-from experiments.runner import atomic_write_text
-from planning.cli import ExitCode, exit_codes_help
 
 __all__ = ["main", "run"]
 
@@ -213,19 +209,14 @@ FILES = ("bench_localization.md", "bench_localization.csv")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the pose graph as it grows: one ISAM2 update per pose, object "
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the pose graph as it grows: one ISAM2 update per pose, object "
         "positions and covariances, and the degree of near, for loops of 10 to 80 poses through "
         "7 to 100 objects; prints the table and writes it to --out.",
-        epilog=exit_codes_help(),
+        Path("results/bench_localization"),
+        quick="tiny sizes, for the tests (default: the full sizes)",
     )
-    cli.add_out_option(p, Path("results/bench_localization"))
-    p.add_argument(
-        "--quick", action="store_true", help="tiny sizes, for the tests (default: the full sizes)"
-    )
-    cli.add_progress_option(p)
-    return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -242,17 +233,11 @@ def _main(args: argparse.Namespace) -> int:
         sizes = [(10, 10), (20, 50), (40, 7), (40, 50), (80, 100)]
         rows = run(sizes, reps=7, progress=progress)
     md = markdown(rows)
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({c: r[c] for c in COLUMNS})
     title = "# Pose graph benchmark: ISAM2 update, positions and near (times: ms unless us)\n\n"
-    atomic_write_text(out / FILES[0], title + md + "\n")
-    atomic_write_text(out / FILES[1], buf.getvalue())
     print(md)
-    print(cli.wrote(out, FILES))
-    return ExitCode.OK
+    return cli.write_results(
+        out, {FILES[0]: title + md + "\n", FILES[1]: cli.table_csv(rows, COLUMNS)}
+    )
 
 
 if __name__ == "__main__":

@@ -19,9 +19,7 @@ Run: ``python -m experiments.bench_sensors [--out DIR] [--quick]``.
 from __future__ import annotations
 
 import argparse
-import csv
 import functools
-import io
 import math
 import os
 import platform
@@ -34,8 +32,6 @@ import numpy as np
 
 from anchoring._markdown import markdown_table
 from experiments import cli
-from experiments.runner import atomic_write_text
-from planning.cli import ExitCode, exit_codes_help
 from sensors import (
     CameraModel,
     Place,
@@ -272,20 +268,7 @@ def _repeats(text: str) -> int:
     return cli.bounded_count(text, MAX_REPEATS)
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the simulated sensors: one camera observation (ray cast and "
-        "percepts from the ground-truth segmentation), the RGB-D capture and the point-cloud "
-        "perception pipeline at 160x120 and 320x240 with 10 and 50 objects, a full look of the "
-        "robot, and one e-nose sample; medians over repeats, timed round-robin on one core; "
-        "prints the table and writes it to --out.",
-        epilog=exit_codes_help(),
-    )
-    cli.add_out_option(p, Path("results/bench_sensors"))
-    p.add_argument(
-        "--quick", action="store_true", help="3 repeats, for the tests (default: 50 repeats)"
-    )
+def _options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--repeats",
         type=_repeats,
@@ -297,8 +280,20 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="do not pin the process to one core (default: pinned to one)",
     )
-    cli.add_progress_option(p)
-    return p
+
+
+def _parser() -> argparse.ArgumentParser:
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the simulated sensors: one camera observation (ray cast and "
+        "percepts from the ground-truth segmentation), the RGB-D capture and the point-cloud "
+        "perception pipeline at 160x120 and 320x240 with 10 and 50 objects, a full look of the "
+        "robot, and one e-nose sample; medians over repeats, timed round-robin on one core; "
+        "prints the table and writes it to --out.",
+        Path("results/bench_sensors"),
+        quick="3 repeats, for the tests (default: 50 repeats)",
+        options=_options,
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -314,14 +309,7 @@ def _main(args: argparse.Namespace) -> int:
     rows = run(repeats, progress=not args.no_progress)
     md = to_markdown(rows, repeats)
     print(md)
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=COLUMNS)
-    writer.writeheader()
-    writer.writerows(rows)
-    atomic_write_text(out / FILES[0], md)
-    atomic_write_text(out / FILES[1], buf.getvalue())
-    print(cli.wrote(out, FILES))
-    return ExitCode.OK
+    return cli.write_results(out, {FILES[0]: md, FILES[1]: cli.table_csv(rows, COLUMNS)})
 
 
 if __name__ == "__main__":

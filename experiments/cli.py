@@ -13,13 +13,15 @@ the results store's refusals (:class:`experiments.runner.StoreError`) exit code
 from __future__ import annotations
 
 import argparse
+import csv
+import io
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from experiments.runner import SchedulerUnreachable, StoreError
+from experiments.runner import SchedulerUnreachable, StoreError, atomic_write_text
 from experiments.watchdog import check_limit
 from planning import cli as _cli
 from planning.cli import BadInputError, ExitCode, Parser, UsageError
@@ -35,6 +37,7 @@ __all__ = [
     "add_out_option",
     "add_progress_option",
     "add_rows_option",
+    "bench_parser",
     "bounded_count",
     "check_run_size",
     "count",
@@ -46,8 +49,10 @@ __all__ = [
     "sensor_model_file",
     "sensor_model_params",
     "sensor_model_text",
+    "table_csv",
     "workers",
     "writable_dir",
+    "write_results",
     "wrote",
 ]
 
@@ -263,6 +268,59 @@ def wrote(out: Path, names: Iterable[str] | None = None) -> str:
     ``wrote FILE`` for the one file ``out``.
     """
     return f"wrote {out}" if names is None else f"wrote {out}/ ({', '.join(names)})"
+
+
+def bench_parser(
+    prog: str,
+    description: str,
+    out: Path,
+    quick: str | None = None,
+    options: Callable[[argparse.ArgumentParser], None] | None = None,
+) -> Parser:
+    """The command line of a benchmark (``python -m experiments.bench_*``).
+
+    ``--out DIR`` (default ``out``), ``--quick`` when ``quick`` (its help) is
+    given, the benchmark's own options (``options(parser)``) and
+    ``--no-progress``, in this order; the exit codes of the one table as the
+    epilog. Its body starts with :func:`writable_dir` and ends with
+    :func:`write_results`.
+    """
+    p = Parser(prog=prog, description=description, epilog=_cli.exit_codes_help())
+    add_out_option(p, out)
+    if quick is not None:
+        p.add_argument("--quick", action="store_true", help=quick)
+    if options is not None:
+        options(p)
+    add_progress_option(p)
+    return p
+
+
+def table_csv(rows: Iterable[Mapping[str, object]], columns: Sequence[str]) -> str:
+    """A benchmark's table as CSV text: the header ``columns``, then each row's values.
+
+    Values are written as ``str`` gives them (floats exactly, unlike the
+    rounded cells of :func:`experiments.runner.write_csv`: a benchmark's
+    differences of 1e-16 must stay visible); a row without one of the columns
+    raises ``KeyError``.
+    """
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(columns), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: r[c] for c in columns})
+    return buf.getvalue()
+
+
+def write_results(out: Path, files: Mapping[str, str]) -> ExitCode:
+    """Write the texts ``{name: text}`` into the directory ``out``, each atomically.
+
+    Then print the last line of the run (:func:`wrote`) and return
+    ``ExitCode.OK``, the exit code of a benchmark that ran to its end.
+    """
+    for name, text in files.items():
+        atomic_write_text(out / name, text)
+    print(wrote(out, files))
+    return ExitCode.OK
 
 
 def run_command(
