@@ -256,8 +256,11 @@ def write_csv(
 
 
 def _cell(v: Any) -> Any:
-    if isinstance(v, float):
-        return repr(round(v, 12))
+    # numpy's scalars too: np.float64 is a float whose repr is "np.float64(...)" (numpy 2)
+    if isinstance(v, float | np.floating):
+        return repr(round(float(v), 12))
+    if isinstance(v, np.integer | np.bool_):
+        return v.item()
     if isinstance(v, (list, tuple, dict)):
         return json.dumps(v, sort_keys=True)
     return v

@@ -145,3 +145,11 @@ def test_atomic_write_leaves_no_temporary_files(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["f.txt"]
     write_csv(tmp_path / "t.csv", [{"a": 1.0 / 3, "b": [1, 2]}, {"a": 2}])
     assert (tmp_path / "t.csv").read_text() == 'a,b\n0.333333333333,"[1, 2]"\n2,\n'
+
+
+def test_write_csv_writes_numpy_scalars_as_numbers(tmp_path: Path) -> None:
+    import numpy as np
+
+    rows = [{"a": np.float64(0.1), "b": np.float32(0.5), "c": np.int64(3), "d": np.bool_(True)}]
+    write_csv(tmp_path / "t.csv", rows)
+    assert (tmp_path / "t.csv").read_text() == "a,b,c,d\n0.1,0.5,3,True\n"
