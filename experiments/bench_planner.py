@@ -52,8 +52,7 @@ from experiments.bench.episodes import (
 from experiments.bench.families import NOISY_CONFIDENCE, Instance, instances
 from experiments.bench.instances import anchoring_domain
 from experiments.bench.runs import offline_rows
-from experiments.runner import atomic_write_text, save_figure, write_csv
-from planning.cli import ExitCode, exit_codes_help
+from experiments.runner import save_figure, write_csv
 from planning.search import PlanResult, solve
 
 __all__ = ["main"]
@@ -673,31 +672,30 @@ PROG = "python -m experiments.bench_planner"
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the recovery planner: every planner on the same seeded "
+    def options(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--seed",
+            type=cli.seed,
+            default=0,
+            help="seed of the instances and episodes, a non-negative integer (default 0)",
+        )
+        p.add_argument(
+            "--no-pouct", action="store_true", help="skip the POUCT part (default: run it)"
+        )
+
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the recovery planner: every planner on the same seeded "
         "instances (mark search, relational ambiguity, e-nose with odour confusion, case 1, "
-        "camera-noise sweeps; unit, Euclidean and corridor layouts), single-threaded: this "
-        "library's planner (exact and anytime), the exhaustive reference, a greedy index, and "
-        "pomdp_py's POUCT on a subset. The full run takes about 48 minutes; it writes "
-        "results.csv, summary.md, summary.json and two figures to --out.",
-        epilog=exit_codes_help(),
+        "camera-noise sweeps; unit, Euclidean and corridor layouts; Table 1's b4 problems), "
+        "single-threaded: this library's planner (exact and anytime), the exhaustive reference, "
+        "a fair exhaustive baseline, a greedy index, and pomdp_py's POUCT on a subset. The full "
+        "run takes about 48 minutes; it writes results.csv, summary.md, summary.json and two "
+        "figures to --out.",
+        Path("results/bench_planner"),
+        quick="a few small instances, under a minute (default: all 315)",
+        options=options,
     )
-    p.add_argument(
-        "--quick",
-        action="store_true",
-        help="a few small instances, under a minute (default: all 215)",
-    )
-    cli.add_out_option(p, Path("results/bench_planner"))
-    p.add_argument(
-        "--seed",
-        type=cli.seed,
-        default=0,
-        help="seed of the instances and episodes, a non-negative integer (default 0)",
-    )
-    p.add_argument("--no-pouct", action="store_true", help="skip the POUCT part (default: run it)")
-    cli.add_progress_option(p)
-    return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -788,13 +786,12 @@ def _main(args: argparse.Namespace) -> int:
         "figures": figs,
         "notes": notes,
     }
-    atomic_write_text(
-        out / "summary.json", json.dumps(_clean(summary), indent=2, default=str) + "\n"
-    )
-    atomic_write_text(out / "summary.md", _summary_md(summary, rows, prows, args))
     print(json.dumps(_clean(head), indent=2, default=str))
-    print(cli.wrote(out, ["results.csv", "summary.md", "summary.json", *figs]))
-    return ExitCode.OK
+    files = {
+        "summary.md": _summary_md(summary, rows, prows, args),
+        "summary.json": json.dumps(_clean(summary), indent=2, default=str) + "\n",
+    }
+    return cli.write_results(out, files, written=["results.csv", *figs])
 
 
 def _clean(x: Any) -> Any:

@@ -311,15 +311,16 @@ def table_csv(rows: Iterable[Mapping[str, object]], columns: Sequence[str]) -> s
     return buf.getvalue()
 
 
-def write_results(out: Path, files: Mapping[str, str]) -> ExitCode:
+def write_results(out: Path, files: Mapping[str, str], written: Sequence[str] = ()) -> ExitCode:
     """Write the texts ``{name: text}`` into the directory ``out``, each atomically.
 
-    Then print the last line of the run (:func:`wrote`) and return
-    ``ExitCode.OK``, the exit code of a benchmark that ran to its end.
+    Then print the last line of the run (:func:`wrote`, naming ``written``, the
+    files the benchmark wrote itself, first) and return ``ExitCode.OK``, the
+    exit code of a benchmark that ran to its end.
     """
     for name, text in files.items():
         atomic_write_text(out / name, text)
-    print(wrote(out, files))
+    print(wrote(out, [*written, *files]))
     return ExitCode.OK
 
 
