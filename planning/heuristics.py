@@ -20,7 +20,13 @@ Valid lower bounds on the cost still to pay (the search takes their maximum):
   machine, relaxed two ways and each relaxation solved exactly: Smith's rule
   with the way into a place shared by its detections, and Sidney's rule for
   chains with the whole way into a place carried by its first detection (see
-  :func:`sidney`; 4-12x fewer nodes on the 4-5-candidate mark problems).
+  :func:`sidney`; 4-12x fewer nodes on the 4-5-candidate mark problems);
+* *two worlds*, with a failure cost (noisy sensors): the plan's objective is
+  linear in the worlds' weights, so splitting the belief into pieces on
+  conflicting pairs of worlds and summing each pair's exact optimum (value
+  iteration on a grid, read by interpolation below the concave value) is a
+  lower bound that sees the repeated looks noisy sensors need
+  (:class:`planning.noisy_bound.PairBound`, whose module text argues it).
 
 ``D`` is the all-pairs cheapest-cost matrix of the known-state graph, built
 from every ground action's effect on the known state, ignoring belief
@@ -61,6 +67,7 @@ from belief.worlds import FloatArray, Semantics
 from planning.budgets import NEVER, Deadline
 from planning.conditions import monotone
 from planning.grounding import CompiledProblem
+from planning.noisy_bound import PairBound
 
 __all__ = ["Bounds", "reachable_known", "sidney"]
 
@@ -151,7 +158,11 @@ class Bounds:
     """
 
     def __init__(
-        self, compiled: CompiledProblem, clairvoyant: bool = True, deadline: Deadline | None = None
+        self,
+        compiled: CompiledProblem,
+        clairvoyant: bool = True,
+        deadline: Deadline | None = None,
+        failure_cost: float | None = None,
     ) -> None:
         self.deadline = NEVER if deadline is None else deadline
         self.c = compiled
@@ -171,6 +182,11 @@ class Bounds:
         self._conflict: np.ndarray | None = None
         self._conflict_bits: list[int] | None = None
         self.cache: dict[tuple[int, bytes], float] = {}
+        # with a failure cost: the two-world bound for noisy beliefs (planning.noisy_bound)
+        self.noisy: PairBound | None = None
+        if failure_cost is not None and self.enabled and self.complete:
+            built = PairBound(compiled, failure_cost, self.reachable, self.deadline)
+            self.noisy = built if built.pairs else None
 
     # --------------------------------------------------------- known-state graph
     def _explore(self) -> None:
@@ -423,6 +439,8 @@ class Bounds:
                 break
         else:
             return _INF
+        if self.noisy is not None:
+            h1 = max(h1, self.noisy.value(k, w))
         if not self.strict:
             return h1
         tot = 0.0
