@@ -39,6 +39,8 @@ def lower(b: Bounds, k: int, w: FloatArray) -> float:
     if not informative.any():
         return _INF
     h1 = float(b._costs(k)[informative].min())
+    if b.noisy is not None:  # numpy already, and one place: planning.noisy_bound
+        h1 = max(h1, b.noisy.value(k, w))
     if not b.strict:
         return h1
     h3 = 0.0
