@@ -4,10 +4,11 @@ With noisy sensors and a failure cost ``L`` (:mod:`planning.search`, "Failure
 cost") a branch ends by deciding, paying ``L`` times the probability that the
 conclusion is wrong, or by giving up for ``L``. The one-look bound of
 :mod:`planning.heuristics` sees none of the repeated looks that a noisy
-camera needs before a decision is cheap; this bound does. Measured on the
-noisy F5 and F3 instances of paper scale (``python -m
-experiments.bench_noisy_bound``): the root bound goes from 10-22% of the
-optimum to 25-50%, and the search expands 30-55% fewer beliefs.
+camera needs before a decision is cheap; this bound does. Measured on five
+noisy F5/F3 instances (1 x 3, 1 x 4, 2 x 3 camera, 3 odors): the root bound
+goes from 11-33% of the optimum to 22-49%, and the search expands 33-53%
+fewer beliefs, same optima. Not yet built by the planner by default: see
+``docs/planning.md`` (bound 5) for why.
 
 The argument, in three steps.
 

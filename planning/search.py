@@ -442,9 +442,7 @@ class Planner:
                 # 27 (9.46 against 9.30 without it), where a goal leaf is reached by pushing a
                 # world's weight below the tolerance of certainty instead of separating it.
                 clairvoyant = use_bounds and not compiled.has_hidden_effects
-                self.bounds = Bounds(
-                    compiled, clairvoyant, self.deadline, self.failure_cost if use_bounds else None
-                )
+                self.bounds = Bounds(compiled, clairvoyant=clairvoyant, deadline=self.deadline)
                 if self.use_control:  # only the rules proved sound on this problem
                     known = (self.bounds.reachable, self.bounds.complete)  # walked already
                     self.controls, self.dropped_controls = proved_controls(

@@ -67,9 +67,17 @@ def _optimum(
         c = copy.copy(c)
         c.initial_known, c.prior, c.prob_prior = at[0], at[1], at[1] / at[1].sum()
     p = Planner(c, failure_cost=lam, max_depth=depth)
-    if not new_bound:
-        p.bounds.noisy = None
+    if new_bound:
+        _switch_on(p, lam)
     return p.run()
+
+
+def _switch_on(p: Planner, lam: float) -> PairBound:
+    """Give planner ``p`` the two-world bound (the planner does not build it yet: see
+    ``docs/planning.md``, bound 5, why)."""
+    b = p.bounds
+    b.noisy = PairBound(p.c, lam, b.reachable, b.deadline)
+    return b.noisy
 
 
 @pytest.mark.parametrize(("k", "v", "fn", "fp", "lam"), CASES)
@@ -78,8 +86,8 @@ def test_bound_is_below_the_optimum_at_the_root_and_on_the_way(
 ) -> None:
     c = _compiled(k, v, fn, fp)
     planner = Planner(c, failure_cost=lam)
-    noisy = planner.bounds.noisy
-    assert noisy is not None and noisy.pairs > 0
+    noisy = _switch_on(planner, lam)
+    assert noisy.pairs > 0
     beliefs = bounded_beliefs(planner)  # the beliefs the planner bounds, in order
     without = _optimum(c, lam)
     # Both are values of real plans, so at least the optimum for every depth (the deepening
@@ -104,8 +112,9 @@ def test_the_bound_beats_one_look_and_prunes() -> None:
     beliefs are expanded with it (the same optimum)."""
     c = _compiled(1, 3, 0.2, 0.05, layout="unit")
     with_it = Planner(c, failure_cost=100.0)
+    _switch_on(with_it, 100.0)
     without = Planner(_compiled(1, 3, 0.2, 0.05, layout="unit"), failure_cost=100.0)
-    without.bounds.noisy = None
+    assert without.bounds.noisy is None
     key = b"root"
     h_new = with_it._h(c.initial_known, c.prior, key)
     h_old = without._h(c.initial_known, c.prior, key)
@@ -118,7 +127,6 @@ def test_the_bound_beats_one_look_and_prunes() -> None:
 def test_not_built_without_a_failure_cost_or_with_hidden_effects() -> None:
     c = _compiled(1, 2, 0.1, 0.0)
     assert Bounds(c).noisy is None  # no failure cost: nothing to charge
-    assert Planner(c, failure_cost=100.0, use_bounds=False).bounds.noisy is None
     from tests.planning.test_fast_bound import turnable_bottle
 
     hidden = CompiledProblem(
