@@ -28,6 +28,7 @@ COMMANDS = {
     "python -m experiments.bench_bound": "experiments.bench_bound",
     "python -m experiments.bench_budgets": "experiments.bench_budgets",
     "python -m experiments.bench_localization": "experiments.bench_localization",
+    "python -m experiments.bench_noisy_bound": "experiments.bench_noisy_bound",
     "python -m experiments.bench_planner": "experiments.bench_planner",
     "python -m experiments.bench.table1_problems": "experiments.bench.table1_problems",
     "python -m experiments.bench_sensors": "experiments.bench_sensors",
