@@ -42,7 +42,6 @@ from experiments.bench.instances import anchoring_domain
 from experiments.runner import atomic_write_text
 from planning.cli import ExitCode, exit_codes_help
 from planning.domain import Domain
-from planning.noisy_bound import PairBound
 from planning.search import Planner
 
 __all__ = ["main", "run"]
@@ -70,10 +69,7 @@ def _one(inst: Instance, domain: Domain, new_bound: bool) -> tuple[float, float,
     """CPU seconds, objective, nodes, proved for every depth, root bound (a fresh problem)."""
     c = inst.compile(domain)
     t0 = time.process_time()
-    p = Planner(c, failure_cost=WRONG_ANCHOR_PENALTY)
-    if new_bound:  # the planner does not build it by default yet (docs/planning.md, bound 5)
-        b = p.bounds
-        b.noisy = PairBound(c, WRONG_ANCHOR_PENALTY, b.reachable, b.deadline)
+    p = Planner(c, failure_cost=WRONG_ANCHOR_PENALTY, noisy_bound=new_bound)
     res = p.run()
     seconds = time.process_time() - t0
     root = p._h(c.initial_known, c.prior, b"root")  # the search's root bound (cached)

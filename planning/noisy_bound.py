@@ -7,8 +7,8 @@ conclusion is wrong, or by giving up for ``L``. The one-look bound of
 camera needs before a decision is cheap; this bound does. Measured on five
 noisy F5/F3 instances (1 x 3, 1 x 4, 2 x 3 camera, 3 odors): the root bound
 goes from 11-33% of the optimum to 22-49%, and the search expands 33-53%
-fewer beliefs, same optima. Not yet built by the planner by default: see
-``docs/planning.md`` (bound 5) for why.
+fewer beliefs, same optima. The planner builds it whenever it has a failure
+cost (:class:`planning.search.Planner`'s ``noisy_bound``).
 
 The argument, in three steps.
 

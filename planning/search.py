@@ -162,6 +162,12 @@ rest, by what being wrong costs against what observing more costs."""
 MAX_DEEPENING = 8
 """Most deepening passes without a depth bound (from ``2 n + 2``, each half as deep again)."""
 
+MAX_PLAN_ACTIONS = 50_000
+"""A deeper pass's plan is only taken while its printed tree (:func:`build_plan`: shared
+sub-plans written out in every branch) holds at most this many actions and leaves: a plan's
+tree can grow exponentially with its depth under noise (a plan of 40 looks), and one that
+cannot be printed, evaluated or read is no use; the last pass within it stands."""
+
 DEEPENING_FACTOR = 3
 """The proof for every depth (the lower-bound passes) and the deeper passes together take at
 most this many times the checked steps of the first pass (at least 1000): a plan costs at most
@@ -379,6 +385,9 @@ class Planner:
     use_bounds : bool
         Use the admissible lower bounds and the greedy upper bound (turn off
         to measure their effect; the result is the same).
+    noisy_bound : bool
+        With a failure cost, also use the two-world bound for noisy beliefs
+        (:mod:`planning.noisy_bound`; turn off to measure its effect).
     macros : bool
         Without ``max_depth``, search in *stages*: each is one action that is
         not a pure move (:attr:`planning.grounding.GroundAction.pure_move`),
@@ -428,6 +437,7 @@ class Planner:
         use_control: bool = True,
         use_bounds: bool = True,
         macros: bool = True,
+        noisy_bound: bool = True,
         node_budget: int | None = None,
         time_budget: float | None = None,
         step_budget: int | None = None,
@@ -483,6 +493,7 @@ class Planner:
             h.kind == "since-obs" for r in compiled.domain.controls for h in r.history
         )
         self._stopped_early = False
+        self.too_large = False  # a deeper pass's plan exceeded MAX_PLAN_ACTIONS (see run)
         with self._watching():
             try:
                 # The clairvoyant bound is not used with hidden effects: on a stochastic
@@ -490,7 +501,8 @@ class Planner:
                 # 27 (9.46 against 9.30 without it), where a goal leaf is reached by pushing a
                 # world's weight below the tolerance of certainty instead of separating it.
                 clairvoyant = use_bounds and not compiled.has_hidden_effects
-                self.bounds = Bounds(compiled, clairvoyant=clairvoyant, deadline=self.deadline)
+                pairs = self.failure_cost if use_bounds and noisy_bound else None
+                self.bounds = Bounds(compiled, clairvoyant, self.deadline, pairs)
                 if self.use_control:  # only the rules proved sound on this problem
                     known = (self.bounds.reachable, self.bounds.complete)  # walked already
                     self.controls, self.dropped_controls = proved_controls(
@@ -915,6 +927,9 @@ class Planner:
                                 break
                             deeper = _deeper(depth)
                             found, cut = self._pass(deeper, incumbent, max(lo, bound))
+                            if found is not None and _tree_size(found[1]) > MAX_PLAN_ACTIONS:
+                                self.too_large = True
+                                break  # the last pass whose plan fits stands
                     except Stopped:  # the allowance or the budget: the last complete pass stands
                         break
                     depth, incumbent, passes = deeper, found, passes + 1
@@ -1082,6 +1097,30 @@ def _info(ga: GroundAction, w: FloatArray) -> float:
     with np.errstate(divide="ignore", invalid="ignore"):
         cond = np.where(t > 1e-15, -t * np.log2(np.where(t > 1e-15, t, 1.0)), 0.0).sum(axis=0)
     return hz - float(np.dot(pw, cond))
+
+
+def _tree_size(root: _Node, cap: int | None = None) -> int:
+    """The actions and leaves of ``root``'s printed tree, counted on the graph.
+
+    Each shared sub-plan counts in every branch that reaches it; past ``cap``
+    (default :data:`MAX_PLAN_ACTIONS`), ``cap + 1``.
+    """
+    cap = MAX_PLAN_ACTIONS if cap is None else cap
+    size: dict[int, int] = {}
+    stack = [root]
+    while stack:
+        node = stack[-1]
+        if id(node) in size:
+            stack.pop()
+            continue
+        todo = [c for _, c in node.children if id(c) not in size]
+        if todo:
+            stack.extend(todo)
+            continue
+        stack.pop()
+        n = 1 + len(node.route) + len(node.decisions) + sum(size[id(c)] for _, c in node.children)
+        size[id(node)] = min(n, cap + 1)
+    return size[id(root)]
 
 
 def build_plan(c: CompiledProblem, node: _Node) -> ConditionalPlan:

@@ -129,3 +129,33 @@ def test_an_allowance_stops_a_block_and_leaves_the_budget():
     with pytest.raises(Stopped) as stop:  # the budget binds first: a plain stop
         _spend(d, 1000, 200)
     assert not isinstance(stop.value, AllowanceSpent) and d.spent == "step"
+
+
+def test_deepening_stops_before_a_plan_too_large_to_print(domain, two, monkeypatch):
+    import planning.search as search
+
+    # a camera that misses 30%: each deeper pass doubles the printed tree, and at depth 19
+    # the plan prints 18967 actions and leaves; the next pass's would not fit the cap
+    noise = _camera(0.3, 0.05)
+
+    def planner():
+        return Planner(
+            CompiledProblem(domain, two, PROB, DECIDE_CONFIDENCE, noise=noise), failure_cost=100.0
+        )
+
+    p = planner()
+    free = p.run()
+    big = _printed_size(free.plan)
+    assert p.too_large and 1000 < big <= search.MAX_PLAN_ACTIONS
+    monkeypatch.setattr(search, "MAX_PLAN_ACTIONS", big // 2)
+    p = planner()
+    capped = p.run()
+    assert p.too_large and _printed_size(capped.plan) <= big // 2
+    assert capped.objective >= free.objective - 1e-9  # a shallower plan, no better
+    assert capped.depth is not None and free.depth is not None and capped.depth < free.depth
+
+
+def _printed_size(p) -> int:
+    """Actions and leaves of a printed plan (ConditionalPlan), counted on its tree."""
+    n = len(p.actions) + 1
+    return n + sum(_printed_size(b.plan) for b in p.branches)

@@ -66,18 +66,8 @@ def _optimum(
     if at is not None:
         c = copy.copy(c)
         c.initial_known, c.prior, c.prob_prior = at[0], at[1], at[1] / at[1].sum()
-    p = Planner(c, failure_cost=lam, max_depth=depth)
-    if new_bound:
-        _switch_on(p, lam)
+    p = Planner(c, failure_cost=lam, max_depth=depth, noisy_bound=new_bound)
     return p.run()
-
-
-def _switch_on(p: Planner, lam: float) -> PairBound:
-    """Give planner ``p`` the two-world bound (the planner does not build it yet: see
-    ``docs/planning.md``, bound 5, why)."""
-    b = p.bounds
-    b.noisy = PairBound(p.c, lam, b.reachable, b.deadline)
-    return b.noisy
 
 
 @pytest.mark.parametrize(("k", "v", "fn", "fp", "lam"), CASES)
@@ -86,7 +76,8 @@ def test_bound_is_below_the_optimum_at_the_root_and_on_the_way(
 ) -> None:
     c = _compiled(k, v, fn, fp)
     planner = Planner(c, failure_cost=lam)
-    noisy = _switch_on(planner, lam)
+    noisy = planner.bounds.noisy
+    assert noisy is not None
     assert noisy.pairs > 0
     beliefs = bounded_beliefs(planner)  # the beliefs the planner bounds, in order
     without = _optimum(c, lam)
@@ -112,8 +103,9 @@ def test_the_bound_beats_one_look_and_prunes() -> None:
     beliefs are expanded with it (the same optimum)."""
     c = _compiled(1, 3, 0.2, 0.05, layout="unit")
     with_it = Planner(c, failure_cost=100.0)
-    _switch_on(with_it, 100.0)
-    without = Planner(_compiled(1, 3, 0.2, 0.05, layout="unit"), failure_cost=100.0)
+    without = Planner(
+        _compiled(1, 3, 0.2, 0.05, layout="unit"), failure_cost=100.0, noisy_bound=False
+    )
     assert without.bounds.noisy is None
     key = b"root"
     h_new = with_it._h(c.initial_known, c.prior, key)
@@ -148,8 +140,9 @@ def test_two_worlds_is_nearly_exact() -> None:
     c = _compiled(1, 1, 0.2, 0.05)
     assert c.n_worlds == 2
     res = _optimum(c, 100.0)
-    assert res.unbounded_optimal
+    # within 1e-4 of the optimum for every depth (the deepening stops at the plan size cap)
+    assert res.unbounded_lower_bound >= res.objective * (1 - 1e-4)
     b = Bounds(c, failure_cost=100.0)
     assert b.noisy is not None
     root = b.noisy.value(c.initial_known, c.prior)
-    assert 0.98 * res.objective <= root <= res.objective + 1e-9
+    assert 0.98 * res.objective <= root <= res.unbounded_lower_bound + 1e-9
