@@ -51,7 +51,7 @@ planning/domains/anchoring_noisy_camera.ptl (the camera misses a visible mark 20
 and sees one that is not there 5% of the time), has no plan that decides in every branch at the \
 default confidence 1: repeated looks never make the belief certain. Give a failure cost, so that \
 a branch decides or gives up where looking again is not worth it (--failure-cost 100 alone: \
-success probability 0.937 at expected cost 7.17, about 5 s), and a confidence for the least \
+success probability 0.937 at expected cost 7.17, about 3 s), and a confidence for the least \
 probability a decision needs:
 
   {PROG} plan {NOISY_RECIPE[0]} \\
