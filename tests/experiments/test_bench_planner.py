@@ -81,7 +81,17 @@ def test_quick_agrees_with_reference(quick_run: Path) -> None:
             continue
         ours = by[(inst, "ours-exact")]
         assert ours["status"] == "optimal"
-        assert float(ours["expected_cost"]) == pytest.approx(float(r["expected_cost"]), rel=1e-9)
+        if r["noisy"] == "True":
+            # ours deepens past the reference's fixed 2n + 2 and may find a cheaper plan there;
+            # the fair baseline searches ours' depth and must agree with it
+            assert float(ours["objective"]) <= float(r["objective"]) + 1e-9
+            f = by.get((inst, "fair-exhaustive"))
+            if f is not None and f["status"] == "optimal":
+                assert float(ours["objective"]) == pytest.approx(float(f["objective"]), rel=1e-6)
+        else:
+            assert float(ours["expected_cost"]) == pytest.approx(
+                float(r["expected_cost"]), rel=1e-9
+            )
         g = by[(inst, "greedy-index")]
         if g["expected_cost"]:
             assert float(g["expected_cost"]) >= float(r["expected_cost"]) - 1e-9
@@ -95,7 +105,10 @@ def test_quick_fair_baseline_agrees_with_reference(quick_run: Path) -> None:
         if planner != "reference" or r["status"] != "optimal" or f is None:
             continue
         if f["status"] == "optimal":
-            assert float(f["objective"]) == pytest.approx(float(r["objective"]), rel=1e-6)
+            if r["noisy"] == "True":  # the fair baseline searches ours' (deeper) depth
+                assert float(f["objective"]) <= float(r["objective"]) + 1e-9
+            else:
+                assert float(f["objective"]) == pytest.approx(float(r["objective"]), rel=1e-6)
             both += 1
     assert both >= 5
 
