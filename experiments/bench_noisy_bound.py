@@ -25,8 +25,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import statistics
 import time
 from collections.abc import Sequence
@@ -39,8 +37,6 @@ from experiments import cli
 from experiments.bench.episodes import WRONG_ANCHOR_PENALTY
 from experiments.bench.families import Instance, instances
 from experiments.bench.instances import anchoring_domain
-from experiments.runner import atomic_write_text
-from planning.cli import ExitCode, exit_codes_help
 from planning.domain import Domain
 from planning.search import Planner
 
@@ -166,28 +162,24 @@ FILES = ("bench_noisy_bound.md", "bench_noisy_bound.csv")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = cli.Parser(
-        prog=PROG,
-        description="Benchmark the two-world bound for noisy beliefs (planning.noisy_bound): "
+    def options(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--family",
+            nargs="+",
+            choices=("F5", "F3"),
+            default=["F5"],
+            help="instance families (default: F5, the noisy camera)",
+        )
+
+    return cli.bench_parser(
+        PROG,
+        "Benchmark the two-world bound for noisy beliefs (planning.noisy_bound): "
         "the exact search on the noisy paper-scale instances with the bound off and on, side by "
         "side; prints the table and writes it to --out.",
-        epilog=exit_codes_help(),
+        Path("results/bench_noisy_bound"),
+        quick="two small instances, for the tests (default: every noisy paper-scale instance)",
+        options=options,
     )
-    cli.add_out_option(p, Path("results/bench_noisy_bound"))
-    p.add_argument(
-        "--family",
-        nargs="+",
-        choices=("F5", "F3"),
-        default=["F5"],
-        help="instance families (default: F5, the noisy camera)",
-    )
-    p.add_argument(
-        "--quick",
-        action="store_true",
-        help="two small instances, for the tests (default: every noisy paper-scale instance)",
-    )
-    cli.add_progress_option(p)
-    return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -199,17 +191,11 @@ def _main(args: argparse.Namespace) -> int:
     out = cli.writable_dir(args.out)
     rows = run(args.family, quick=args.quick, progress=not args.no_progress)
     md = markdown(rows)
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({c: r[c] for c in COLUMNS})
     title = "# The two-world bound for noisy beliefs, off and on (one run, CPU seconds)\n\n"
-    atomic_write_text(out / FILES[0], title + md + "\n")
-    atomic_write_text(out / FILES[1], buf.getvalue())
     print(md)
-    print(cli.wrote(out, FILES))
-    return ExitCode.OK
+    return cli.write_results(
+        out, {FILES[0]: title + md + "\n", FILES[1]: cli.table_csv(rows, COLUMNS)}
+    )
 
 
 if __name__ == "__main__":
