@@ -296,6 +296,13 @@ _Kid = tuple[float, int, int, FloatArray, float]  # probability, outcome, known,
 _Cand = tuple[float, int, GroundAction, list[_Kid], tuple[GroundAction, ...], float]
 _Route = tuple[int, float, tuple[GroundAction, ...]]  # to a known state: its cost, the moves
 _RANKS = 1 << 32  # a macro's rank: its first action's, then its last action's
+
+
+def _lead(route: tuple[GroundAction, ...]) -> int:
+    """The part of a macro's rank that its route's first move gives (0 without a route)."""
+    return route[0].rank * _RANKS if route else 0
+
+
 # a heap entry: bound, rank, tie-break, an action (a candidate) or a known state to open
 _Way = tuple[float, int, int, _Cand | None, _Route | None]
 
@@ -729,14 +736,14 @@ class Planner:
         ways: list[_Way] = []
         for i, (k2, rc, route) in enumerate(self._routes_from(k)):
             lb = rc if k2 == k else rc + self._h(k2, w, wkey)
-            ways.append((lb, route[0].rank * _RANKS if route else 0, -1 - i, None, (k2, rc, route)))
+            ways.append((lb, _lead(route), -1 - i, None, (k2, rc, route)))
         heapq.heapify(ways)
         return ways
 
     def _open(self, ways: list[_Way], group: _Route, lb: float, w: FloatArray, wkey: bytes) -> None:
         """Push the actions of a known state ``group`` reaches, after its route, onto ``ways``."""
         k2, rc, route = group
-        first = route[0].rank * _RANKS if route else 0
+        first = _lead(route)
         for qlb, rank, ga, kids, _, cost in self._here(k2, w, wkey):
             macro = (max(lb, qlb + rc), first + rank, ga, kids, route, cost + rc)
             heapq.heappush(ways, (macro[0], macro[1], next(self._seq), macro, None))
